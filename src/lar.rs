@@ -1,0 +1,102 @@
+//! Assembly of the paper's antenna (the Large Adaptive Reflector): N tethers
+//! from ground winches to the payload node, a leash from the payload up to the
+//! aerostat node, both spheres lumped at their nodes, one winch per tether.
+//!
+//! Node numbering: 0 payload, 1 aerostat, then each tether's internal nodes
+//! (winch side first), then the leash's internal nodes; the fixed winch nodes last.
+
+use crate::control::Winch;
+use crate::params::Params;
+use crate::physics::cable::{Cable, ElementProps};
+use crate::statics::{self, Equilibrium};
+use crate::system::{NodeBody, System};
+use crate::wind::turbulence::GustField;
+use nalgebra::Vector3;
+
+/// Global index of the payload node.
+pub const PAYLOAD: usize = 0;
+/// Global index of the aerostat node.
+pub const AEROSTAT: usize = 1;
+
+/// The antenna's system, its equilibrium state and its equilibrium.
+#[derive(Debug, Clone)]
+pub struct Antenna {
+    /// The assembled system (controller, wind and gusts set from the parameters).
+    pub system: System,
+    /// The state at rest with the payload at p_d.
+    pub y0: Vec<f64>,
+    /// The static solution it came from.
+    pub equilibrium: Equilibrium,
+    /// Index of the leash cable in `system.cables` (the tethers are 0..N).
+    pub leash: usize,
+}
+
+/// Builds the antenna of `params` at its still-air equilibrium.
+pub fn build(params: &Params) -> Result<Antenna, String> {
+    params.validate().map_err(|e| e.to_string())?;
+    let eq = statics::equilibrium(params).map_err(|e| e.to_string())?;
+    let geo = &params.geometry;
+    let (nt, ne, nl) = (geo.tethers, geo.tether_elements, geo.leash_elements);
+    let rho = params.environment.air_density_kg_m3;
+    let n_free = 2 + nt * (ne - 1) + (nl - 1);
+    let n_nodes = n_free + nt;
+    let mut bodies = vec![NodeBody::default(); n_nodes];
+    let sphere_body = |s: &crate::params::Sphere| NodeBody {
+        mass_kg: s.mass_kg,
+        added_mass_kg: s.added_mass_kg(rho),
+        buoyancy_n: s.buoyancy_n,
+        sphere_diameter_m: s.diameter_m,
+    };
+    bodies[PAYLOAD] = sphere_body(&params.payload);
+    bodies[AEROSTAT] = sphere_body(&params.aerostat);
+
+    let mut pos = vec![Vector3::zeros(); n_nodes];
+    let tp = ElementProps::from_rope(&params.tether, rho);
+    let mut cables = Vec::with_capacity(nt + 1);
+    let mut next = 2;
+    for j in 0..nt {
+        let winch_node = n_free + j;
+        let mut nodes = vec![winch_node];
+        for k in 1..ne {
+            nodes.push(next);
+            pos[next] = eq.tethers[j].positions[k];
+            next += 1;
+        }
+        nodes.push(PAYLOAD);
+        pos[winch_node] = eq.tethers[j].positions[0];
+        cables.push(Cable::uniform(nodes, tp, eq.tether_length_m[j]));
+    }
+    let mut nodes = vec![PAYLOAD];
+    for k in 1..nl {
+        nodes.push(next);
+        pos[next] = eq.leash_positions[k];
+        next += 1;
+    }
+    nodes.push(AEROSTAT);
+    pos[PAYLOAD] = eq.payload;
+    pos[AEROSTAT] = eq.leash_positions[nl];
+    let leash = cables.len();
+    cables.push(Cable::uniform(nodes, ElementProps::from_rope(&params.leash, rho), geo.leash_length_m));
+    debug_assert_eq!(next, n_free);
+
+    let mut system = System::new(n_free, bodies, &pos[n_free..], cables, params.environment.clone());
+    system.winches = (0..nt)
+        .map(|j| Winch {
+            cable: j,
+            position: pos[n_free + j],
+            desired_distance_m: (eq.payload - pos[n_free + j]).norm(),
+            base_length_m: eq.tether_length_m[j],
+            payout_m: 0.0,
+        })
+        .collect();
+    system.measured_node = PAYLOAD;
+    system.controller = params.controller.clone();
+    system.wind = params.wind.clone();
+    system.gusts = params.turbulence.enabled.then(|| GustField::new(params.turbulence.seed, params.wind.gradient_height_m));
+
+    let mut y0 = vec![0.0; 6 * n_free + nt];
+    for i in 0..n_free {
+        y0[3 * i..3 * i + 3].copy_from_slice(pos[i].as_slice());
+    }
+    Ok(Antenna { system, y0, equilibrium: eq, leash })
+}

@@ -1,0 +1,26 @@
+//! Simulator of the triple-tethered aerostat that holds the receiver of the
+//! Large Adaptive Reflector radio telescope (Nahon et al.), delivered as an
+//! FMI 2.0 co-simulation FMU.
+//!
+//! Layers, with dependencies pointing down only:
+//! - [`params`]: plain parameter structs with units, defaults and validation;
+//! - [`physics`] (cables, spheres, loading functions), [`wind`] (mean profile,
+//!   turbulence), [`control`] (winch PID): forces and laws, nothing else;
+//! - [`system`]: the assembled right-hand side; [`statics`]: the equilibrium;
+//!   [`lar`]: the paper's layout;
+//! - [`integrate`]: schemes that know no physics;
+//! - [`sim`]: the simulator (clock, sub-steps, outputs).
+#![warn(missing_docs)]
+
+pub mod control;
+pub mod integrate;
+pub mod lar;
+pub mod params;
+pub mod physics;
+pub mod sim;
+pub mod statics;
+pub mod system;
+pub mod wind;
+
+pub use params::Params;
+pub use sim::{Outputs, SimError, SimState, Simulator};

@@ -1,0 +1,530 @@
+//! Plain parameter structs, with units and defaults, and their validation.
+//!
+//! Defaults are the paper's values (`../shared/notes/physics.md`) and reproduce
+//! scenario A with the winch controller on. Every struct is serde-serialisable,
+//! so a scenario can be written to and read from a JSON file.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A parameter that failed validation: which one and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamError {
+    /// Dotted name of the offending parameter, e.g. `rope.diameter_m`.
+    pub name: String,
+    /// Human-readable reason.
+    pub reason: String,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "invalid parameter {}: {}", self.name, self.reason)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+fn err(name: &str, reason: impl Into<String>) -> ParamError {
+    ParamError { name: name.to_string(), reason: reason.into() }
+}
+
+/// Checks that `v` is finite and strictly positive.
+fn positive(name: &str, v: f64) -> Result<(), ParamError> {
+    if !v.is_finite() {
+        return Err(err(name, format!("must be finite, got {v}")));
+    }
+    if v <= 0.0 {
+        return Err(err(name, format!("must be > 0, got {v}")));
+    }
+    Ok(())
+}
+
+/// Checks that `v` is finite and not negative.
+fn non_negative(name: &str, v: f64) -> Result<(), ParamError> {
+    if !v.is_finite() {
+        return Err(err(name, format!("must be finite, got {v}")));
+    }
+    if v < 0.0 {
+        return Err(err(name, format!("must be >= 0, got {v}")));
+    }
+    Ok(())
+}
+
+/// Checks that `v` is finite.
+fn finite(name: &str, v: f64) -> Result<(), ParamError> {
+    if v.is_finite() { Ok(()) } else { Err(err(name, format!("must be finite, got {v}"))) }
+}
+
+/// Rope properties shared by the tethers and the leash (Samson Spectron, 1.85 cm).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Rope {
+    /// Diameter d_c [m].
+    pub diameter_m: f64,
+    /// Material density ρ_c [kg/m³].
+    pub density_kg_m3: f64,
+    /// Effective Young's modulus E [Pa].
+    pub youngs_modulus_pa: f64,
+    /// Normal drag coefficient C_d [-].
+    pub drag_coefficient: f64,
+    /// Internal damping as a fraction ζ of each element's critical axial damping:
+    /// the damping force is C_v·(rate of stretch) with C_v = ζ·sqrt(EA·μ) [N·s/m],
+    /// independent of the element length (MoorDyn's convention). 0.02 is a
+    /// synthetic rope's few per cent of critical damping: a physical choice, not a
+    /// numerical knob.
+    pub damping_ratio: f64,
+}
+
+impl Default for Rope {
+    fn default() -> Self {
+        Self {
+            diameter_m: 0.0185,
+            density_kg_m3: 840.0,
+            youngs_modulus_pa: 1.7e10,
+            drag_coefficient: 1.2,
+            damping_ratio: 0.02,
+        }
+    }
+}
+
+impl Rope {
+    /// Cross-section area A = π d²/4 [m²].
+    pub fn area_m2(&self) -> f64 {
+        std::f64::consts::PI * self.diameter_m * self.diameter_m / 4.0
+    }
+    /// Axial stiffness EA [N].
+    pub fn axial_stiffness_n(&self) -> f64 {
+        self.youngs_modulus_pa * self.area_m2()
+    }
+    /// Mass per unit unstretched length μ = ρ_c A [kg/m].
+    pub fn mass_per_length_kg_m(&self) -> f64 {
+        self.density_kg_m3 * self.area_m2()
+    }
+    /// Damping coefficient C_v = ζ sqrt(EA μ) [N·s/m].
+    pub fn damping_n_s_m(&self) -> f64 {
+        self.damping_ratio * (self.axial_stiffness_n() * self.mass_per_length_kg_m()).sqrt()
+    }
+
+    fn validate(&self, p: &str) -> Result<(), ParamError> {
+        positive(&format!("{p}.diameter_m"), self.diameter_m)?;
+        positive(&format!("{p}.density_kg_m3"), self.density_kg_m3)?;
+        positive(&format!("{p}.youngs_modulus_pa"), self.youngs_modulus_pa)?;
+        non_negative(&format!("{p}.drag_coefficient"), self.drag_coefficient)?;
+        non_negative(&format!("{p}.damping_ratio"), self.damping_ratio)
+    }
+}
+
+/// A rigid sphere lumped at a node: the payload (receiver) or the aerostat.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sphere {
+    /// Structural mass [kg] (without added mass).
+    pub mass_kg: f64,
+    /// Diameter [m].
+    pub diameter_m: f64,
+    /// Gross buoyancy (upward force, already net of any lifting gas) [N].
+    pub buoyancy_n: f64,
+    /// Added mass as a fraction of the displaced air mass [-] (0.5 for a sphere).
+    pub added_mass_coefficient: f64,
+}
+
+impl Sphere {
+    /// The paper's receiver: 500 kg in a 6 m sphere, no buoyancy (a point mass
+    /// with gravity and drag, as in the paper).
+    pub fn payload() -> Self {
+        Self { mass_kg: 500.0, diameter_m: 6.0, buoyancy_n: 0.0, added_mass_coefficient: 0.5 }
+    }
+    /// The paper's aerostat: 19.7 m sphere, 610 kg, 40 870 N gross buoyancy.
+    pub fn aerostat() -> Self {
+        Self { mass_kg: 610.0, diameter_m: 19.7, buoyancy_n: 40_870.0, added_mass_coefficient: 0.5 }
+    }
+    /// Volume π d³/6 [m³].
+    pub fn volume_m3(&self) -> f64 {
+        std::f64::consts::PI * self.diameter_m.powi(3) / 6.0
+    }
+    /// Frontal area π d²/4 [m²].
+    pub fn frontal_area_m2(&self) -> f64 {
+        std::f64::consts::PI * self.diameter_m * self.diameter_m / 4.0
+    }
+    /// Added mass [kg]: the coefficient times the displaced air mass.
+    pub fn added_mass_kg(&self, air_density: f64) -> f64 {
+        self.added_mass_coefficient * air_density * self.volume_m3()
+    }
+
+    fn validate(&self, p: &str) -> Result<(), ParamError> {
+        positive(&format!("{p}.mass_kg"), self.mass_kg)?;
+        positive(&format!("{p}.diameter_m"), self.diameter_m)?;
+        non_negative(&format!("{p}.buoyancy_n"), self.buoyancy_n)?;
+        non_negative(&format!("{p}.added_mass_coefficient"), self.added_mass_coefficient)
+    }
+}
+
+/// Layout of the antenna: hemisphere, winches, desired payload position, mesh.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Geometry {
+    /// Hemisphere radius R: payload distance from the reflector centre [m].
+    pub hemisphere_radius_m: f64,
+    /// Radius of the winch circle about the reflector centre [m].
+    pub winch_radius_m: f64,
+    /// Number of tethers (equally spaced, winch 1 on +X) [-]; at least 3.
+    pub tethers: usize,
+    /// Desired payload zenith angle [deg], 0..=90 (90 excluded: the payload would sit on the ground).
+    pub zenith_deg: f64,
+    /// Desired payload azimuth angle [deg].
+    pub azimuth_deg: f64,
+    /// Elements per tether n_t [-].
+    pub tether_elements: usize,
+    /// Elements in the leash n_l [-].
+    pub leash_elements: usize,
+    /// Unstretched leash length [m]. The paper does not state it; it sets how
+    /// strongly the aerostat's swing drives the payload. 100 m (longer than the
+    /// two sphere radii, short next to the tethers) is the round value that
+    /// reproduces the paper's controlled scenario A (peak focal-plane error
+    /// under 5 cm: 4.4 cm here; a 50 m leash gives 5.2 cm, 70 m 4.8 cm).
+    pub leash_length_m: f64,
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Self {
+            hemisphere_radius_m: 500.0,
+            winch_radius_m: 1200.0,
+            tethers: 3,
+            zenith_deg: 0.0,
+            azimuth_deg: 0.0,
+            tether_elements: 10,
+            leash_elements: 2,
+            leash_length_m: 100.0,
+        }
+    }
+}
+
+impl Geometry {
+    /// Desired payload position p_d = R [cos az sin za, sin az sin za, cos za] [m].
+    pub fn desired_payload_position(&self) -> [f64; 3] {
+        let (za, az) = (self.zenith_deg.to_radians(), self.azimuth_deg.to_radians());
+        let r = self.hemisphere_radius_m;
+        [r * az.cos() * za.sin(), r * az.sin() * za.sin(), r * za.cos()]
+    }
+    /// Ground position of winch `j` (0-based) [m].
+    pub fn winch_position(&self, j: usize) -> [f64; 3] {
+        let a = 2.0 * std::f64::consts::PI * j as f64 / self.tethers as f64;
+        [self.winch_radius_m * a.cos(), self.winch_radius_m * a.sin(), 0.0]
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        positive("geometry.hemisphere_radius_m", self.hemisphere_radius_m)?;
+        positive("geometry.winch_radius_m", self.winch_radius_m)?;
+        if self.tethers < 3 {
+            return Err(err("geometry.tethers", format!("needs at least 3 tethers to hold the payload, got {}", self.tethers)));
+        }
+        if self.tethers > 64 {
+            return Err(err("geometry.tethers", format!("at most 64 tethers, got {}", self.tethers)));
+        }
+        finite("geometry.zenith_deg", self.zenith_deg)?;
+        if !(0.0..90.0).contains(&self.zenith_deg) {
+            return Err(err("geometry.zenith_deg", format!("must be in [0, 90), got {}", self.zenith_deg)));
+        }
+        finite("geometry.azimuth_deg", self.azimuth_deg)?;
+        if self.tether_elements == 0 || self.tether_elements > 10_000 {
+            return Err(err("geometry.tether_elements", format!("must be 1..=10000, got {}", self.tether_elements)));
+        }
+        if self.leash_elements == 0 || self.leash_elements > 10_000 {
+            return Err(err("geometry.leash_elements", format!("must be 1..=10000, got {}", self.leash_elements)));
+        }
+        positive("geometry.leash_length_m", self.leash_length_m)?;
+        if self.winch_radius_m <= self.hemisphere_radius_m * (self.zenith_deg.to_radians().sin()) {
+            return Err(err("geometry.winch_radius_m", "the payload must lie inside the winch circle"));
+        }
+        Ok(())
+    }
+}
+
+/// Air and gravity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Environment {
+    /// Gravitational acceleration g [m/s²].
+    pub gravity_m_s2: f64,
+    /// Air density ρ [kg/m³].
+    pub air_density_kg_m3: f64,
+    /// Dynamic viscosity of air μ [Pa·s] (for the spheres' Reynolds number).
+    pub air_viscosity_pa_s: f64,
+}
+
+impl Default for Environment {
+    fn default() -> Self {
+        Self { gravity_m_s2: 9.81, air_density_kg_m3: 1.225, air_viscosity_pa_s: 1.8e-5 }
+    }
+}
+
+impl Environment {
+    fn validate(&self) -> Result<(), ParamError> {
+        non_negative("environment.gravity_m_s2", self.gravity_m_s2)?;
+        non_negative("environment.air_density_kg_m3", self.air_density_kg_m3)?;
+        positive("environment.air_viscosity_pa_s", self.air_viscosity_pa_s)
+    }
+}
+
+/// Mean wind (power-law boundary layer) and its onset.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Wind {
+    /// Wind speed U_g at and above the gradient height [m/s].
+    pub speed_m_s: f64,
+    /// Azimuth the wind blows toward [deg] (0: toward +X, i.e. toward winch 1).
+    pub direction_deg: f64,
+    /// Time at which the wind (mean and gusts) switches on [s].
+    pub onset_s: f64,
+    /// Power-law exponent α [-] (0.19: rural terrain).
+    pub exponent: f64,
+    /// Gradient height h_g [m].
+    pub gradient_height_m: f64,
+}
+
+impl Default for Wind {
+    fn default() -> Self {
+        Self { speed_m_s: 10.0, direction_deg: 0.0, onset_s: 5.0, exponent: 0.19, gradient_height_m: 500.0 }
+    }
+}
+
+impl Wind {
+    /// Validates the tunable wind values.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        non_negative("wind.speed_m_s", self.speed_m_s)?;
+        if self.speed_m_s > 100.0 {
+            return Err(err("wind.speed_m_s", format!("at most 100 m/s, got {}", self.speed_m_s)));
+        }
+        finite("wind.direction_deg", self.direction_deg)?;
+        finite("wind.onset_s", self.onset_s)?;
+        non_negative("wind.exponent", self.exponent)?;
+        positive("wind.gradient_height_m", self.gradient_height_m)
+    }
+}
+
+/// Von Kármán turbulence, sum of sinusoids, frozen field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Turbulence {
+    /// Gusts on or off.
+    pub enabled: bool,
+    /// Seed of the random wave numbers and phases (same seed, same gusts).
+    pub seed: u64,
+    /// Interval at which the gust velocity at each node is re-sampled and then
+    /// held [s]. The highest component (Ω ≈ 4.5 rad/m at 10 m/s, ≈ 7 Hz) is
+    /// resolved at 10 ms, while the system itself responds below 1 Hz.
+    pub sample_interval_s: f64,
+}
+
+impl Default for Turbulence {
+    fn default() -> Self {
+        Self { enabled: true, seed: 1, sample_interval_s: 0.01 }
+    }
+}
+
+impl Turbulence {
+    fn validate(&self) -> Result<(), ParamError> {
+        positive("turbulence.sample_interval_s", self.sample_interval_s)
+    }
+}
+
+/// The paper's independent PID loop per winch, on the payload-to-winch distance:
+/// l_u = l_u0 + payout + k_p (L_d − L) + k_d (L̇_d − L̇) + k_i ∫ (L_d − L) dt.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Controller {
+    /// Internal controller on (its correction adds to the winch payout input).
+    pub enabled: bool,
+    /// Proportional gain k_p [-].
+    pub kp: f64,
+    /// Integral gain k_i [1/s].
+    pub ki: f64,
+    /// Derivative gain k_d [s].
+    pub kd: f64,
+}
+
+impl Default for Controller {
+    fn default() -> Self {
+        Self { enabled: true, kp: 5.0, ki: 5.0, kd: 2.0 }
+    }
+}
+
+impl Controller {
+    /// The paper's scenario-B gains (k_d = 4 s, k_p = 1, k_i = 1 1/s).
+    pub fn scenario_b() -> Self {
+        Self { enabled: true, kp: 1.0, ki: 1.0, kd: 4.0 }
+    }
+    /// Validates the tunable gains.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        finite("controller.kp", self.kp)?;
+        finite("controller.ki", self.ki)?;
+        finite("controller.kd", self.kd)
+    }
+}
+
+/// Integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Method {
+    /// The paper's classical fourth-order Runge–Kutta, fixed step.
+    #[default]
+    Rk4,
+}
+
+/// Integrator settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Solver {
+    /// Scheme.
+    pub method: Method,
+    /// Fixed internal step [s] (the paper's 1 ms).
+    pub step_s: f64,
+}
+
+impl Default for Solver {
+    fn default() -> Self {
+        Self { method: Method::Rk4, step_s: 1e-3 }
+    }
+}
+
+impl Solver {
+    fn validate(&self) -> Result<(), ParamError> {
+        positive("solver.step_s", self.step_s)?;
+        if self.step_s > 0.1 {
+            return Err(err("solver.step_s", format!("at most 0.1 s, got {}", self.step_s)));
+        }
+        Ok(())
+    }
+}
+
+/// Everything that defines one simulation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Params {
+    /// Antenna layout and mesh.
+    pub geometry: Geometry,
+    /// Tether rope.
+    pub tether: Rope,
+    /// Leash rope.
+    pub leash: Rope,
+    /// The receiver sphere at the confluence point.
+    pub payload: Sphere,
+    /// The aerostat sphere at the top of the leash.
+    pub aerostat: Sphere,
+    /// Gravity and air.
+    pub environment: Environment,
+    /// Mean wind.
+    pub wind: Wind,
+    /// Gusts.
+    pub turbulence: Turbulence,
+    /// Winch PID.
+    pub controller: Controller,
+    /// Integrator.
+    pub solver: Solver,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            geometry: Geometry::default(),
+            tether: Rope::default(),
+            leash: Rope::default(),
+            payload: Sphere::payload(),
+            aerostat: Sphere::aerostat(),
+            environment: Environment::default(),
+            wind: Wind::default(),
+            turbulence: Turbulence::default(),
+            controller: Controller::default(),
+            solver: Solver::default(),
+        }
+    }
+}
+
+impl Params {
+    /// The paper's scenario A: zenith 0, wind 10 m/s toward azimuth 0 from t = 5 s,
+    /// gains k_d = 2 s, k_p = 5, k_i = 5 1/s.
+    pub fn scenario_a() -> Self {
+        Self::default()
+    }
+    /// The paper's scenario B: zenith 60°, same wind, gains lowered to
+    /// k_d = 4 s, k_p = 1, k_i = 1 1/s.
+    pub fn scenario_b() -> Self {
+        let mut p = Self::default();
+        p.geometry.zenith_deg = 60.0;
+        p.controller = Controller::scenario_b();
+        p
+    }
+
+    /// Checks every value for NaN, sign and range; the first problem found is returned.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.geometry.validate()?;
+        self.tether.validate("tether")?;
+        self.leash.validate("leash")?;
+        self.payload.validate("payload")?;
+        self.aerostat.validate("aerostat")?;
+        self.environment.validate()?;
+        self.wind.validate()?;
+        self.turbulence.validate()?;
+        self.controller.validate()?;
+        self.solver.validate()?;
+        let g = self.environment.gravity_m_s2;
+        let weight = (self.payload.mass_kg + self.aerostat.mass_kg) * g;
+        if self.aerostat.buoyancy_n + self.payload.buoyancy_n <= weight {
+            return Err(err(
+                "aerostat.buoyancy_n",
+                format!("the lift must exceed the weight of the spheres ({weight:.0} N) to keep the tethers taut"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Reads a scenario from JSON (missing fields take their defaults) and validates it.
+    pub fn from_json(text: &str) -> Result<Self, String> {
+        let p: Params = serde_json::from_str(text).map_err(|e| format!("scenario file: {e}"))?;
+        p.validate().map_err(|e| e.to_string())?;
+        Ok(p)
+    }
+
+    /// Writes the scenario as pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("params serialise")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_round_trip_through_json() {
+        let p = Params::default();
+        p.validate().unwrap();
+        assert_eq!(Params::from_json(&p.to_json()).unwrap(), p);
+        Params::scenario_b().validate().unwrap();
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let mut p = Params::default();
+        p.geometry.zenith_deg = 95.0;
+        assert_eq!(p.validate().unwrap_err().name, "geometry.zenith_deg");
+        let mut p = Params::default();
+        p.geometry.leash_length_m = -1.0;
+        assert_eq!(p.validate().unwrap_err().name, "geometry.leash_length_m");
+        let mut p = Params::default();
+        p.geometry.tether_elements = 0;
+        assert_eq!(p.validate().unwrap_err().name, "geometry.tether_elements");
+        let mut p = Params::default();
+        p.tether.youngs_modulus_pa = f64::NAN;
+        assert_eq!(p.validate().unwrap_err().name, "tether.youngs_modulus_pa");
+        let mut p = Params::default();
+        p.aerostat.buoyancy_n = 1000.0;
+        assert_eq!(p.validate().unwrap_err().name, "aerostat.buoyancy_n");
+    }
+
+    #[test]
+    fn missing_fields_take_defaults() {
+        let p = Params::from_json(r#"{"geometry": {"zenith_deg": 30.0}}"#).unwrap();
+        assert_eq!(p.geometry.zenith_deg, 30.0);
+        assert_eq!(p.geometry.tether_elements, 10);
+    }
+}

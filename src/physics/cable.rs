@@ -1,0 +1,193 @@
+//! A cable (tether or leash) as a chain of straight lumped-mass elements
+//! (paper eqs. 3, 7, 8, 9, 10, 12).
+//!
+//! Each element carries a linear elastic tension T = EA·ε (zero when slack),
+//! internal damping C_v·l̇ on its rate of stretch, aerodynamic drag from the
+//! loading functions f_p, f_q using the mean of its two end nodes' relative air
+//! velocities, and its weight; half of the drag and the weight go to each end
+//! node. The cable's total unstretched length is set from outside (the winch);
+//! it is spread over the elements in fixed proportions, so a payout of tens of
+//! metres never drives one element to zero length.
+
+use crate::params::Rope;
+use crate::physics::loading;
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Properties of one element, derived once from its rope.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ElementProps {
+    /// Axial stiffness EA [N].
+    pub ea_n: f64,
+    /// Damping coefficient C_v [N·s/m] on the rate of stretch.
+    pub damping_n_s_m: f64,
+    /// Mass per unstretched length μ [kg/m].
+    pub mass_per_length_kg_m: f64,
+    /// ½ ρ C_d d_c [kg/m²]: drag per unit length per (m/s)².
+    pub drag_factor_kg_m2: f64,
+}
+
+impl ElementProps {
+    /// Element properties of `rope` in air of density `air_density` [kg/m³].
+    pub fn from_rope(rope: &Rope, air_density: f64) -> Self {
+        Self {
+            ea_n: rope.axial_stiffness_n(),
+            damping_n_s_m: rope.damping_n_s_m(),
+            mass_per_length_kg_m: rope.mass_per_length_kg_m(),
+            drag_factor_kg_m2: 0.5 * air_density * rope.drag_coefficient * rope.diameter_m,
+        }
+    }
+}
+
+/// Tension of an element [N]: EA·ε + C_v·l̇ when stretched, never compressive.
+#[inline]
+pub fn tension(props: &ElementProps, length_m: f64, unstretched_m: f64, stretch_rate_m_s: f64) -> f64 {
+    if length_m <= unstretched_m {
+        return 0.0;
+    }
+    let t = props.ea_n * (length_m - unstretched_m) / unstretched_m + props.damping_n_s_m * stretch_rate_m_s;
+    t.max(0.0)
+}
+
+/// Aerodynamic drag on a whole element [N] (paper eq. 9): `axis` is the unit
+/// tangent, `rel` the air's velocity relative to the element's centre. Normal
+/// drag acts along the normal part of `rel`, tangential drag along its
+/// tangential part.
+#[inline]
+pub fn drag(props: &ElementProps, unstretched_m: f64, axis: &Vector3<f64>, rel: &Vector3<f64>) -> Vector3<f64> {
+    let speed2 = rel.norm_squared();
+    if speed2 == 0.0 || props.drag_factor_kg_m2 == 0.0 {
+        return Vector3::zeros();
+    }
+    let speed = speed2.sqrt();
+    let along = rel.dot(axis);
+    let normal = rel - axis * along;
+    let normal_speed = normal.norm();
+    let (cos_eta, sin_eta) = (along.abs() / speed, normal_speed / speed);
+    let k = props.drag_factor_kg_m2 * unstretched_m * speed2;
+    let mut d = Vector3::zeros();
+    if normal_speed > 1e-12 * speed {
+        d += normal * (k * loading::normal_from_cos_sin(cos_eta, sin_eta) / normal_speed);
+    }
+    let eta = sin_eta.atan2(cos_eta);
+    d += axis * (k * loading::tangential(eta) * along.signum());
+    d
+}
+
+/// One cable: its nodes (global indices), element properties and how its total
+/// unstretched length is shared among the elements.
+#[derive(Debug, Clone)]
+pub struct Cable {
+    /// Global node indices, from end A (`nodes[0]`) to end B; one more than elements.
+    pub nodes: Vec<usize>,
+    /// Per-element properties.
+    pub props: Vec<ElementProps>,
+    /// Share of the total unstretched length held by each element (sums to 1).
+    pub share: Vec<f64>,
+    /// Current total unstretched length [m].
+    pub length_m: f64,
+    /// Tension of each element at the last force evaluation [N].
+    pub tension_n: Vec<f64>,
+}
+
+impl Cable {
+    /// A uniform cable of `elements` equal elements of `props`, through `nodes`.
+    pub fn uniform(nodes: Vec<usize>, props: ElementProps, length_m: f64) -> Self {
+        let n = nodes.len() - 1;
+        assert!(n >= 1, "a cable needs at least one element");
+        Self { nodes, props: vec![props; n], share: vec![1.0 / n as f64; n], length_m, tension_n: vec![0.0; n] }
+    }
+
+    /// Number of elements.
+    pub fn elements(&self) -> usize {
+        self.props.len()
+    }
+
+    /// Unstretched length of element `e` [m].
+    #[inline]
+    pub fn element_length_m(&self, e: usize) -> f64 {
+        self.share[e] * self.length_m
+    }
+
+    /// Adds half of each element's mass to each of its end nodes [kg].
+    pub fn add_node_masses(&self, mass_kg: &mut [f64]) {
+        for e in 0..self.elements() {
+            let half = 0.5 * self.props[e].mass_per_length_kg_m * self.element_length_m(e);
+            mass_kg[self.nodes[e]] += half;
+            mass_kg[self.nodes[e + 1]] += half;
+        }
+    }
+
+    /// Adds the elastic, damping and drag forces of every element to `force`
+    /// (indexed by global node) and records the tensions. `air` is the air
+    /// velocity at each node.
+    pub fn add_forces(&mut self, pos: &[Vector3<f64>], vel: &[Vector3<f64>], air: &[Vector3<f64>], force: &mut [Vector3<f64>]) {
+        for e in 0..self.elements() {
+            let (a, b) = (self.nodes[e], self.nodes[e + 1]);
+            let lu = self.element_length_m(e);
+            let p = &self.props[e];
+            let dx = pos[b] - pos[a];
+            let l = dx.norm();
+            let axis = if l > 0.0 { dx / l } else { Vector3::z() };
+            let stretch_rate = (vel[b] - vel[a]).dot(&axis);
+            let t = tension(p, l, lu, stretch_rate);
+            self.tension_n[e] = t;
+            let rel = 0.5 * ((air[a] - vel[a]) + (air[b] - vel[b]));
+            let half_drag = 0.5 * drag(p, lu, &axis, &rel);
+            force[a] += axis * t + half_drag;
+            force[b] += -axis * t + half_drag;
+        }
+    }
+
+    /// Elastic energy ½ EA (l − l_u)² / l_u of the stretched elements [J].
+    pub fn elastic_energy_j(&self, pos: &[Vector3<f64>]) -> f64 {
+        (0..self.elements())
+            .map(|e| {
+                let lu = self.element_length_m(e);
+                let l = (pos[self.nodes[e + 1]] - pos[self.nodes[e]]).norm();
+                if l > lu { 0.5 * self.props[e].ea_n * (l - lu).powi(2) / lu } else { 0.0 }
+            })
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn props() -> ElementProps {
+        ElementProps::from_rope(&Rope::default(), 1.225)
+    }
+
+    #[test]
+    fn slack_element_carries_no_tension() {
+        assert_eq!(tension(&props(), 9.9, 10.0, 5.0), 0.0);
+        let p = props();
+        let t = tension(&p, 10.01, 10.0, 0.0);
+        assert!((t - p.ea_n * 0.001).abs() < 1e-6 * t);
+    }
+
+    #[test]
+    fn cross_flow_drag_is_full_normal_drag() {
+        let p = props();
+        let axis = Vector3::z();
+        let rel = Vector3::new(10.0, 0.0, 0.0);
+        let d = drag(&p, 100.0, &axis, &rel);
+        // f_p(π/2) = 1: D = ½ ρ C_d d l |v|² along the flow; f_q(π/2) ≈ −6.8e-5 along the axis.
+        let expect = 0.5 * 1.225 * 1.2 * 0.0185 * 100.0 * 100.0;
+        assert!((d.x - expect).abs() < 1e-9 * expect);
+        assert!(d.y.abs() < 1e-12);
+        assert!(d.z.abs() < 1e-3 * expect);
+    }
+
+    #[test]
+    fn axial_flow_drag_is_tangential_only() {
+        let p = props();
+        let axis = Vector3::z();
+        let rel = Vector3::new(0.0, 0.0, -10.0);
+        let d = drag(&p, 100.0, &axis, &rel);
+        let expect = 0.5 * 1.225 * 1.2 * 0.0185 * 100.0 * 100.0 * 0.02008;
+        assert!(d.x.abs() < 1e-12 && d.y.abs() < 1e-12);
+        assert!((d.z + expect).abs() < 1e-9 * expect, "{d}");
+    }
+}

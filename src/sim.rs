@@ -1,0 +1,288 @@
+//! The simulator: the antenna's system, an integrator and the clock. It
+//! sub-steps to any requested time, re-samples the held gusts on their own
+//! schedule, guards against divergence, and computes the outputs. No FFI here.
+
+use crate::integrate::{Integrator, Rk4};
+use crate::lar::{self, AEROSTAT, PAYLOAD};
+use crate::params::{Controller, Params, Wind};
+use crate::system::{System, node};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+/// Why an advance stopped early.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimError {
+    /// The requested time is not finite or lies in the past.
+    BadTime(String),
+    /// The state became non-finite or absurd; the simulator is left at the
+    /// last good state, at time `last_good_s`.
+    Diverged {
+        /// Time of the last good state [s].
+        last_good_s: f64,
+    },
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimError::BadTime(s) => write!(f, "{s}"),
+            SimError::Diverged { last_good_s } => {
+                write!(f, "the simulation diverged after t = {last_good_s} s (state not finite); check the gains and the solver step")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+/// Everything that changes during a run: enough to roll back and re-step bit
+/// for bit, and small enough to copy at every communication step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimState {
+    /// Simulation time [s].
+    pub t: f64,
+    /// ODE state (positions, velocities, controller integrals).
+    pub y: Vec<f64>,
+    /// Held gust velocities over local mean speed per node.
+    pub gust_hold: Vec<[f64; 3]>,
+    /// Time of the next gust re-sample [s].
+    pub next_gust_s: f64,
+    /// Winch payout inputs [m].
+    pub payout_m: Vec<f64>,
+    /// Tunable wind.
+    pub wind: Wind,
+    /// Tunable controller.
+    pub controller: Controller,
+}
+
+/// The quantities a user reads after a step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outputs {
+    /// Payload position [m].
+    pub payload_m: Vector3<f64>,
+    /// Payload velocity [m/s].
+    pub payload_velocity_m_s: Vector3<f64>,
+    /// In-plane (focal-plane) error magnitude |e − (e·n) n| [m].
+    pub focal_plane_error_m: f64,
+    /// Out-of-plane error e·n along the hemisphere normal [m].
+    pub out_of_plane_error_m: f64,
+    /// Tension at the winch end of every tether [N].
+    pub winch_tension_n: Vec<f64>,
+    /// Current unstretched length of every tether [m].
+    pub tether_length_m: Vec<f64>,
+    /// Payload-to-winch distance of every tether [m].
+    pub winch_distance_m: Vec<f64>,
+    /// Aerostat position [m].
+    pub aerostat_m: Vector3<f64>,
+    /// Tension of the leash's bottom element, at the payload [N].
+    pub leash_tension_n: f64,
+}
+
+/// Focal-plane decomposition of the payload error: (in-plane magnitude,
+/// out-of-plane component) for position `p`, target `p_d` and unit normal `n`.
+pub fn focal_plane_error(p: &Vector3<f64>, p_d: &Vector3<f64>, n: &Vector3<f64>) -> (f64, f64) {
+    let e = p - p_d;
+    let out = e.dot(n);
+    ((e - n * out).norm(), out)
+}
+
+/// A running simulation of the antenna.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    params: Params,
+    system: System,
+    leash: usize,
+    integrator: Rk4,
+    state: SimState,
+    initial: SimState,
+    y_good: Vec<f64>,
+    scratch: Vec<f64>,
+    p_d: Vector3<f64>,
+    normal: Vector3<f64>,
+}
+
+impl Simulator {
+    /// Builds the antenna of `params` at rest at its equilibrium, t = 0.
+    pub fn new(params: Params) -> Result<Self, String> {
+        let antenna = lar::build(&params)?;
+        let dim = antenna.y0.len();
+        let n = antenna.system.n_nodes();
+        let p_d = Vector3::from(params.geometry.desired_payload_position());
+        let state = SimState {
+            t: 0.0,
+            y: antenna.y0,
+            gust_hold: vec![[0.0; 3]; n],
+            next_gust_s: 0.0,
+            payout_m: vec![0.0; params.geometry.tethers],
+            wind: params.wind.clone(),
+            controller: params.controller.clone(),
+        };
+        Ok(Self {
+            system: antenna.system,
+            leash: antenna.leash,
+            integrator: Rk4::new(dim),
+            initial: state.clone(),
+            y_good: vec![0.0; dim],
+            scratch: vec![0.0; dim],
+            normal: p_d / p_d.norm(),
+            p_d,
+            state,
+            params,
+        })
+    }
+
+    /// The parameters it was built from (tunables as at construction).
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Current simulation time [s].
+    pub fn time(&self) -> f64 {
+        self.state.t
+    }
+
+    /// Desired payload position p_d [m].
+    pub fn desired_payload(&self) -> Vector3<f64> {
+        self.p_d
+    }
+
+    /// The assembled system (read-only).
+    pub fn system(&self) -> &System {
+        &self.system
+    }
+
+    /// The current state.
+    pub fn state(&self) -> &SimState {
+        &self.state
+    }
+
+    /// Number of tethers.
+    pub fn tethers(&self) -> usize {
+        self.system.winches.len()
+    }
+
+    /// Sets the payout of winch `j` (0-based) [m]: unstretched length paid out since
+    /// the equilibrium, positive lengthens. Rejects NaN and payouts that would
+    /// shorten a tether below 5 % of its initial length.
+    pub fn set_payout(&mut self, j: usize, payout_m: f64) -> Result<(), String> {
+        let w = self.system.winches.get(j).ok_or_else(|| format!("no winch {}", j + 1))?;
+        if !payout_m.is_finite() {
+            return Err(format!("winch{}.payout must be finite, got {payout_m}", j + 1));
+        }
+        let min = -(1.0 - self.system.min_length_fraction) * w.base_length_m;
+        if payout_m <= min {
+            return Err(format!("winch{}.payout = {payout_m} m would shorten the tether below {:.1} m", j + 1, -min));
+        }
+        self.state.payout_m[j] = payout_m;
+        Ok(())
+    }
+
+    /// Changes the wind (tunable between steps).
+    pub fn set_wind(&mut self, wind: Wind) -> Result<(), String> {
+        wind.validate().map_err(|e| e.to_string())?;
+        self.state.wind = wind;
+        Ok(())
+    }
+
+    /// Changes the controller gains or switch (tunable between steps).
+    pub fn set_controller(&mut self, c: Controller) -> Result<(), String> {
+        c.validate().map_err(|e| e.to_string())?;
+        self.state.controller = c;
+        Ok(())
+    }
+
+    /// Pushes the state's inputs and tunables into the system.
+    fn load_inputs(&mut self) {
+        for (w, &p) in self.system.winches.iter_mut().zip(&self.state.payout_m) {
+            w.payout_m = p;
+        }
+        self.system.wind.clone_from(&self.state.wind);
+        self.system.controller.clone_from(&self.state.controller);
+        self.system.gust_hold.copy_from_slice(&self.state.gust_hold);
+    }
+
+    /// Integrates to time `t_end` [s] with fixed steps of `solver.step_s`, the last
+    /// one shortened so the run ends exactly at `t_end`.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<(), SimError> {
+        if !t_end.is_finite() || t_end < self.state.t {
+            return Err(SimError::BadTime(format!("cannot advance from t = {} s to t = {t_end} s", self.state.t)));
+        }
+        self.load_inputs();
+        let dt = self.params.solver.step_s;
+        let gust_dt = self.params.turbulence.sample_interval_s;
+        let eps = 1e-12 * t_end.abs().max(1.0);
+        let mut t = self.state.t;
+        while t_end - t > eps {
+            let h = if t_end - t < dt * (1.0 + 1e-9) { t_end - t } else { dt };
+            if self.system.gusts.is_some() && t >= self.state.next_gust_s - eps {
+                self.system.sample_gusts(t, &self.state.y);
+                self.state.next_gust_s = ((t / gust_dt + 1e-9).floor() + 1.0) * gust_dt;
+            }
+            self.y_good.copy_from_slice(&self.state.y);
+            self.integrator.step(&mut self.system, t, h, &mut self.state.y);
+            if !self.state_is_sane() {
+                self.state.y.copy_from_slice(&self.y_good);
+                self.state.t = t;
+                self.state.gust_hold.copy_from_slice(&self.system.gust_hold);
+                return Err(SimError::Diverged { last_good_s: t });
+            }
+            t += h;
+        }
+        self.state.t = t_end;
+        self.state.gust_hold.copy_from_slice(&self.system.gust_hold);
+        Ok(())
+    }
+
+    /// Finite, and no node farther than 100 km from the origin.
+    fn state_is_sane(&self) -> bool {
+        let np = 3 * self.system.n_free;
+        self.state.y.iter().all(|v| v.is_finite()) && self.state.y[..np].iter().all(|v| v.abs() < 1e5)
+    }
+
+    /// Returns to the post-construction state.
+    pub fn reset(&mut self) {
+        self.state.clone_from(&self.initial);
+    }
+
+    /// Replaces the dynamic state (a rollback); rejects a state of another shape.
+    pub fn restore(&mut self, s: &SimState) -> Result<(), String> {
+        if s.y.len() != self.state.y.len() || s.gust_hold.len() != self.state.gust_hold.len() || s.payout_m.len() != self.state.payout_m.len() {
+            return Err("the state belongs to a model of another size".into());
+        }
+        if !s.t.is_finite() || s.y.iter().any(|v| !v.is_finite()) {
+            return Err("the state holds non-finite values".into());
+        }
+        s.wind.validate().map_err(|e| e.to_string())?;
+        s.controller.validate().map_err(|e| e.to_string())?;
+        self.state.clone_from(s);
+        Ok(())
+    }
+
+    /// The outputs at the current state.
+    pub fn outputs(&mut self) -> Outputs {
+        self.load_inputs();
+        self.system.observe(self.state.t, &self.state.y, &mut self.scratch);
+        let y = &self.state.y;
+        let np = 3 * self.system.n_free;
+        let p = node(y, PAYLOAD);
+        let v = Vector3::new(y[np], y[np + 1], y[np + 2]);
+        let (fp, oop) = focal_plane_error(&p, &self.p_d, &self.normal);
+        let winches = &self.system.winches;
+        Outputs {
+            payload_m: p,
+            payload_velocity_m_s: v,
+            focal_plane_error_m: fp,
+            out_of_plane_error_m: oop,
+            winch_tension_n: winches.iter().map(|w| self.system.cables[w.cable].tension_n[0]).collect(),
+            tether_length_m: winches.iter().map(|w| self.system.cables[w.cable].length_m).collect(),
+            winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
+            aerostat_m: node(y, AEROSTAT),
+            leash_tension_n: self.system.cables[self.leash].tension_n[0],
+        }
+    }
+
+    /// Positions of every node, fixed winch nodes included [m].
+    pub fn node_positions(&self) -> Vec<Vector3<f64>> {
+        self.system.node_positions(&self.state.y)
+    }
+}

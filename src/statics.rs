@@ -1,0 +1,257 @@
+//! Static equilibrium of the lumped-mass model in still air: the initial state.
+//!
+//! A single cable between two fixed ends is solved exactly, for the lumped
+//! model, by shooting: guess the tension (H, V) of the bottom element, march
+//! node by node up the cable (each internal node's balance gives the next
+//! element's tension; each element's stretched length follows from its
+//! tension), and correct (H, V) by Newton until the top node lands on the
+//! target. The whole antenna is then solved for the tethers' unstretched
+//! lengths that balance the payload at its desired position, with the leash
+//! hanging vertically above it.
+
+use crate::params::Params;
+use crate::physics::cable::ElementProps;
+use nalgebra::{DMatrix, DVector, Vector3};
+
+/// The static shape of one cable between two fixed ends.
+#[derive(Debug, Clone)]
+pub struct HangingCable {
+    /// Node positions from the bottom end to the top end [m].
+    pub positions: Vec<Vector3<f64>>,
+    /// Tension of each element, bottom first [N].
+    pub tension_n: Vec<f64>,
+    /// Force of the top element on the top node [N] (its weight share excluded).
+    pub pull_on_top_n: Vector3<f64>,
+}
+
+/// A failed static solve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticsError(pub String);
+
+impl std::fmt::Display for StaticsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "static equilibrium: {}", self.0)
+    }
+}
+
+impl std::error::Error for StaticsError {}
+
+/// Marches up the cable from tension (h, v) of the bottom element; returns the
+/// top node's (horizontal, vertical) offset from the bottom.
+fn march(props: &[ElementProps], lengths: &[f64], g: f64, h: f64, v: f64, mut visit: impl FnMut(usize, f64, f64, f64)) -> (f64, f64) {
+    let (mut x, mut z, mut tz) = (0.0, 0.0, v);
+    let n = props.len();
+    for k in 0..n {
+        let t = h.hypot(tz);
+        let l = lengths[k] * (1.0 + t / props[k].ea_n);
+        x += l * h / t;
+        z += l * tz / t;
+        visit(k, x, z, t);
+        if k + 1 < n {
+            tz += 0.5 * g * (props[k].mass_per_length_kg_m * lengths[k] + props[k + 1].mass_per_length_kg_m * lengths[k + 1]);
+        }
+    }
+    (x, z)
+}
+
+/// Solves the static shape of a cable of elements `props` with unstretched
+/// lengths `lengths` [m], hanging in gravity `g` between `bottom` and `top`
+/// (the top must not lie straight above the bottom).
+pub fn hang(props: &[ElementProps], lengths: &[f64], bottom: Vector3<f64>, top: Vector3<f64>, g: f64) -> Result<HangingCable, StaticsError> {
+    let n = props.len();
+    assert_eq!(n, lengths.len());
+    let d = top - bottom;
+    let span = d.x.hypot(d.y);
+    if span < 1e-9 {
+        return Err(StaticsError("a tether end lies straight above the other".into()));
+    }
+    let e_h = Vector3::new(d.x / span, d.y / span, 0.0);
+    let rise = d.z;
+    let chord = span.hypot(rise);
+    let s: f64 = lengths.iter().sum();
+    let weight: f64 = props.iter().zip(lengths).map(|(p, l)| p.mass_per_length_kg_m * l * g).sum();
+    let ea = props[0].ea_n;
+    // Initial guess: a straight stretched chord, or a parabola for a slack one.
+    let (mut h, mut v) = if s < chord {
+        let t = ea * (chord / s - 1.0);
+        (t * span / chord, t * rise / chord - 0.5 * weight)
+    } else {
+        let sag = (3.0 * chord * (s - chord) / 8.0).sqrt().max(1e-3 * chord);
+        let h = (weight / s) * span * span / (8.0 * sag);
+        (h, h * rise / span - 0.5 * weight)
+    };
+    let resid = |h: f64, v: f64| {
+        let (x, z) = march(props, lengths, g, h, v, |_, _, _, _| {});
+        (x - span, z - rise)
+    };
+    let tol = 1e-10 * chord.max(1.0);
+    let mut r = resid(h, v);
+    for _ in 0..200 {
+        let norm = r.0.hypot(r.1);
+        if norm < tol {
+            break;
+        }
+        let scale = h.abs().max(v.abs()).max(1.0);
+        let eps = 1e-7 * scale;
+        let rh = resid(h + eps, v);
+        let rv = resid(h, v + eps);
+        let (j11, j21) = ((rh.0 - r.0) / eps, (rh.1 - r.1) / eps);
+        let (j12, j22) = ((rv.0 - r.0) / eps, (rv.1 - r.1) / eps);
+        let det = j11 * j22 - j12 * j21;
+        if !det.is_finite() || det == 0.0 {
+            return Err(StaticsError("singular Jacobian in the cable shooting".into()));
+        }
+        let dh = -(j22 * r.0 - j12 * r.1) / det;
+        let dv = -(-j21 * r.0 + j11 * r.1) / det;
+        let mut step = 1.0;
+        loop {
+            let (hn, vn) = (h + step * dh, v + step * dv);
+            if hn > 0.0 {
+                let rn = resid(hn, vn);
+                if rn.0.hypot(rn.1) < norm || step < 1e-6 {
+                    h = hn;
+                    v = vn;
+                    r = rn;
+                    break;
+                }
+            }
+            step *= 0.5;
+            if step < 1e-12 {
+                return Err(StaticsError("cable shooting line search failed".into()));
+            }
+        }
+    }
+    if r.0.hypot(r.1) > 1e3 * tol {
+        return Err(StaticsError(format!("cable shooting did not converge (miss {:.3e} m)", r.0.hypot(r.1))));
+    }
+    let mut positions = vec![bottom; n + 1];
+    let mut tension_n = vec![0.0; n];
+    let mut top_dir = (0.0, 0.0);
+    march(props, lengths, g, h, v, |k, x, z, t| {
+        positions[k + 1] = bottom + e_h * x + Vector3::z() * z;
+        tension_n[k] = t;
+    });
+    // Tension vector of the top element, from the marched vertical component.
+    let tz_top = v + (0..n - 1)
+        .map(|k| 0.5 * g * (props[k].mass_per_length_kg_m * lengths[k] + props[k + 1].mass_per_length_kg_m * lengths[k + 1]))
+        .sum::<f64>();
+    top_dir.0 = h;
+    top_dir.1 = tz_top;
+    positions[n] = top; // land exactly on the target
+    let pull_on_top_n = -(e_h * top_dir.0 + Vector3::z() * top_dir.1);
+    Ok(HangingCable { positions, tension_n, pull_on_top_n })
+}
+
+/// The antenna at rest: tether lengths and every node's position.
+#[derive(Debug, Clone)]
+pub struct Equilibrium {
+    /// Payload position (= the desired one) [m].
+    pub payload: Vector3<f64>,
+    /// Unstretched length of each tether [m].
+    pub tether_length_m: Vec<f64>,
+    /// Static shape of each tether, winch first.
+    pub tethers: Vec<HangingCable>,
+    /// Leash node positions, payload first, aerostat last [m].
+    pub leash_positions: Vec<Vector3<f64>>,
+    /// Leash element tensions, bottom first [N].
+    pub leash_tension_n: Vec<f64>,
+}
+
+/// Finds the unstretched lengths of tethers from `winches` to `payload` whose
+/// pulls balance `up_force_n` (every other force on the payload node, the
+/// tethers' own half-element weights excluded). With more than three tethers
+/// the minimum-norm Newton correction from a straight-chord guess picks one
+/// of the many solutions.
+pub fn balance_tethers(
+    winches: &[Vector3<f64>],
+    payload: Vector3<f64>,
+    up_force_n: Vector3<f64>,
+    props: &[ElementProps],
+    g: f64,
+) -> Result<(Vec<f64>, Vec<HangingCable>), StaticsError> {
+    let n = props.len();
+    let nt = winches.len();
+    let mu_top = props[n - 1].mass_per_length_kg_m;
+    let ea = props[0].ea_n;
+    let share = 1.0 / n as f64;
+    // Straight-chord guess: tensions along the chords balancing the up force.
+    let dirs: Vec<Vector3<f64>> = winches.iter().map(|w| (w - payload).normalize()).collect();
+    let a = DMatrix::from_fn(3, nt, |r, c| dirs[c][r]);
+    let rhs = DVector::from_column_slice((-up_force_n).as_slice());
+    let aat = &a * a.transpose();
+    let t0 = a.transpose() * aat.lu().solve(&rhs).ok_or_else(|| StaticsError("winches are collinear with the payload".into()))?;
+    if t0.iter().any(|&t| t <= 0.0) {
+        return Err(StaticsError("this payload position cannot be held with every tether taut".into()));
+    }
+    let mut s: Vec<f64> = (0..nt).map(|j| (winches[j] - payload).norm() / (1.0 + t0[j] / ea)).collect();
+    let residual = |s: &[f64]| -> Result<(Vector3<f64>, Vec<HangingCable>), StaticsError> {
+        let mut f = up_force_n;
+        let mut shapes = Vec::with_capacity(nt);
+        for j in 0..nt {
+            let lengths = vec![s[j] * share; n];
+            let c = hang(props, &lengths, winches[j], payload, g)?;
+            f += c.pull_on_top_n - Vector3::z() * (0.5 * g * mu_top * s[j] * share);
+            shapes.push(c);
+        }
+        Ok((f, shapes))
+    };
+    let scale = up_force_n.norm().max(1.0);
+    for _ in 0..100 {
+        let (r, shapes) = residual(&s)?;
+        if r.norm() < 1e-9 * scale {
+            return Ok((s, shapes));
+        }
+        let mut jac = DMatrix::zeros(3, nt);
+        for j in 0..nt {
+            let eps = 1e-7 * s[j];
+            let mut sp = s.clone();
+            sp[j] += eps;
+            let (rp, _) = residual(&sp)?;
+            for k in 0..3 {
+                jac[(k, j)] = (rp[k] - r[k]) / eps;
+            }
+        }
+        let jjt = &jac * jac.transpose();
+        let y = jjt.lu().solve(&DVector::from_column_slice(r.as_slice())).ok_or_else(|| StaticsError("singular tether Jacobian".into()))?;
+        let ds = -(jac.transpose() * y);
+        // Damp steps that would change a length by more than 1 %.
+        let worst = (0..nt).map(|j| ds[j].abs() / s[j]).fold(0.0, f64::max);
+        let damp = if worst > 0.01 { 0.01 / worst } else { 1.0 };
+        for j in 0..nt {
+            s[j] += damp * ds[j];
+        }
+    }
+    Err(StaticsError("tether lengths did not converge".into()))
+}
+
+/// The equilibrium of the whole antenna of `params` in still air, with the
+/// payload at its desired position and the leash straight above it.
+pub fn equilibrium(params: &Params) -> Result<Equilibrium, StaticsError> {
+    let geo = &params.geometry;
+    let g = params.environment.gravity_m_s2;
+    let rho = params.environment.air_density_kg_m3;
+    let p = Vector3::from(geo.desired_payload_position());
+    // Leash, from the aerostat down: node balances give each element's tension.
+    let nl = geo.leash_elements;
+    let lp = ElementProps::from_rope(&params.leash, rho);
+    let ll = geo.leash_length_m / nl as f64;
+    let w_el = lp.mass_per_length_kg_m * ll * g;
+    let mut leash_tension_n = vec![0.0; nl];
+    leash_tension_n[nl - 1] = params.aerostat.buoyancy_n - g * params.aerostat.mass_kg - 0.5 * w_el;
+    for k in (0..nl - 1).rev() {
+        leash_tension_n[k] = leash_tension_n[k + 1] - w_el;
+    }
+    if leash_tension_n[0] <= 0.0 {
+        return Err(StaticsError("the aerostat cannot lift its leash".into()));
+    }
+    let mut leash_positions = vec![p; nl + 1];
+    for k in 0..nl {
+        leash_positions[k + 1] = leash_positions[k] + Vector3::z() * ll * (1.0 + leash_tension_n[k] / lp.ea_n);
+    }
+    let up = Vector3::z() * (leash_tension_n[0] + params.payload.buoyancy_n - g * (params.payload.mass_kg + 0.5 * lp.mass_per_length_kg_m * ll));
+    let tp = ElementProps::from_rope(&params.tether, rho);
+    let props = vec![tp; geo.tether_elements];
+    let winches: Vec<Vector3<f64>> = (0..geo.tethers).map(|j| Vector3::from(geo.winch_position(j))).collect();
+    let (tether_length_m, tethers) = balance_tethers(&winches, p, up, &props, g)?;
+    Ok(Equilibrium { payload: p, tether_length_m, tethers, leash_positions, leash_tension_n })
+}

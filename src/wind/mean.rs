@@ -1,0 +1,44 @@
+//! Mean wind: U = U_g (h/h_g)^α below the gradient height, U_g above it.
+
+use crate::params::Wind;
+
+/// Mean wind speed at height `h` [m] for a gradient speed `speed_m_s` (paper eq. 13).
+/// Zero at and below the ground.
+#[inline]
+pub fn speed_at(wind: &Wind, speed_m_s: f64, h: f64) -> f64 {
+    if h <= 0.0 || speed_m_s == 0.0 {
+        0.0
+    } else if h >= wind.gradient_height_m {
+        speed_m_s
+    } else {
+        speed_m_s * (h / wind.gradient_height_m).powf(wind.exponent)
+    }
+}
+
+/// Unit vector (x, y) along which the wind blows (toward azimuth `direction_deg`).
+pub fn direction(wind: &Wind) -> [f64; 2] {
+    let d = wind.direction_deg.to_radians();
+    [d.cos(), d.sin()]
+}
+
+/// Gradient speed in effect at time `t` [s]: zero before the onset.
+pub fn gradient_speed(wind: &Wind, t: f64) -> f64 {
+    if t < wind.onset_s { 0.0 } else { wind.speed_m_s }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn power_law_profile() {
+        let w = Wind::default();
+        assert_eq!(speed_at(&w, 10.0, 500.0), 10.0);
+        assert_eq!(speed_at(&w, 10.0, 700.0), 10.0);
+        assert!((speed_at(&w, 10.0, 250.0) - 10.0 * 0.5f64.powf(0.19)).abs() < 1e-12);
+        assert_eq!(speed_at(&w, 10.0, 0.0), 0.0);
+        assert_eq!(speed_at(&w, 10.0, -1.0), 0.0);
+        assert_eq!(gradient_speed(&w, 4.999), 0.0);
+        assert_eq!(gradient_speed(&w, 5.0), 10.0);
+    }
+}
