@@ -13,6 +13,7 @@
 #![warn(missing_docs)]
 
 pub mod control;
+pub mod fmi2;
 pub mod integrate;
 pub mod lar;
 pub mod params;

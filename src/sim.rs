@@ -165,14 +165,7 @@ impl Simulator {
     /// the equilibrium, positive lengthens. Rejects NaN and payouts that would
     /// shorten a tether below 5 % of its initial length.
     pub fn set_payout(&mut self, j: usize, payout_m: f64) -> Result<(), String> {
-        let w = self.system.winches.get(j).ok_or_else(|| format!("no winch {}", j + 1))?;
-        if !payout_m.is_finite() {
-            return Err(format!("winch{}.payout must be finite, got {payout_m}", j + 1));
-        }
-        let min = -(1.0 - self.system.min_length_fraction) * w.base_length_m;
-        if payout_m <= min {
-            return Err(format!("winch{}.payout = {payout_m} m would shorten the tether below {:.1} m", j + 1, -min));
-        }
+        self.check_payout(j, payout_m)?;
         self.state.payout_m[j] = payout_m;
         Ok(())
     }
@@ -237,6 +230,35 @@ impl Simulator {
     fn state_is_sane(&self) -> bool {
         let np = 3 * self.system.n_free;
         self.state.y.iter().all(|v| v.is_finite()) && self.state.y[..np].iter().all(|v| v.abs() < 1e5)
+    }
+
+    /// Starts the clock at `t0` [s] instead of 0 (before any step).
+    pub fn start_at(&mut self, t0: f64) {
+        self.state.t = t0;
+        self.state.next_gust_s = t0;
+        self.initial.clone_from(&self.state);
+    }
+
+    /// True when `p` differs from the construction parameters only in the
+    /// tunables (wind, controller), which [`SimState`] carries.
+    pub fn same_structure(&self, p: &Params) -> bool {
+        let mut q = p.clone();
+        q.wind.clone_from(&self.params.wind);
+        q.controller.clone_from(&self.params.controller);
+        q == self.params
+    }
+
+    /// Checks a payout for winch `j` without applying it.
+    pub fn check_payout(&self, j: usize, payout_m: f64) -> Result<(), String> {
+        let w = self.system.winches.get(j).ok_or_else(|| format!("no winch {}", j + 1))?;
+        if !payout_m.is_finite() {
+            return Err(format!("winch{}.payout must be finite, got {payout_m}", j + 1));
+        }
+        let min = -(1.0 - self.system.min_length_fraction) * w.base_length_m;
+        if payout_m <= min {
+            return Err(format!("winch{}.payout = {payout_m} m would shorten the tether below {:.1} m", j + 1, w.base_length_m + min));
+        }
+        Ok(())
     }
 
     /// Returns to the post-construction state.

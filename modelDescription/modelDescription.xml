@@ -1,0 +1,285 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="TetheredAerostat" guid="{1ce31413-c551-038d-fbdf-62bbcb60b272}" description="Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)" version="0.1.0" generationTool="tethered_aerostat 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="TetheredAerostat" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="N">
+      <BaseUnit kg="1" m="1" s="-2"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="deg">
+      <BaseUnit rad="1" factor="0.017453292519943295"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="Pa.s">
+      <BaseUnit kg="1" m="-1" s="-1"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="Calls that return fmi2Error or fmi2Fatal"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning or fmi2Discard"/>
+    <Category name="logEvents" description="Life-cycle events: instantiation, initialisation, reset, state changes"/>
+    <Category name="logAll" description="Every call"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="60" stepSize="0.01"/>
+  <ModelVariables>
+    <ScalarVariable name="winch1.payout" valueReference="0" description="Unstretched tether length paid out by the winch since the initial equilibrium (positive lengthens)" causality="input" variability="continuous">
+      <Real start="0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch2.payout" valueReference="1" description="Unstretched tether length paid out by the winch since the initial equilibrium (positive lengthens)" causality="input" variability="continuous">
+      <Real start="0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch3.payout" valueReference="2" description="Unstretched tether length paid out by the winch since the initial equilibrium (positive lengthens)" causality="input" variability="continuous">
+      <Real start="0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.x" valueReference="3" description="Payload (receiver) position, X (toward winch 1)" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.y" valueReference="4" description="Payload position, Y" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.z" valueReference="5" description="Payload position, Z (up)" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.vx" valueReference="6" description="Payload velocity, X" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.vy" valueReference="7" description="Payload velocity, Y" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.vz" valueReference="8" description="Payload velocity, Z" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="error.focal_plane" valueReference="9" description="Magnitude of the payload error in the focal plane (tangent to the hemisphere at the desired position)" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="error.out_of_plane" valueReference="10" description="Payload error along the hemisphere normal (signed, positive outward)" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch1.tension" valueReference="11" description="Tether 1 tension at the winch end (the load on the winch)" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch2.tension" valueReference="12" description="Tether 2 tension at the winch end" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch3.tension" valueReference="13" description="Tether 3 tension at the winch end" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch1.length" valueReference="14" description="Tether 1 current unstretched length" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch2.length" valueReference="15" description="Tether 2 current unstretched length" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch3.length" valueReference="16" description="Tether 3 current unstretched length" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch1.distance" valueReference="17" description="Distance from winch 1 to the payload" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch2.distance" valueReference="18" description="Distance from winch 2 to the payload" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="winch3.distance" valueReference="19" description="Distance from winch 3 to the payload" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="aerostat.x" valueReference="20" description="Aerostat position, X" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="aerostat.y" valueReference="21" description="Aerostat position, Y" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="aerostat.z" valueReference="22" description="Aerostat position, Z" causality="output" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="leash.tension" valueReference="23" description="Leash tension at the payload end" causality="output" variability="continuous">
+      <Real unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.zenith" valueReference="24" description="Desired payload zenith angle, 0 to below 90" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.azimuth" valueReference="25" description="Desired payload azimuth angle" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind.speed" valueReference="26" description="Mean wind speed U_g at and above the gradient height" causality="parameter" variability="tunable" initial="exact">
+      <Real start="10.0" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind.direction" valueReference="27" description="Azimuth the wind blows toward (0: toward +X, winch 1)" causality="parameter" variability="tunable" initial="exact">
+      <Real start="0.0" unit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind.onset" valueReference="28" description="Time at which the wind and gusts switch on" causality="parameter" variability="tunable" initial="exact">
+      <Real start="5.0" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind.exponent" valueReference="29" description="Power-law exponent alpha of the mean profile" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.19"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind.gradient_height" valueReference="30" description="Gradient height h_g of the mean profile" causality="parameter" variability="fixed" initial="exact">
+      <Real start="500.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="turbulence.enabled" valueReference="31" description="Von Karman gusts on or off" causality="parameter" variability="fixed" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="turbulence.seed" valueReference="32" description="Seed of the gust field (same seed, same gusts), 0 or more" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="turbulence.sample_interval" valueReference="33" description="Interval at which the gust velocity at each node is re-sampled and held" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.01" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="controller.enabled" valueReference="34" description="Internal PID on: its correction adds to the winch payout inputs" causality="parameter" variability="tunable" initial="exact">
+      <Boolean start="true"/>
+    </ScalarVariable>
+    <ScalarVariable name="controller.kp" valueReference="35" description="Proportional gain k_p on the payload-to-winch distance error" causality="parameter" variability="tunable" initial="exact">
+      <Real start="5.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="controller.ki" valueReference="36" description="Integral gain k_i" causality="parameter" variability="tunable" initial="exact">
+      <Real start="5.0" unit="1/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="controller.kd" valueReference="37" description="Derivative gain k_d" causality="parameter" variability="tunable" initial="exact">
+      <Real start="2.0" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.elements" valueReference="38" description="Lumped-mass elements per tether (n_t), 1 or more" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="10"/>
+    </ScalarVariable>
+    <ScalarVariable name="leash.elements" valueReference="39" description="Lumped-mass elements in the leash (n_l), 1 or more" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="2"/>
+    </ScalarVariable>
+    <ScalarVariable name="leash.length" valueReference="40" description="Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="100.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.step" valueReference="41" description="Internal fixed integration step (RK4)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.001" unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="geometry.hemisphere_radius" valueReference="42" description="Hemisphere radius R (payload distance from the reflector centre)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="500.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="geometry.winch_radius" valueReference="43" description="Radius of the winch circle" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1200.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.diameter" valueReference="44" description="Tether rope diameter" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0185" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.density" valueReference="45" description="Tether rope material density" causality="parameter" variability="fixed" initial="exact">
+      <Real start="840.0" unit="kg/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.youngs_modulus" valueReference="46" description="Tether rope effective Young&apos;s modulus" causality="parameter" variability="fixed" initial="exact">
+      <Real start="17000000000.0" unit="Pa"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.drag_coefficient" valueReference="47" description="Tether normal drag coefficient" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="tether.damping_ratio" valueReference="48" description="Tether internal damping as a fraction of each element&apos;s critical axial damping" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="leash.diameter" valueReference="49" description="Leash rope diameter" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0185" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="leash.density" valueReference="50" description="Leash rope material density" causality="parameter" variability="fixed" initial="exact">
+      <Real start="840.0" unit="kg/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="leash.youngs_modulus" valueReference="51" description="Leash rope effective Young&apos;s modulus" causality="parameter" variability="fixed" initial="exact">
+      <Real start="17000000000.0" unit="Pa"/>
+    </ScalarVariable>
+    <ScalarVariable name="leash.drag_coefficient" valueReference="52" description="Leash normal drag coefficient" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.2"/>
+    </ScalarVariable>
+    <ScalarVariable name="leash.damping_ratio" valueReference="53" description="Leash internal damping as a fraction of each element&apos;s critical axial damping" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.02"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.mass" valueReference="54" description="Payload (receiver) mass" causality="parameter" variability="fixed" initial="exact">
+      <Real start="500.0" unit="kg"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.diameter" valueReference="55" description="Payload sphere diameter" causality="parameter" variability="fixed" initial="exact">
+      <Real start="6.0" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="payload.buoyancy" valueReference="56" description="Payload buoyancy (the paper: 0)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="aerostat.mass" valueReference="57" description="Aerostat mass" causality="parameter" variability="fixed" initial="exact">
+      <Real start="610.0" unit="kg"/>
+    </ScalarVariable>
+    <ScalarVariable name="aerostat.diameter" valueReference="58" description="Aerostat sphere diameter" causality="parameter" variability="fixed" initial="exact">
+      <Real start="19.7" unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="aerostat.buoyancy" valueReference="59" description="Aerostat gross buoyancy, net of the lifting gas" causality="parameter" variability="fixed" initial="exact">
+      <Real start="40870.0" unit="N"/>
+    </ScalarVariable>
+    <ScalarVariable name="environment.gravity" valueReference="60" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
+      <Real start="9.81" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="environment.air_density" valueReference="61" description="Air density" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.225" unit="kg/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="environment.air_viscosity" valueReference="62" description="Air dynamic viscosity (sphere Reynolds number)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.8e-5" unit="Pa.s"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="4"/>
+      <Unknown index="5"/>
+      <Unknown index="6"/>
+      <Unknown index="7"/>
+      <Unknown index="8"/>
+      <Unknown index="9"/>
+      <Unknown index="10"/>
+      <Unknown index="11"/>
+      <Unknown index="12"/>
+      <Unknown index="13"/>
+      <Unknown index="14"/>
+      <Unknown index="15"/>
+      <Unknown index="16"/>
+      <Unknown index="17"/>
+      <Unknown index="18"/>
+      <Unknown index="19"/>
+      <Unknown index="20"/>
+      <Unknown index="21"/>
+      <Unknown index="22"/>
+      <Unknown index="23"/>
+      <Unknown index="24"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

@@ -1,0 +1,133 @@
+//! Generates `modelDescription.xml` from the variable table (quick-xml).
+
+use super::instance::CATEGORIES;
+use super::variables::{self, Causality, VarType, Variability, UNITS};
+use super::MODEL_IDENTIFIER;
+use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
+use quick_xml::Writer;
+
+fn start<'a>(name: &'a str, attrs: &[(&str, &str)]) -> BytesStart<'a> {
+    let mut e = BytesStart::new(name);
+    for (k, v) in attrs {
+        e.push_attribute((*k, *v));
+    }
+    e
+}
+
+/// The modelDescription.xml text.
+pub fn xml() -> String {
+    let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
+    let io = |r: std::io::Result<()>| r.expect("writing to memory");
+    io(w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))));
+    let guid = variables::guid();
+    let version = env!("CARGO_PKG_VERSION");
+    let tool = format!("tethered_aerostat {version}");
+    io(w.write_event(Event::Start(start(
+        "fmiModelDescription",
+        &[
+            ("fmiVersion", "2.0"),
+            ("modelName", MODEL_IDENTIFIER),
+            ("guid", &guid),
+            ("description", "Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)"),
+            ("version", version),
+            ("generationTool", &tool),
+            ("variableNamingConvention", "structured"),
+            ("numberOfEventIndicators", "0"),
+        ],
+    ))));
+    io(w.write_event(Event::Empty(start(
+        "CoSimulation",
+        &[
+            ("modelIdentifier", MODEL_IDENTIFIER),
+            ("needsExecutionTool", "false"),
+            ("canHandleVariableCommunicationStepSize", "true"),
+            ("canInterpolateInputs", "false"),
+            ("maxOutputDerivativeOrder", "0"),
+            ("canRunAsynchronuously", "false"),
+            ("canBeInstantiatedOnlyOncePerProcess", "false"),
+            ("canNotUseMemoryManagementFunctions", "true"),
+            ("canGetAndSetFMUstate", "true"),
+            ("canSerializeFMUstate", "true"),
+            ("providesDirectionalDerivative", "false"),
+        ],
+    ))));
+
+    io(w.write_event(Event::Start(BytesStart::new("UnitDefinitions"))));
+    for (name, [kg, m, s, rad], factor) in UNITS {
+        io(w.write_event(Event::Start(start("Unit", &[("name", name)]))));
+        let mut base = BytesStart::new("BaseUnit");
+        for (k, v) in [("kg", kg), ("m", m), ("s", s), ("rad", rad)] {
+            if *v != 0 {
+                base.push_attribute((k, v.to_string().as_str()));
+            }
+        }
+        if *factor != 1.0 {
+            base.push_attribute(("factor", variables::fmt_real(*factor).as_str()));
+        }
+        io(w.write_event(Event::Empty(base)));
+        io(w.write_event(Event::End(BytesEnd::new("Unit"))));
+    }
+    io(w.write_event(Event::End(BytesEnd::new("UnitDefinitions"))));
+
+    io(w.write_event(Event::Start(BytesStart::new("LogCategories"))));
+    for (name, desc) in CATEGORIES {
+        io(w.write_event(Event::Empty(start("Category", &[("name", name), ("description", desc)]))));
+    }
+    io(w.write_event(Event::End(BytesEnd::new("LogCategories"))));
+
+    io(w.write_event(Event::Empty(start("DefaultExperiment", &[("startTime", "0"), ("stopTime", "60"), ("stepSize", "0.01")]))));
+
+    io(w.write_event(Event::Start(BytesStart::new("ModelVariables"))));
+    let table = variables::table();
+    for (vr, v) in table.iter().enumerate() {
+        let causality = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        let variability = match v.variability {
+            Variability::Fixed => "fixed",
+            Variability::Tunable => "tunable",
+            Variability::Continuous => "continuous",
+        };
+        let vr_text = vr.to_string();
+        let mut attrs = vec![("name", v.name), ("valueReference", vr_text.as_str()), ("description", v.description), ("causality", causality), ("variability", variability)];
+        if v.causality == Causality::Parameter {
+            attrs.push(("initial", "exact"));
+        }
+        io(w.write_event(Event::Start(start("ScalarVariable", &attrs))));
+        let ty = match v.var_type() {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+        };
+        let mut e = BytesStart::new(ty);
+        if let Some(s) = v.start_text() {
+            e.push_attribute(("start", s.as_str()));
+        }
+        if let Some(u) = v.unit {
+            e.push_attribute(("unit", u));
+        }
+        io(w.write_event(Event::Empty(e)));
+        io(w.write_event(Event::End(BytesEnd::new("ScalarVariable"))));
+    }
+    io(w.write_event(Event::End(BytesEnd::new("ModelVariables"))));
+
+    // Outputs and InitialUnknowns: every output (1-based indices); no
+    // dependencies attribute: each may depend on every input and parameter.
+    io(w.write_event(Event::Start(BytesStart::new("ModelStructure"))));
+    for section in ["Outputs", "InitialUnknowns"] {
+        io(w.write_event(Event::Start(BytesStart::new(section))));
+        for (i, v) in table.iter().enumerate() {
+            if v.causality == Causality::Output {
+                io(w.write_event(Event::Empty(start("Unknown", &[("index", &(i + 1).to_string())]))));
+            }
+        }
+        io(w.write_event(Event::End(BytesEnd::new(section))));
+    }
+    io(w.write_event(Event::End(BytesEnd::new("ModelStructure"))));
+    io(w.write_event(Event::End(BytesEnd::new("fmiModelDescription"))));
+    let mut text = String::from_utf8(w.into_inner()).expect("UTF-8");
+    text.push('\n');
+    text
+}
