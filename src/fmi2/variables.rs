@@ -272,14 +272,18 @@ pub fn canonical() -> String {
     s
 }
 
-/// GUID of this variable list: two FNV-1a 64-bit hashes of [`canonical`].
+/// GUID of this variable list: [`guid_of`] the [`canonical`] text.
 pub fn guid() -> String {
+    guid_of(&canonical())
+}
+
+/// A GUID-shaped hash of `text`: two FNV-1a 64-bit hashes.
+pub fn guid_of(text: &str) -> String {
     let fnv = |seed: u64, text: &str| {
         text.bytes().fold(seed, |h, b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
     };
-    let text = canonical();
-    let a = fnv(0xcbf2_9ce4_8422_2325, &text);
-    let b = fnv(a ^ 0x9e37_79b9_7f4a_7c15, &text);
+    let a = fnv(0xcbf2_9ce4_8422_2325, text);
+    let b = fnv(a ^ 0x9e37_79b9_7f4a_7c15, text);
     format!(
         "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
         a >> 32,

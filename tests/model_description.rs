@@ -1,0 +1,30 @@
+//! The checked-in modelDescription.xml must be what the variable table generates.
+
+use tethered_aerostat::fmi2::{model_description, variables};
+
+#[test]
+fn checked_in_model_description_matches_the_code() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/modelDescription.xml");
+    let on_disk = std::fs::read_to_string(path).expect("modelDescription/modelDescription.xml is checked in");
+    assert!(
+        on_disk == model_description::xml(),
+        "modelDescription/modelDescription.xml differs from the variable table in src/fmi2/variables.rs; \
+         regenerate it with `cargo run --release --bin build_fmu -- --update-model-description` and commit it"
+    );
+}
+
+#[test]
+fn guid_follows_the_variable_list() {
+    let g = variables::guid();
+    assert_eq!(g.len(), 38, "{g}");
+    assert!(model_description::xml().contains(&format!("guid=\"{g}\"")));
+    // Any change to a name, type, causality, variability, unit or start value
+    // changes the canonical text, and so the GUID.
+    let text = variables::canonical();
+    let renamed = text.replacen("winch1.payout", "winch1.payout_m", 1);
+    let restarted = text.replacen("|Some(\"5.0\")", "|Some(\"5.5\")", 1);
+    assert_ne!(renamed, text);
+    assert_ne!(restarted, text);
+    assert_ne!(variables::guid_of(&renamed), g);
+    assert_ne!(variables::guid_of(&restarted), g);
+}
