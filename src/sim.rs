@@ -206,11 +206,23 @@ impl Simulator {
         let eps = 1e-12 * t_end.abs().max(1.0);
         let mut t = self.state.t;
         while t_end - t > eps {
-            let h = if t_end - t < dt * (1.0 + 1e-9) { t_end - t } else { dt };
-            if self.system.gusts.is_some() && t >= self.state.next_gust_s - eps {
+            // Events (wind onset, gust re-sample) fall on step boundaries, so no
+            // step straddles a jump in the forcing, whatever the communication grid.
+            let onset = self.state.wind.onset_s;
+            self.system.wind_active = t >= onset - eps;
+            let gusts = self.system.gusts.is_some();
+            if gusts && t >= self.state.next_gust_s - eps {
                 self.system.sample_gusts(t, &self.state.y);
                 self.state.next_gust_s = ((t / gust_dt + 1e-9).floor() + 1.0) * gust_dt;
             }
+            let mut stop = t_end;
+            if !self.system.wind_active && onset < stop {
+                stop = onset;
+            }
+            if gusts && self.state.next_gust_s < stop {
+                stop = self.state.next_gust_s;
+            }
+            let h = if stop - t < dt * (1.0 + 1e-9) { stop - t } else { dt };
             self.y_good.copy_from_slice(&self.state.y);
             self.integrator.step(&mut self.system, t, h, &mut self.state.y);
             if !self.state_is_sane() {
@@ -220,6 +232,9 @@ impl Simulator {
                 return Err(SimError::Diverged { last_good_s: t });
             }
             t += h;
+            if (stop - t).abs() <= eps {
+                t = stop; // land exactly on the event or the communication point
+            }
         }
         self.state.t = t_end;
         self.state.gust_hold.copy_from_slice(&self.system.gust_hold);
@@ -283,7 +298,8 @@ impl Simulator {
     /// The outputs at the current state.
     pub fn outputs(&mut self) -> Outputs {
         self.load_inputs();
-        self.system.observe(self.state.t, &self.state.y, &mut self.scratch);
+        self.system.wind_active = self.state.t >= self.state.wind.onset_s;
+        self.system.observe(&self.state.y, &mut self.scratch);
         let y = &self.state.y;
         let np = 3 * self.system.n_free;
         let p = node(y, PAYLOAD);

@@ -46,6 +46,9 @@ pub struct System {
     pub env: Environment,
     /// Mean wind (tunable).
     pub wind: Wind,
+    /// Whether the wind has switched on (set between steps by the simulator,
+    /// so a step never straddles the onset).
+    pub wind_active: bool,
     /// Gust field, when turbulence is on.
     pub gusts: Option<GustField>,
     /// Held gust velocity over local mean speed, (u, v, w) per node.
@@ -77,6 +80,7 @@ impl System {
             controller: Controller { enabled: false, ..Controller::default() },
             env,
             wind: Wind { speed_m_s: 0.0, ..Wind::default() },
+            wind_active: false,
             gusts: None,
             gust_hold: vec![[0.0; 3]; n],
             min_length_fraction: 0.05,
@@ -133,7 +137,7 @@ impl System {
     pub fn sample_gusts(&mut self, t: f64, y: &[f64]) {
         let Some(g) = &self.gusts else { return };
         let [dx, dy] = mean::direction(&self.wind);
-        let ug = mean::gradient_speed(&self.wind, t);
+        let ug = self.gradient_speed();
         for i in 0..self.n_free {
             let r = node(y, i);
             let u = mean::speed_at(&self.wind, ug, r.z);
@@ -146,6 +150,11 @@ impl System {
         }
     }
 
+    /// Gradient wind speed in effect [m/s]: zero until the wind is active.
+    pub fn gradient_speed(&self) -> f64 {
+        if self.wind_active { self.wind.speed_m_s } else { 0.0 }
+    }
+
     /// Inertial mass of every node for the current cable lengths [kg].
     fn update_masses(&mut self) {
         for (m, b) in self.mass.iter_mut().zip(&self.bodies) {
@@ -156,8 +165,10 @@ impl System {
         }
     }
 
-    /// Evaluates every force for state `y` at time `t`, writing dy/dt.
-    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+    /// Evaluates every force for state `y`, writing dy/dt. The system is
+    /// autonomous between steps: time-dependent forcing (wind onset, gusts) is
+    /// held and updated by the simulator at step boundaries.
+    fn evaluate(&mut self, y: &[f64], dy: &mut [f64]) {
         let nf = self.n_free;
         let (np, n_i) = (3 * nf, 6 * nf);
         for i in 0..nf {
@@ -171,7 +182,7 @@ impl System {
         let [dx, dyw] = mean::direction(&self.wind);
         let along = Vector3::new(dx, dyw, 0.0);
         let across = Vector3::new(-dyw, dx, 0.0);
-        let ug = mean::gradient_speed(&self.wind, t);
+        let ug = self.gradient_speed();
         for i in 0..self.n_nodes() {
             // The weight is the mass minus the inertia-only added mass.
             let weight = self.mass[i] * g;
@@ -201,8 +212,8 @@ impl System {
     }
 
     /// Refreshes the cable tensions and lengths for state `y` (for outputs).
-    pub fn observe(&mut self, t: f64, y: &[f64], scratch: &mut [f64]) {
-        self.evaluate(t, y, scratch);
+    pub fn observe(&mut self, y: &[f64], scratch: &mut [f64]) {
+        self.evaluate(y, scratch);
     }
 
     /// Net force on each free node at rest in still air for state `y` [N]: the
@@ -211,10 +222,10 @@ impl System {
         let mut dy = vec![0.0; self.dim()];
         let mut y0 = y.to_vec();
         y0[3 * self.n_free..6 * self.n_free].fill(0.0);
-        let saved = self.wind.speed_m_s;
-        self.wind.speed_m_s = 0.0;
-        self.evaluate(f64::INFINITY, &y0, &mut dy);
-        self.wind.speed_m_s = saved;
+        let saved = self.wind_active;
+        self.wind_active = false;
+        self.evaluate(&y0, &mut dy);
+        self.wind_active = saved;
         let np = 3 * self.n_free;
         (0..self.n_free).map(|i| Vector3::new(dy[np + 3 * i], dy[np + 3 * i + 1], dy[np + 3 * i + 2]) * self.mass[i]).collect()
     }
@@ -244,8 +255,8 @@ impl OdeSystem for System {
     fn dim(&self) -> usize {
         6 * self.n_free + self.winches.len()
     }
-    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        self.evaluate(t, y, dy);
+    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+        self.evaluate(y, dy);
     }
 }
 

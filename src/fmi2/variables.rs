@@ -308,7 +308,8 @@ mod tests {
         for v in t {
             if let Access::Real(get, set) = v.access {
                 let mut p = Params::default();
-                set(&mut p, get(&p) + 1.0);
+                let bumped = get(&p) + 1.0;
+                set(&mut p, bumped);
                 assert_eq!(get(&p), get(&Params::default()) + 1.0, "{}", v.name);
             }
         }

@@ -21,11 +21,6 @@ pub fn direction(wind: &Wind) -> [f64; 2] {
     [d.cos(), d.sin()]
 }
 
-/// Gradient speed in effect at time `t` [s]: zero before the onset.
-pub fn gradient_speed(wind: &Wind, t: f64) -> f64 {
-    if t < wind.onset_s { 0.0 } else { wind.speed_m_s }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -38,7 +33,5 @@ mod tests {
         assert!((speed_at(&w, 10.0, 250.0) - 10.0 * 0.5f64.powf(0.19)).abs() < 1e-12);
         assert_eq!(speed_at(&w, 10.0, 0.0), 0.0);
         assert_eq!(speed_at(&w, 10.0, -1.0), 0.0);
-        assert_eq!(gradient_speed(&w, 4.999), 0.0);
-        assert_eq!(gradient_speed(&w, 5.0), 10.0);
     }
 }

@@ -1,0 +1,164 @@
+"""The aerostat FMU as fmpy sees it: validation, defaults, simulate_fmu,
+hand-written master loops, and reuse of one instance through reset()."""
+import csv
+import math
+import pathlib
+import subprocess
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+from fmpy.validation import validate_fmu
+
+from conftest import REPO
+from fmu_helpers import Aerostat, run
+
+
+def test_validate_fmu_finds_no_problem(fmu_path):
+    problems = validate_fmu(str(fmu_path))
+    assert problems == [], problems
+
+
+def test_fmpy_validate_cli_exits_zero(fmu_path):
+    fmpy = pathlib.Path(REPO, ".venv", "bin", "fmpy")
+    exe = str(fmpy) if fmpy.exists() else "fmpy"
+    subprocess.run([exe, "validate", str(fmu_path)], check=True)
+
+
+def test_start_values_equal_the_fmus_own_defaults(fmu_path):
+    """fmpy sets only the start values a user names: every other variable runs
+    on the FMU's defaults, which must be the XML start values."""
+    sim = Aerostat(fmu_path)
+    sim.slave.setupExperiment(startTime=0.0)
+    sim.slave.enterInitializationMode()
+    checked = 0
+    for v in sim.md.modelVariables:
+        if v.causality not in ("parameter", "input"):
+            continue
+        if v.type == "Real":
+            got = sim.slave.getReal([v.valueReference])[0]
+            assert got == float(v.start), (v.name, got, v.start)
+        elif v.type == "Integer":
+            got = sim.slave.getInteger([v.valueReference])[0]
+            assert got == int(v.start), (v.name, got, v.start)
+        else:
+            got = sim.slave.getBoolean([v.valueReference])[0]
+            assert bool(got) == (str(v.start).lower() in ("true", "1")), (v.name, got, v.start)
+        checked += 1
+    sim.slave.exitInitializationMode()
+    sim.close()
+    assert checked > 30
+
+
+def test_model_description_contract(fmu_path):
+    md = read_model_description(str(fmu_path))
+    names = {v.name: v for v in md.modelVariables}
+    for j in (1, 2, 3):
+        assert names[f"winch{j}.payout"].causality == "input"
+        assert names[f"winch{j}.payout"].unit == "m"
+        assert names[f"winch{j}.tension"].causality == "output"
+        assert names[f"winch{j}.tension"].unit == "N"
+    assert names["controller.kp"].variability == "tunable"
+    assert names["wind.speed"].variability == "tunable"
+    assert names["tether.elements"].variability == "fixed"
+    assert md.coSimulation.canHandleVariableCommunicationStepSize
+    assert md.coSimulation.canGetAndSetFMUstate
+    assert md.coSimulation.canSerializeFMUstate
+    assert md.defaultExperiment.stopTime == "60"
+    assert md.defaultExperiment.stepSize == "0.01"
+
+
+def rust_peaks(tmp_path, duration):
+    """Peaks of the Rust paper_scenarios example (the library run without FMI)."""
+    out = tmp_path / "rust"
+    subprocess.run(
+        ["cargo", "run", "--release", "--quiet", "--example", "paper_scenarios", "--",
+         "--out", str(out), "--duration", str(duration)],
+        cwd=REPO, check=True, capture_output=True,
+    )
+    peaks = {}
+    for run_name in ("controlled", "uncontrolled"):
+        with open(out / f"scenario_a_{run_name}.csv") as f:
+            rows = [r for r in csv.DictReader(f) if float(r["time_s"]) > 5.0]
+        peaks[run_name] = max(float(r["focal_plane_error_m"]) for r in rows)
+    return peaks
+
+
+def test_simulate_fmu_gives_the_rust_peaks(fmu_path, tmp_path):
+    duration = 20.0
+    rust = rust_peaks(tmp_path, duration)
+    for run_name, enabled in (("controlled", True), ("uncontrolled", False)):
+        res = simulate_fmu(
+            str(fmu_path), stop_time=duration, step_size=0.01, output_interval=0.01,
+            start_values={"controller.enabled": enabled}, output=["error.focal_plane"],
+        )
+        after = res["error.focal_plane"][res["time"] > 5.0]
+        peak = float(np.max(after))
+        # Same code, same 10 ms sampling; the example's CSV keeps 7
+        # significant digits, hence the tolerance.
+        assert peak == pytest.approx(rust[run_name], rel=2e-7), (run_name, peak, rust[run_name])
+    assert rust["uncontrolled"] > 10 * rust["controlled"]
+
+
+def _variable_grid(t_end):
+    """Communication points with steps cycling through 3, 7, 10, 13 and 17 ms:
+    mostly not multiples of the 1 ms solver step."""
+    steps = [0.003, 0.007, 0.010, 0.013, 0.017]
+    times, t, k = [0.0], 0.0, 0
+    while t < t_end - 1e-12:
+        t = min(t + steps[k % len(steps)], t_end)
+        times.append(t)
+        k += 1
+    return times
+
+
+@pytest.mark.parametrize("turbulence", [False, True])
+def test_variable_communication_step_matches_fixed(fmu_path, turbulence):
+    """The FMU puts its events (wind onset, 10 ms gust re-samples) on step
+    boundaries whatever the communication grid, so off-grid communication
+    points only split a 1 ms RK4 sub-step in two. RK4's local error at 1 ms is
+    O(h^5) ~ 1e-12 m on this motion; 1e-9 m leaves room for its accumulation
+    over 12 s while still catching a mis-timed event (an onset or gust sample
+    off by 1 ms moves the payload by ~1e-4 m, as measured before events were
+    aligned)."""
+    t_end = 12.0
+    fixed_times = [k * 0.01 for k in range(int(t_end / 0.01) + 1)]
+    var_times = _variable_grid(t_end)
+    results = []
+    for times in (fixed_times, var_times):
+        sim = Aerostat(fmu_path)
+        sim.start(**{"controller.enabled": False, "turbulence.enabled": turbulence})
+        rows = run(sim, times, ("payload.x", "payload.y", "payload.z"))
+        results.append({round(t, 9): r for t, r in zip(times[1:], rows)})
+        sim.close()
+    common = sorted(set(results[0]) & set(results[1]))
+    assert len(common) > 200
+    worst = max(math.dist(results[0][t], results[1][t]) for t in common)
+    motion = max(math.dist(results[0][t], results[0][common[0]]) for t in common)
+    assert motion > 0.3, "the wind must move the payload for this test to mean anything"
+    print(f"turbulence={turbulence}: worst difference {worst:.3e} m over {len(common)} points")
+    assert worst < 1e-9, f"variable vs fixed step differ by {worst} m"
+
+
+def test_sweep_reusing_one_instance_through_reset_matches_fresh_instances(fmu_path):
+    """fmpy's parameter-variation pattern: instantiate once, reset() per case."""
+    cases = [{"wind.speed": 4.0 + k, "wind.direction": 12.0 * k, "controller.kp": 1.0 + 0.5 * k,
+              "turbulence.seed": k} for k in range(10)]
+    times = [k * 0.05 for k in range(int(8.0 / 0.05) + 1)]
+    outputs = ("error.focal_plane", "winch2.tension", "payload.z")
+
+    reused = Aerostat(fmu_path, "reused")
+    reused_rows = []
+    for case in cases:
+        reused.slave.reset()
+        reused.start(**case)
+        reused_rows.append(run(reused, times, outputs))
+    reused.close()
+
+    for case, rows in zip(cases, reused_rows):
+        fresh = Aerostat(fmu_path, "fresh")
+        fresh.start(**case)
+        assert run(fresh, times, outputs) == rows, case
+        fresh.close()
+    # The cases really differ from each other.
+    assert len({rows[-1] for rows in reused_rows}) == len(cases)
