@@ -1,0 +1,100 @@
+//! Turbulence validation (issue 2, test 5): the frozen von Kármán field's
+//! sample variance along a long spatial record against σ² from the notes'
+//! intensity laws (computed here, not by the crate), and its reproducibility.
+
+use tethered_aerostat::wind::turbulence::GustField;
+
+const H_G: f64 = 500.0;
+/// Gradient wind of scenario A [m/s].
+const U_G: f64 = 10.0;
+
+/// Mean wind of the notes: U = U_g (h/h_g)^0.19 below h_g.
+fn mean_speed(h: f64) -> f64 {
+    if h >= H_G { U_G } else { U_G * (h / H_G).powf(0.19) }
+}
+
+/// σ_u, σ_v, σ_w [m/s] at height h from the notes' laws:
+/// σ_u/U = 0.1 (h ≥ 300 m), 0.1 + 4.328e-9 (300 − h)³ below;
+/// σ_v/σ_u = 0.7 + h/1000, σ_w/σ_u = 0.25 + h/400 below 300 m, 1 above.
+fn sigma_notes(h: f64) -> [f64; 3] {
+    let u = mean_speed(h);
+    let su = u * if h >= 300.0 { 0.1 } else { 0.1 + 4.328e-9 * (300.0 - h).powi(3) };
+    let (rv, rw) = if h >= 300.0 { (1.0, 1.0) } else { (0.7 + h / 1000.0, 0.25 + h / 400.0) };
+    [su, su * rv, su * rw]
+}
+
+/// Sample variances of (u, v, w) [m²/s²] along x ∈ [0, length) at fixed t
+/// (frozen field), height h, `samples` points.
+fn record_variance(field: &GustField, h: f64, length: f64, samples: usize) -> [f64; 3] {
+    let u = mean_speed(h);
+    let dx = length / samples as f64;
+    let (mut sum, mut sum2) = ([0.0; 3], [0.0; 3]);
+    for k in 0..samples {
+        let g = field.gust_over_u(k as f64 * dx, h, 0.0);
+        for c in 0..3 {
+            let v = g[c] * u;
+            sum[c] += v;
+            sum2[c] += v * v;
+        }
+    }
+    let n = samples as f64;
+    std::array::from_fn(|c| sum2[c] / n - (sum[c] / n).powi(2))
+}
+
+#[test]
+fn gust_variance_matches_sigma_squared_of_the_intensity_laws() {
+    // The longest component (Ω ≈ 1.5e-4 rad/m) has a 40 km wavelength: 1200 km
+    // holds ~30 of them. The 2 m spacing aliases the shortest waves (1.4 m),
+    // which does not bias a variance: no wave number sits on a multiple of
+    // 2π/Δx. What is left is the 50-band quadrature of the spectrum: the part
+    // below Ω_0 = 1e-4 (≈ 2 L_u Ω_0/π ≈ 2 % of u at 450 m) and above 4.5 rad/m
+    // (≈ 3 % of w at 100 m) is missing, and each band is sampled at one random Ω.
+    let (length, samples) = (1.2e6, 600_000);
+    println!("{:>6} {:>5} {:>4} {:>12} {:>12} {:>9}", "seed", "h [m]", "c", "variance", "sigma^2", "ratio");
+    for seed in [1u64, 2, 3] {
+        let field = GustField::new(seed, H_G);
+        for h in [100.0, 450.0] {
+            let var = record_variance(&field, h, length, samples);
+            let sig = sigma_notes(h);
+            for (c, name) in ["u", "v", "w"].iter().enumerate() {
+                let s2 = sig[c] * sig[c];
+                let ratio = var[c] / s2;
+                println!("{seed:>6} {h:>5.0} {name:>4} {:>12.5} {s2:>12.5} {ratio:>9.4}", var[c]);
+                assert!((ratio - 1.0).abs() < 0.05, "seed {seed}, h = {h} m, {name}: variance {} vs sigma^2 {s2}", var[c]);
+            }
+        }
+    }
+}
+
+#[test]
+fn same_seed_gives_the_same_gusts_bit_for_bit() {
+    let series = |seed: u64| -> Vec<u64> {
+        let f = GustField::new(seed, H_G);
+        let mut out = Vec::new();
+        for k in 0..20_000 {
+            let x = -5_000.0 + 0.73 * k as f64;
+            let h = 3.0 + (k % 700) as f64; // across the table, kinks at 300 and 400 m included
+            let travel = 0.01 * k as f64 * 10.0;
+            out.extend(f.gust_over_u(x, h, travel).iter().map(|v| v.to_bits()));
+        }
+        out
+    };
+    let a = series(42);
+    assert_eq!(a, series(42), "the same seed must reproduce the series bit for bit");
+    let b = series(43);
+    let differ = a.iter().zip(&b).filter(|(p, q)| p != q).count();
+    assert!(differ > a.len() * 99 / 100, "a different seed must give a different series ({differ} of {} differ)", a.len());
+    // Non-trivial: the series really fluctuates.
+    assert!(a.iter().any(|&v| f64::from_bits(v).abs() > 0.05));
+}
+
+#[test]
+fn calm_and_ground_level_gusts_are_finite() {
+    // Nothing may divide by zero at h → 0 (nodes on the ground).
+    let f = GustField::new(1, H_G);
+    for h in [0.0, 1e-9, 0.5, 2500.0] {
+        for x in [0.0, 1e3, -7e4] {
+            assert!(f.gust_over_u(x, h, 0.0).iter().all(|v| v.is_finite()), "h = {h}");
+        }
+    }
+}
