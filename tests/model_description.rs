@@ -28,3 +28,10 @@ fn guid_follows_the_variable_list() {
     assert_ne!(variables::guid_of(&renamed), g);
     assert_ne!(variables::guid_of(&restarted), g);
 }
+
+#[test]
+fn readme_lists_every_fmi_variable() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README.md");
+    let missing: Vec<_> = variables::table().iter().map(|v| v.name).filter(|n| !readme.contains(&format!("| `{n}` |"))).collect();
+    assert!(missing.is_empty(), "README.md's variable table lacks {missing:?}");
+}
