@@ -37,8 +37,9 @@ impl std::fmt::Display for StaticsError {
 impl std::error::Error for StaticsError {}
 
 /// Marches up the cable from tension (h, v) of the bottom element; returns the
-/// top node's (horizontal, vertical) offset from the bottom.
-fn march(props: &[ElementProps], lengths: &[f64], g: f64, h: f64, v: f64, mut visit: impl FnMut(usize, f64, f64, f64)) -> (f64, f64) {
+/// top node's (horizontal, vertical) offset from the bottom and the top
+/// element's vertical tension.
+fn march(props: &[ElementProps], lengths: &[f64], g: f64, h: f64, v: f64, mut visit: impl FnMut(usize, f64, f64, f64)) -> (f64, f64, f64) {
     let (mut x, mut z, mut tz) = (0.0, 0.0, v);
     let n = props.len();
     for k in 0..n {
@@ -51,7 +52,7 @@ fn march(props: &[ElementProps], lengths: &[f64], g: f64, h: f64, v: f64, mut vi
             tz += 0.5 * g * (props[k].mass_per_length_kg_m * lengths[k] + props[k + 1].mass_per_length_kg_m * lengths[k + 1]);
         }
     }
-    (x, z)
+    (x, z, tz)
 }
 
 /// Solves the static shape of a cable of elements `props` with unstretched
@@ -81,7 +82,7 @@ pub fn hang(props: &[ElementProps], lengths: &[f64], bottom: Vector3<f64>, top: 
         (h, h * rise / span - 0.5 * weight)
     };
     let resid = |h: f64, v: f64| {
-        let (x, z) = march(props, lengths, g, h, v, |_, _, _, _| {});
+        let (x, z, _) = march(props, lengths, g, h, v, |_, _, _, _| {});
         (x - span, z - rise)
     };
     let tol = 1e-10 * chord.max(1.0);
@@ -126,19 +127,12 @@ pub fn hang(props: &[ElementProps], lengths: &[f64], bottom: Vector3<f64>, top: 
     }
     let mut positions = vec![bottom; n + 1];
     let mut tension_n = vec![0.0; n];
-    let mut top_dir = (0.0, 0.0);
-    march(props, lengths, g, h, v, |k, x, z, t| {
+    let (_, _, v_top) = march(props, lengths, g, h, v, |k, x, z, t| {
         positions[k + 1] = bottom + e_h * x + Vector3::z() * z;
         tension_n[k] = t;
     });
-    // Tension vector of the top element, from the marched vertical component.
-    let tz_top = v + (0..n - 1)
-        .map(|k| 0.5 * g * (props[k].mass_per_length_kg_m * lengths[k] + props[k + 1].mass_per_length_kg_m * lengths[k + 1]))
-        .sum::<f64>();
-    top_dir.0 = h;
-    top_dir.1 = tz_top;
-    positions[n] = top; // land exactly on the target
-    let pull_on_top_n = -(e_h * top_dir.0 + Vector3::z() * top_dir.1);
+    positions[n] = top; // land exactly on the target (the miss is below `tol`)
+    let pull_on_top_n = -(e_h * h + Vector3::z() * v_top);
     Ok(HangingCable { positions, tension_n, pull_on_top_n })
 }
 
