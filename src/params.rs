@@ -370,6 +370,30 @@ pub enum Method {
     Rk4,
 }
 
+impl Method {
+    /// Every scheme, in the order of their FMI codes.
+    pub const ALL: [Method; 1] = [Method::Rk4];
+
+    /// Code of the scheme in the FMI parameter `solver.method`.
+    pub fn code(self) -> i32 {
+        match self {
+            Method::Rk4 => 0,
+        }
+    }
+
+    /// The scheme of FMI code `code`, if there is one.
+    pub fn from_code(code: i32) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.code() == code)
+    }
+
+    /// Short human-readable name.
+    pub fn label(self) -> &'static str {
+        match self {
+            Method::Rk4 => "RK4, fixed step",
+        }
+    }
+}
+
 /// Integrator settings.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
