@@ -21,12 +21,20 @@ fn params(elements: usize) -> Params {
     p
 }
 
+/// The antenna with the wind on and gusts sampled at its equilibrium.
+fn windy(elements: usize) -> lar::Antenna {
+    let mut a = lar::build(&params(elements)).expect("builds");
+    a.system.wind_active = true;
+    let y = a.y0.clone();
+    a.system.sample_gusts(T, &y);
+    a
+}
+
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("rhs");
     for n in [10usize, 20, 40, 80, 160] {
-        let mut a = lar::build(&params(n)).expect("builds");
+        let mut a = windy(n);
         let y = a.y0.clone();
-        a.system.sample_gusts(T, &y);
         let mut dy = vec![0.0; a.system.dim()];
         g.throughput(Throughput::Elements((3 * n + 2) as u64));
         g.bench_with_input(BenchmarkId::new("eval", n), &n, |b, _| b.iter(|| a.system.rhs(black_box(T), black_box(&y), &mut dy)));
@@ -35,9 +43,8 @@ fn bench(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("rk4_step_1ms");
     for n in [10usize, 20, 40, 80, 160] {
-        let mut a = lar::build(&params(n)).expect("builds");
+        let mut a = windy(n);
         let y0 = a.y0.clone();
-        a.system.sample_gusts(T, &y0);
         let mut rk = Rk4::new(a.system.dim());
         let mut y = y0.clone();
         g.throughput(Throughput::Elements((3 * n + 2) as u64));
@@ -52,7 +59,7 @@ fn bench(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("gusts");
     for n in [10usize, 40, 160] {
-        let mut a = lar::build(&params(n)).expect("builds");
+        let mut a = windy(n);
         let y = a.y0.clone();
         g.bench_with_input(BenchmarkId::new("sample", n), &n, |b, _| b.iter(|| a.system.sample_gusts(black_box(T), black_box(&y))));
     }

@@ -11,31 +11,42 @@ use tethered_aerostat::{Params, Simulator};
 const T_END: f64 = 60.0;
 const COMM_STEP: f64 = 0.01;
 
-/// Wall seconds for one run, and the final payload position.
-fn run(p: Params) -> (f64, [f64; 3]) {
+/// CPU time of this thread [s]: unlike wall time, not inflated when other
+/// processes share the cores.
+fn cpu_s() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: a valid timespec to write into.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// Wall and CPU seconds for one run.
+fn run(p: Params) -> (f64, f64) {
     let mut sim = Simulator::new(p).expect("scenario builds");
     let n = (T_END / COMM_STEP).round() as usize;
+    let cpu = cpu_s();
     let wall = Instant::now();
-    let mut last = [0.0; 3];
     for k in 1..=n {
         sim.advance_to(k as f64 * COMM_STEP).expect("no divergence");
-        let o = sim.outputs();
-        last = [o.payload_m.x, o.payload_m.y, o.payload_m.z];
+        std::hint::black_box(sim.outputs());
     }
-    (wall.elapsed().as_secs_f64(), last)
+    (wall.elapsed().as_secs_f64(), cpu_s() - cpu)
 }
 
 fn main() {
     println!("scenario A, {T_END} s, communication step {} ms, one thread", COMM_STEP * 1e3);
-    println!("{:<28} {:>11} {:>14} {:>10}", "integrator", "turbulence", "ms wall/sim s", "RTF");
+    println!("{:<28} {:>11} {:>14} {:>8} {:>13}", "integrator", "turbulence", "ms wall/sim s", "RTF", "ms CPU/sim s");
     for method in Method::ALL {
         for turbulence in [true, false] {
             let mut p = Params::scenario_a();
             p.solver.method = method;
             p.turbulence.enabled = turbulence;
             // Best of three: the machine is shared.
-            let wall = (0..3).map(|_| run(p.clone()).0).fold(f64::INFINITY, f64::min);
-            println!("{:<28} {:>11} {:>14.3} {:>10.0}", method.label(), if turbulence { "on" } else { "off" }, wall / T_END * 1e3, T_END / wall);
+            let runs: Vec<(f64, f64)> = (0..3).map(|_| run(p.clone())).collect();
+            let wall = runs.iter().map(|r| r.0).fold(f64::INFINITY, f64::min);
+            let cpu = runs.iter().map(|r| r.1).fold(f64::INFINITY, f64::min);
+            let on = if turbulence { "on" } else { "off" };
+            println!("{:<28} {:>11} {:>14.3} {:>8.0} {:>13.3}", method.label(), on, wall / T_END * 1e3, T_END / wall, cpu / T_END * 1e3);
         }
     }
 }

@@ -8,11 +8,13 @@
 //!   turbulence), [`control`] (winch PID): forces and laws, nothing else;
 //! - [`system`]: the assembled right-hand side; [`statics`]: the equilibrium;
 //!   [`lar`]: the paper's layout;
+//! - [`fastmath`]: polynomial atan, exp, ln, pow, cos for the vectorised hot loops;
 //! - [`integrate`]: schemes that know no physics;
 //! - [`sim`]: the simulator (clock, sub-steps, outputs).
 #![warn(missing_docs)]
 
 pub mod control;
+pub mod fastmath;
 pub mod fmi2;
 pub mod integrate;
 pub mod lar;

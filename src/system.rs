@@ -8,9 +8,15 @@
 //! Free nodes come first in the global node numbering, fixed nodes after.
 
 use crate::control::{self, Winch};
+use crate::fastmath::{self, Arith, Plain};
+#[cfg(target_arch = "x86_64")]
+use crate::fastmath::Fused;
 use crate::integrate::OdeSystem;
 use crate::params::{Controller, Environment, Wind};
-use crate::physics::{cable::Cable, sphere};
+use crate::physics::{
+    cable::{Cable, ElementBatch},
+    sphere,
+};
 use crate::wind::{mean, turbulence::GustField};
 use nalgebra::Vector3;
 
@@ -34,7 +40,8 @@ pub struct System {
     pub n_free: usize,
     /// Lumped bodies per global node.
     pub bodies: Vec<NodeBody>,
-    /// Cables.
+    /// Cables. Their node lists are read once, at construction (their lengths
+    /// and properties are read at every evaluation).
     pub cables: Vec<Cable>,
     /// Winches (each drives one cable's length).
     pub winches: Vec<Winch>,
@@ -55,12 +62,20 @@ pub struct System {
     pub gust_hold: Vec<[f64; 3]>,
     /// Lower bound of a cable's unstretched length as a fraction of its initial length.
     pub min_length_fraction: f64,
-    // Scratch, per global node.
-    pos: Vec<Vector3<f64>>,
-    vel: Vec<Vector3<f64>>,
-    air: Vec<Vector3<f64>>,
-    force: Vec<Vector3<f64>>,
+    /// Use the AVX2+FMA builds of the hot loops where the CPU has them (set at
+    /// construction; clear it to run the portable baseline, which agrees to rounding).
+    pub simd: bool,
+    // Scratch, per global node, as structure of arrays (x, y, z): positions
+    // (fixed nodes' set once), velocities, air velocity relative to the node, forces.
+    pos: [Vec<f64>; 3],
+    vel: [Vec<f64>; 3],
+    rel_air: [Vec<f64>; 3],
+    force: [Vec<f64>; 3],
     mass: Vec<f64>,
+    wind_u: Vec<f64>,
+    // End nodes (A, B) of every element of every cable, in order, and scratch per element.
+    el_nodes: Vec<(usize, usize)>,
+    elements: ElementBatch,
 }
 
 impl System {
@@ -69,8 +84,15 @@ impl System {
     pub fn new(n_free: usize, bodies: Vec<NodeBody>, fixed: &[Vector3<f64>], cables: Vec<Cable>, env: Environment) -> Self {
         let n = bodies.len();
         assert_eq!(n, n_free + fixed.len(), "every fixed node needs a position");
-        let mut pos = vec![Vector3::zeros(); n];
-        pos[n_free..].copy_from_slice(fixed);
+        let zeros3 = || [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut pos = zeros3();
+        for (i, f) in fixed.iter().enumerate() {
+            for k in 0..3 {
+                pos[k][n_free + i] = f[k];
+            }
+        }
+        let n_elements = cables.iter().map(Cable::elements).sum();
+        let el_nodes = cables.iter().flat_map(|c| c.nodes.windows(2).map(|w| (w[0], w[1]))).collect();
         Self {
             n_free,
             bodies,
@@ -84,11 +106,15 @@ impl System {
             gusts: None,
             gust_hold: vec![[0.0; 3]; n],
             min_length_fraction: 0.05,
+            simd: true,
             pos,
-            vel: vec![Vector3::zeros(); n],
-            air: vec![Vector3::zeros(); n],
-            force: vec![Vector3::zeros(); n],
+            vel: zeros3(),
+            rel_air: zeros3(),
+            force: zeros3(),
             mass: vec![0.0; n],
+            wind_u: vec![0.0; n],
+            el_nodes,
+            elements: ElementBatch::new(n_elements),
         }
     }
 
@@ -99,12 +125,12 @@ impl System {
 
     /// Position of fixed node `i` (i ≥ n_free) [m].
     pub fn fixed_position(&self, i: usize) -> Vector3<f64> {
-        self.pos[i]
+        Vector3::new(self.pos[0][i], self.pos[1][i], self.pos[2][i])
     }
 
     /// Positions of all nodes in state `y` (fixed ones included) [m].
     pub fn node_positions(&self, y: &[f64]) -> Vec<Vector3<f64>> {
-        (0..self.n_nodes()).map(|i| if i < self.n_free { node(y, i) } else { self.pos[i] }).collect()
+        (0..self.n_nodes()).map(|i| if i < self.n_free { node(y, i) } else { self.fixed_position(i) }).collect()
     }
 
     /// Sets each winch-driven cable's length from the payout, the controller and
@@ -143,7 +169,7 @@ impl System {
             let u = mean::speed_at(&self.wind, ug, r.z);
             self.gust_hold[i] = if u > 0.0 {
                 let x = r.x * dx + r.y * dy;
-                g.gust_over_u(x, r.z, u * (t - self.wind.onset_s))
+                g.gust_over_u_simd(x, r.z, u * (t - self.wind.onset_s), self.simd)
             } else {
                 [0.0; 3]
             };
@@ -169,45 +195,142 @@ impl System {
     /// autonomous between steps: time-dependent forcing (wind onset, gusts) is
     /// held and updated by the simulator at step boundaries.
     fn evaluate(&mut self, y: &[f64], dy: &mut [f64]) {
-        let nf = self.n_free;
+        #[cfg(target_arch = "x86_64")]
+        if self.simd && fastmath::avx2_fma() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+            unsafe { self.evaluate_avx2_fma(y, dy) };
+            return;
+        }
+        self.evaluate_with::<Plain>(y, dy);
+    }
+
+    /// The whole right-hand side compiled for AVX2+FMA: every loop in it
+    /// (gathers, element and node maps) gets 4-wide vectors.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn evaluate_avx2_fma(&mut self, y: &[f64], dy: &mut [f64]) {
+        self.evaluate_with::<Fused>(y, dy);
+    }
+
+    #[inline(always)]
+    fn evaluate_with<A: Arith>(&mut self, y: &[f64], dy: &mut [f64]) {
+        let (nf, n) = (self.n_free, self.n_nodes());
         let (np, n_i) = (3 * nf, 6 * nf);
-        for i in 0..nf {
-            self.pos[i] = node(y, i);
-            self.vel[i] = Vector3::new(y[np + 3 * i], y[np + 3 * i + 1], y[np + 3 * i + 2]);
+        {
+            // Slices bound once: their pointers stay in registers through the loops.
+            let [px, py, pz] = &mut self.pos;
+            let [vx, vy, vz] = &mut self.vel;
+            let (px, py, pz, vx, vy, vz) = (&mut px[..nf], &mut py[..nf], &mut pz[..nf], &mut vx[..nf], &mut vy[..nf], &mut vz[..nf]);
+            for (i, r) in y[..np].chunks_exact(3).enumerate() {
+                (px[i], py[i], pz[i]) = (r[0], r[1], r[2]);
+            }
+            for (i, r) in y[np..2 * np].chunks_exact(3).enumerate() {
+                (vx[i], vy[i], vz[i]) = (r[0], r[1], r[2]);
+            }
         }
         self.apply_winches(y, Some(&mut dy[n_i..]));
         self.update_masses();
 
         let g = self.env.gravity_m_s2;
         let [dx, dyw] = mean::direction(&self.wind);
-        let along = Vector3::new(dx, dyw, 0.0);
-        let across = Vector3::new(-dyw, dx, 0.0);
         let ug = self.gradient_speed();
-        for i in 0..self.n_nodes() {
-            // The weight is the mass minus the inertia-only added mass.
-            let weight = self.mass[i] * g;
-            self.force[i] = Vector3::new(0.0, 0.0, self.bodies[i].buoyancy_n - weight);
-            self.mass[i] += self.bodies[i].added_mass_kg;
-            let u = mean::speed_at(&self.wind, ug, self.pos[i].z);
-            let gh = self.gust_hold[i];
-            self.air[i] = if u > 0.0 { (along * (1.0 + gh[0]) + across * gh[1] + Vector3::z() * gh[2]) * u } else { Vector3::zeros() };
+        mean::speeds_with::<A>(&self.wind, ug, &self.pos[2], &mut self.wind_u);
+        {
+            let [fx, fy, fz] = &mut self.force;
+            let [wx, wy, wz] = &mut self.rel_air;
+            let [vx, vy, vz] = &self.vel;
+            let (fx, fy, fz, wx, wy, wz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n], &mut wx[..n], &mut wy[..n], &mut wz[..n]);
+            let (vx, vy, vz, u, mass, bodies, gust) = (&vx[..n], &vy[..n], &vz[..n], &self.wind_u[..n], &mut self.mass[..n], &self.bodies[..n], &self.gust_hold[..n]);
+            for i in 0..n {
+                // The weight is the mass minus the inertia-only added mass.
+                let weight = mass[i] * g;
+                fx[i] = 0.0;
+                fy[i] = 0.0;
+                fz[i] = bodies[i].buoyancy_n - weight;
+                mass[i] += bodies[i].added_mass_kg;
+                let (u, gh) = (u[i], gust[i]);
+                // Along-wind (1 + u'), cross-wind v' and vertical w', times the local mean speed.
+                let air = if u > 0.0 { [(dx * (1.0 + gh[0]) + -dyw * gh[1]) * u, (dyw * (1.0 + gh[0]) + dx * gh[1]) * u, gh[2] * u] } else { [0.0; 3] };
+                wx[i] = air[0] - vx[i];
+                wy[i] = air[1] - vy[i];
+                wz[i] = air[2] - vz[i];
+            }
         }
-        for c in &mut self.cables {
-            c.add_forces(&self.pos, &self.vel, &self.air, &mut self.force);
-        }
+        self.cable_forces::<A>();
         let (rho, mu) = (self.env.air_density_kg_m3, self.env.air_viscosity_pa_s);
         for i in 0..nf {
             let d = self.bodies[i].sphere_diameter_m;
             if d > 0.0 {
-                self.force[i] += sphere::drag_force(&(self.air[i] - self.vel[i]), d, rho, mu);
+                let rel = Vector3::new(self.rel_air[0][i], self.rel_air[1][i], self.rel_air[2][i]);
+                let f = sphere::drag_force(&rel, d, rho, mu);
+                for k in 0..3 {
+                    self.force[k][i] += f[k];
+                }
             }
         }
+        // Accelerations in place (a vectorised division), then interleaved into dy.
+        let [fx, fy, fz] = &mut self.force;
+        let (fx, fy, fz, mass) = (&mut fx[..nf], &mut fy[..nf], &mut fz[..nf], &self.mass[..nf]);
         for i in 0..nf {
-            let a = self.force[i] / self.mass[i];
-            for k in 0..3 {
-                dy[3 * i + k] = y[np + 3 * i + k];
-                dy[np + 3 * i + k] = a[k];
+            fx[i] /= mass[i];
+            fy[i] /= mass[i];
+            fz[i] /= mass[i];
+        }
+        let (dp, dv) = dy[..2 * np].split_at_mut(np);
+        dp.copy_from_slice(&y[np..2 * np]);
+        for (i, r) in dv.chunks_exact_mut(3).enumerate() {
+            (r[0], r[1], r[2]) = (fx[i], fy[i], fz[i]);
+        }
+    }
+
+    /// Gathers every cable element's end-node data, computes all element
+    /// forces in one batch, and scatters them back (in the cables' order, so
+    /// the sums are those of the element-by-element loop). The gathers run one
+    /// vector quantity at a time, so that their few pointers stay in registers.
+    #[inline(always)]
+    fn cable_forces<A: Arith>(&mut self) {
+        let ne = self.el_nodes.len();
+        let nodes = &self.el_nodes[..];
+        let el = &mut self.elements;
+        for (out, pos) in el.dx.iter_mut().zip(&self.pos) {
+            let (out, pos) = (&mut out[..ne], &pos[..]);
+            for (o, &(a, b)) in out.iter_mut().zip(nodes) {
+                *o = pos[b] - pos[a];
             }
+        }
+        for (out, vel) in el.dv.iter_mut().zip(&self.vel) {
+            let (out, vel) = (&mut out[..ne], &vel[..]);
+            for (o, &(a, b)) in out.iter_mut().zip(nodes) {
+                *o = vel[b] - vel[a];
+            }
+        }
+        for (out, w) in el.rel.iter_mut().zip(&self.rel_air) {
+            let (out, w) = (&mut out[..ne], &w[..]);
+            for (o, &(a, b)) in out.iter_mut().zip(nodes) {
+                *o = 0.5 * (w[a] + w[b]);
+            }
+        }
+        let (lu, ea, cv, df) = (&mut el.lu[..ne], &mut el.ea[..ne], &mut el.cv[..ne], &mut el.df[..ne]);
+        let mut e = 0;
+        for c in &self.cables {
+            for (j, p) in c.props.iter().enumerate() {
+                (lu[e], ea[e], cv[e], df[e]) = (c.element_length_m(j), p.ea_n, p.damping_n_s_m, p.drag_factor_kg_m2);
+                e += 1;
+            }
+        }
+        el.forces_with::<A>();
+        for ((f, fa), fb) in self.force.iter_mut().zip(&el.fa).zip(&el.fb) {
+            let (fa, fb) = (&fa[..ne], &fb[..ne]);
+            for (e, &(a, b)) in nodes.iter().enumerate() {
+                f[a] += fa[e];
+                f[b] += fb[e];
+            }
+        }
+        let mut e = 0;
+        for c in &mut self.cables {
+            let n = c.tension_n.len();
+            c.tension_n.copy_from_slice(&el.t[e..e + n]);
+            e += n;
         }
     }
 

@@ -9,6 +9,7 @@
 //! it is spread over the elements in fixed proportions, so a payout of tens of
 //! metres never drives one element to zero length.
 
+use crate::fastmath::{self, Arith, Fused, Plain};
 use crate::params::Rope;
 use crate::physics::loading;
 use nalgebra::Vector3;
@@ -148,6 +149,122 @@ impl Cable {
                 if l > lu { 0.5 * self.props[e].ea_n * (l - lu).powi(2) / lu } else { 0.0 }
             })
             .sum()
+    }
+}
+
+/// Per-element inputs and outputs of [`ElementBatch::forces`], as structure of
+/// arrays so that the element loop is a pure map the compiler can vectorise.
+/// The caller gathers node data into the inputs (element order is up to it)
+/// and scatters the outputs back.
+#[derive(Debug, Clone, Default)]
+pub struct ElementBatch {
+    /// Node B minus node A position, x, y, z [m].
+    pub dx: [Vec<f64>; 3],
+    /// Node B minus node A velocity [m/s].
+    pub dv: [Vec<f64>; 3],
+    /// Relative air velocity at the element centre (mean of its two nodes') [m/s].
+    pub rel: [Vec<f64>; 3],
+    /// Unstretched length [m].
+    pub lu: Vec<f64>,
+    /// Axial stiffness EA [N].
+    pub ea: Vec<f64>,
+    /// Damping coefficient C_v [N·s/m].
+    pub cv: Vec<f64>,
+    /// Drag factor ½ ρ C_d d_c [kg/m²].
+    pub df: Vec<f64>,
+    /// Output: tension [N].
+    pub t: Vec<f64>,
+    /// Output: force on node A (axis·T + half the drag) [N].
+    pub fa: [Vec<f64>; 3],
+    /// Output: force on node B (−axis·T + half the drag) [N].
+    pub fb: [Vec<f64>; 3],
+}
+
+impl ElementBatch {
+    /// Room for `n` elements.
+    pub fn new(n: usize) -> Self {
+        let v = || vec![0.0; n];
+        let v3 = || [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        Self { dx: v3(), dv: v3(), rel: v3(), lu: v(), ea: v(), cv: v(), df: v(), t: v(), fa: v3(), fb: v3() }
+    }
+
+    /// Number of elements it holds.
+    pub fn len(&self) -> usize {
+        self.lu.len()
+    }
+
+    /// True when it holds no element.
+    pub fn is_empty(&self) -> bool {
+        self.lu.is_empty()
+    }
+
+    /// Tension and end forces of every element: the arithmetic of [`tension`]
+    /// and [`drag`] on each, with a polynomial atan2 (a few ulp) and
+    /// reciprocals of the length and the speed in place of three divisions
+    /// each (a rounding's difference). `simd` asks
+    /// for the AVX2+FMA build of the loop, taken only when the CPU has it.
+    pub fn forces(&mut self, simd: bool) {
+        #[cfg(target_arch = "x86_64")]
+        if simd && fastmath::avx2_fma() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+            unsafe { self.forces_avx2_fma() };
+            return;
+        }
+        let _ = simd;
+        self.forces_with::<Plain>();
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn forces_avx2_fma(&mut self) {
+        self.forces_with::<Fused>();
+    }
+
+    /// [`forces`](Self::forces) with the rounding of `A`, inlined into its
+    /// caller (so it takes the caller's target features).
+    #[inline(always)]
+    pub fn forces_with<A: Arith>(&mut self) {
+        let n = self.len();
+        let [dx, dy, dz] = &self.dx;
+        let [dvx, dvy, dvz] = &self.dv;
+        let [rx, ry, rz] = &self.rel;
+        let (lu, ea, cv, df) = (&self.lu[..n], &self.ea[..n], &self.cv[..n], &self.df[..n]);
+        let (dx, dy, dz, dvx, dvy, dvz, rx, ry, rz) = (&dx[..n], &dy[..n], &dz[..n], &dvx[..n], &dvy[..n], &dvz[..n], &rx[..n], &ry[..n], &rz[..n]);
+        let out_t = &mut self.t[..n];
+        let [fax, fay, faz] = &mut self.fa;
+        let [fbx, fby, fbz] = &mut self.fb;
+        let (fax, fay, faz, fbx, fby, fbz) = (&mut fax[..n], &mut fay[..n], &mut faz[..n], &mut fbx[..n], &mut fby[..n], &mut fbz[..n]);
+        for e in 0..n {
+            let l = ((dx[e] * dx[e] + dy[e] * dy[e]) + dz[e] * dz[e]).sqrt();
+            let inv_l = 1.0 / l;
+            let (ax, ay, az) = if l > 0.0 { (dx[e] * inv_l, dy[e] * inv_l, dz[e] * inv_l) } else { (0.0, 0.0, 1.0) };
+            let rate = (dvx[e] * ax + dvy[e] * ay) + dvz[e] * az;
+            let stretched = ea[e] * (l - lu[e]) / lu[e] + cv[e] * rate;
+            let t = if l <= lu[e] { 0.0 } else { stretched.max(0.0) };
+            out_t[e] = t;
+            // Drag (see `drag`), written without early returns.
+            let (vx, vy, vz) = (rx[e], ry[e], rz[e]);
+            let speed2 = (vx * vx + vy * vy) + vz * vz;
+            let speed = speed2.sqrt();
+            let along = (vx * ax + vy * ay) + vz * az;
+            let (nx, ny, nz) = (vx - ax * along, vy - ay * along, vz - az * along);
+            let normal_speed = ((nx * nx + ny * ny) + nz * nz).sqrt();
+            let inv_speed = 1.0 / speed;
+            let (cos_eta, sin_eta) = (along.abs() * inv_speed, normal_speed * inv_speed);
+            let k = df[e] * lu[e] * speed2;
+            let live = !(speed2 == 0.0 || df[e] == 0.0);
+            let sn = if live && normal_speed > 1e-12 * speed { k * loading::normal_from_cos_sin(cos_eta, sin_eta) / normal_speed } else { 0.0 };
+            let eta = fastmath::atan2_first_quadrant::<A>(sin_eta, cos_eta);
+            let st = if live { k * loading::tangential(eta) * 1.0f64.copysign(along) } else { 0.0 };
+            let (hx, hy, hz) = (0.5 * (nx * sn + ax * st), 0.5 * (ny * sn + ay * st), 0.5 * (nz * sn + az * st));
+            let (tx, ty, tz) = (ax * t, ay * t, az * t);
+            fax[e] = tx + hx;
+            fay[e] = ty + hy;
+            faz[e] = tz + hz;
+            fbx[e] = -tx + hx;
+            fby[e] = -ty + hy;
+            fbz[e] = -tz + hz;
+        }
     }
 }
 

@@ -12,11 +12,14 @@
 //! tabulated once on a 5 m grid (kinks of the intensity and scale laws at 300 m
 //! and 400 m lie on grid points) and interpolated linearly.
 
+use crate::fastmath::{self, Arith, Fused, Plain};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// Number of sinusoids per component.
 pub const COMPONENTS: usize = 50;
+/// Sinusoids per component padded to whole 4-lane vectors (the pad has zero amplitude).
+const PADDED: usize = COMPONENTS.div_ceil(4) * 4;
 /// von Kármán constant a.
 pub const A_VK: f64 = 1.339;
 const TABLE_DH_M: f64 = 5.0;
@@ -72,8 +75,11 @@ pub struct GustField {
     pub omega: [[f64; COMPONENTS]; 3],
     /// Phases φ_i [rad], per component.
     pub phase: [[f64; COMPONENTS]; 3],
-    /// a_i(h) on the height grid: `table[k][c][i]` at h = k·5 m.
-    table: Vec<[[f64; COMPONENTS]; 3]>,
+    /// a_i(h) on the height grid: `table[k][c][i]` at h = k·5 m (zero past COMPONENTS).
+    table: Vec<[[f64; PADDED]; 3]>,
+    /// `omega` and `phase` padded to PADDED.
+    omega_p: [[f64; PADDED]; 3],
+    phase_p: [[f64; PADDED]; 3],
 }
 
 impl GustField {
@@ -97,7 +103,7 @@ impl GustField {
         let table = (0..rows)
             .map(|k| {
                 let h = (k as f64 * TABLE_DH_M).max(MIN_HEIGHT_M);
-                let mut row = [[0.0; COMPONENTS]; 3];
+                let mut row = [[0.0; PADDED]; 3];
                 for c in 0..3 {
                     for i in 0..COMPONENTS {
                         row[c][i] = (2.0 * spectrum_over_u2(c, omega[c][i], h, gradient_height_m) * width[i]).sqrt();
@@ -106,7 +112,12 @@ impl GustField {
                 row
             })
             .collect();
-        Self { omega, phase, table }
+        let (mut omega_p, mut phase_p) = ([[0.0; PADDED]; 3], [[0.0; PADDED]; 3]);
+        for c in 0..3 {
+            omega_p[c][..COMPONENTS].copy_from_slice(&omega[c]);
+            phase_p[c][..COMPONENTS].copy_from_slice(&phase[c]);
+        }
+        Self { omega, phase, table, omega_p, phase_p }
     }
 
     /// Dimensionless amplitudes a_i of component `c` at height `h`, interpolated.
@@ -121,6 +132,58 @@ impl GustField {
     /// `x` [m] along the mean wind, height `h` [m], and frozen-field travel
     /// `travel = U·t` [m].
     pub fn gust_over_u(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
+        self.gust_over_u_simd(x, h, travel, true)
+    }
+
+    /// [`gust_over_u`](Self::gust_over_u) with a polynomial cos (a few ulp) in
+    /// four interleaved partial sums, so it vectorises; `simd` asks for the
+    /// AVX2+FMA build, taken only when the CPU has it.
+    pub fn gust_over_u_simd(&self, x: f64, h: f64, travel: f64, simd: bool) -> [f64; 3] {
+        #[cfg(target_arch = "x86_64")]
+        if simd && fastmath::avx2_fma() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+            return unsafe { self.sums_avx2_fma(x, h, travel) };
+        }
+        let _ = simd;
+        self.sums::<Plain>(x, h, travel)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn sums_avx2_fma(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
+        self.sums::<Fused>(x, h, travel)
+    }
+
+    #[inline(always)]
+    fn sums<A: Arith>(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
+        let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
+        let k = hc as usize;
+        let f = hc - k as f64;
+        let s = x - travel;
+        let mut out = [0.0; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let (om, ph) = (&self.omega_p[c], &self.phase_p[c]);
+            let (a0, a1) = (&self.table[k][c], &self.table[k + 1][c]);
+            // A plain map (vectorised over i), then a fixed four-lane sum.
+            let mut term = [0.0; PADDED];
+            for i in 0..PADDED {
+                let a = a0[i] + f * (a1[i] - a0[i]);
+                term[i] = a * fastmath::cos::<A>(A::fma(om[i], s, ph[i]));
+            }
+            let mut acc = [0.0; 4];
+            for chunk in term.chunks_exact(4) {
+                for j in 0..4 {
+                    acc[j] += chunk[j];
+                }
+            }
+            *o = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+        }
+        out
+    }
+
+    /// The plain definition (libm cos, one running sum): the reference the
+    /// vectorised sums are checked against.
+    pub fn gust_over_u_libm(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
         let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
         let k = hc as usize;
         let f = hc - k as f64;
