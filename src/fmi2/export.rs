@@ -446,7 +446,7 @@ pub extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, _vr: *const Fmi2
 /// `fmi2GetRealOutputDerivatives`: not supported (maxOutputDerivativeOrder="0").
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: usize, _order: *const Fmi2Integer, _value: *mut f64) -> Fmi2Status {
-    guarded(c, "fmi2GetRealOutputDerivatives", mask::DERIVATIVES, |inst| {
+    guarded(c, "fmi2GetRealOutputDerivatives", mask::OUTPUT_DERIVATIVES, |inst| {
         inst.error("fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder=0)")
     })
 }

@@ -62,8 +62,10 @@ pub mod mask {
     pub const GET: Mask = INIT | DONE | FAIL | CANC | TERM | ERR;
     /// fmi2SetReal/Integer/Boolean/String, fmi2SetRealInputDerivatives.
     pub const SET: Mask = INST | INIT | DONE;
-    /// fmi2GetDirectionalDerivative, fmi2GetRealOutputDerivatives.
+    /// fmi2GetDirectionalDerivative.
     pub const DERIVATIVES: Mask = INIT | DONE | FAIL | CANC | TERM | ERR;
+    /// fmi2GetRealOutputDerivatives (not in initialization mode, unlike the directional derivatives).
+    pub const OUTPUT_DERIVATIVES: Mask = DONE | FAIL | CANC | TERM | ERR;
     /// fmi2DoStep.
     pub const DO_STEP: Mask = DONE;
     /// fmi2CancelStep.
@@ -365,7 +367,10 @@ impl Instance {
             }
         }
         if let Err(e) = params.validate() {
-            return self.error(&format!("{function}: {e}; nothing was changed"));
+            // `e` names the internal field (geometry.leash_length_m); the importer
+            // knows the FMI names it set (leash.length): give both.
+            let names: Vec<&str> = vrs.iter().filter_map(|&vr| variables::table().get(vr as usize)).map(|v| v.name).collect();
+            return self.error(&format!("{function}: setting {}: {e}; nothing was changed", names.join(", ")));
         }
         if let Some(sim) = &self.sim {
             for (j, &p) in payout.iter().enumerate() {
