@@ -37,8 +37,8 @@
     </Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logStatusError" description="Calls that return fmi2Error or fmi2Fatal"/>
-    <Category name="logStatusWarning" description="Calls that return fmi2Warning or fmi2Discard"/>
+    <Category name="logStatusError" description="Calls that fail: fmi2Discard (a diverged step), fmi2Error, fmi2Fatal; on by default"/>
+    <Category name="logStatusWarning" description="Calls that return fmi2Warning"/>
     <Category name="logEvents" description="Life-cycle events: instantiation, initialisation, reset, state changes"/>
     <Category name="logAll" description="Every call"/>
   </LogCategories>

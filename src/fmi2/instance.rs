@@ -76,8 +76,8 @@ pub mod mask {
 
 /// Log categories, in the order of the modelDescription.
 pub const CATEGORIES: [(&str, &str); 4] = [
-    ("logStatusError", "Calls that return fmi2Error or fmi2Fatal"),
-    ("logStatusWarning", "Calls that return fmi2Warning or fmi2Discard"),
+    ("logStatusError", "Calls that fail: fmi2Discard (a diverged step), fmi2Error, fmi2Fatal; on by default"),
+    ("logStatusWarning", "Calls that return fmi2Warning"),
     ("logEvents", "Life-cycle events: instantiation, initialisation, reset, state changes"),
     ("logAll", "Every call"),
 ];
@@ -460,7 +460,7 @@ impl Instance {
                 self.last_successful_time = last_good_s;
                 self.state = State::StepFailed;
                 let msg = format!("fmi2DoStep: {}", SimError::Diverged { last_good_s });
-                self.log(Fmi2Status::Discard, Category::Warning, &msg);
+                // A failed step is logged like an error: on by default.
                 self.log(Fmi2Status::Discard, Category::Error, &msg);
                 Fmi2Status::Discard
             }
