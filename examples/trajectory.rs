@@ -4,7 +4,7 @@
 //! side is computed, never what: this is how that is checked.
 //!
 //!   cargo run --release --example trajectory -- --write benches/reference/scenario_a.csv
-//!   cargo run --release --example trajectory -- --check benches/reference/scenario_a.csv [--method 1]
+//!   cargo run --release --example trajectory -- --check benches/reference/scenario_a.csv [--method 1 --tolerance 1e-4]
 //!
 //! `--check` prints the largest payload deviation [m] and the largest relative
 //! deviation of every column, and exits non-zero when the relative deviation
@@ -15,6 +15,7 @@ use tethered_aerostat::{Params, Simulator};
 const COLUMNS: &str = "t,payload_x,payload_y,payload_z,winch1_tension,winch2_tension,winch3_tension,leash_tension";
 
 fn run(p: Params, t_end: f64) -> Vec<[f64; 8]> {
+    let wall = std::time::Instant::now();
     let mut sim = Simulator::new(p).expect("scenario builds");
     let n = (t_end / 0.1).round() as usize;
     let mut rows = Vec::with_capacity(n + 1);
@@ -24,13 +25,26 @@ fn run(p: Params, t_end: f64) -> Vec<[f64; 8]> {
         let o = sim.outputs();
         rows.push([t, o.payload_m.x, o.payload_m.y, o.payload_m.z, o.winch_tension_n[0], o.winch_tension_n[1], o.winch_tension_n[2], o.leash_tension_n]);
     }
+    eprintln!("{t_end} s simulated in {:.3} s wall", wall.elapsed().as_secs_f64());
     rows
 }
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
-    let p = Params::scenario_a();
+    let mut p = Params::scenario_a();
+    if let Some(h) = arg("--step") {
+        p.solver.step_s = h.parse().expect("--step seconds");
+    }
+    if let Some(m) = arg("--method") {
+        p.solver.method = tethered_aerostat::params::Method::from_code(m.parse().expect("--method N"));
+    }
+    if let Some(tol) = arg("--tolerance") {
+        p.solver.tolerance = tol.parse().expect("--tolerance X");
+    }
+    if args.iter().any(|a| a == "--no-turbulence") {
+        p.turbulence.enabled = false;
+    }
     let t_end: f64 = arg("--t-end").map_or(60.0, |s| s.parse().expect("--t-end seconds"));
     let tol: f64 = arg("--tol").map_or(1e-9, |s| s.parse().expect("--tol X"));
     let rows = run(p, t_end);
@@ -76,7 +90,7 @@ fn main() {
             std::process::exit(1);
         }
     } else {
-        eprintln!("usage: trajectory --write PATH | --check PATH [--method N] [--rtol X] [--tol X] [--t-end S]");
+        eprintln!("usage: trajectory --write PATH | --check PATH [--method N] [--step S] [--tolerance X] [--no-turbulence] [--tol X] [--t-end S]");
         std::process::exit(2);
     }
 }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TetheredAerostat" guid="{1ce31413-c551-038d-fbdf-62bbcb60b272}" description="Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)" version="0.1.0" generationTool="tethered_aerostat 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TetheredAerostat" guid="{98a68de6-a433-2c25-3f2a-1b00cb197998}" description="Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)" version="0.1.0" generationTool="tethered_aerostat 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TetheredAerostat" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -167,7 +167,7 @@
     <ScalarVariable name="leash.length" valueReference="40" description="Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)" causality="parameter" variability="fixed" initial="exact">
       <Real start="100.0" unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.step" valueReference="41" description="Internal fixed integration step (RK4)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.step" valueReference="41" description="Internal fixed integration step of RK4 (solver.method = 0)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.001" unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="geometry.hemisphere_radius" valueReference="42" description="Hemisphere radius R (payload distance from the reflector centre)" causality="parameter" variability="fixed" initial="exact">
@@ -232,6 +232,12 @@
     </ScalarVariable>
     <ScalarVariable name="environment.air_viscosity" valueReference="62" description="Air dynamic viscosity (sphere Reynolds number)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.8e-5" unit="Pa.s"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.method" valueReference="63" description="Integration scheme: 0 = RK4 at solver.step (the paper&apos;s), 1 = ROS2, adaptive linearly implicit to solver.tolerance" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="solver.tolerance" valueReference="64" description="Error tolerance per step of the adaptive scheme (solver.method = 1), absolute, in the state&apos;s units (m, m/s)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.0001"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

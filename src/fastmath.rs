@@ -164,9 +164,8 @@ pub fn cos<A: Arith>(theta: f64) -> f64 {
     let k = q - ROUND;
     let r = A::fma(-k, PI_C, A::fma(-k, PI_B, A::fma(-k, PI_A, theta))); // |r| ≤ π/2
     let z = r * r;
-    // Taylor to r²²: truncation < 1e-19 on |r| ≤ π/2.
-    const C: [f64; 12] = [
-        -1.0 / 1_124_000_727_777_607_680_000.0,
+    // Taylor to r²⁰: truncation < 2e-17 on |r| ≤ π/2.
+    const C: [f64; 11] = [
         1.0 / 2_432_902_008_176_640_000.0,
         -1.0 / 6_402_373_705_728_000.0,
         1.0 / 20_922_789_888_000.0,
@@ -179,7 +178,7 @@ pub fn cos<A: Arith>(theta: f64) -> f64 {
         -0.5,
         1.0,
     ];
-    let c = horner::<A, 12>(z, &C);
+    let c = horner::<A, 11>(z, &C);
     // cos(r + kπ) = (−1)^k cos r; k's parity is the low bit of q.
     f64::from_bits(c.to_bits() ^ (q.to_bits() << 63))
 }

@@ -9,10 +9,12 @@
 //! - [`system`]: the assembled right-hand side; [`statics`]: the equilibrium;
 //!   [`lar`]: the paper's layout;
 //! - [`fastmath`]: polynomial atan, exp, ln, pow, cos for the vectorised hot loops;
-//! - [`integrate`]: schemes that know no physics;
+//! - [`integrate`]: schemes that know no physics; [`blocktree`]: the O(n)
+//!   block solver the linearly implicit one uses;
 //! - [`sim`]: the simulator (clock, sub-steps, outputs).
 #![warn(missing_docs)]
 
+pub mod blocktree;
 pub mod control;
 pub mod fastmath;
 pub mod fmi2;

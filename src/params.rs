@@ -368,28 +368,39 @@ pub enum Method {
     /// The paper's classical fourth-order Runge–Kutta, fixed step.
     #[default]
     Rk4,
+    /// ROS2, a two-stage linearly implicit (Rosenbrock-W) scheme with the
+    /// cables' axial stiffness in its Jacobian and step-size control to
+    /// `solver.tolerance`: its step follows the accuracy, not the stiffest
+    /// element, so its cost grows linearly with the number of elements.
+    Ros2,
+    /// An FMI code that names no scheme (rejected by validation).
+    Invalid(i32),
 }
 
 impl Method {
     /// Every scheme, in the order of their FMI codes.
-    pub const ALL: [Method; 1] = [Method::Rk4];
+    pub const ALL: [Method; 2] = [Method::Rk4, Method::Ros2];
 
-    /// Code of the scheme in the FMI parameter `solver.method`.
+    /// Code of the scheme in the FMI parameter `solver.method`: 0 = RK4, 1 = ROS2.
     pub fn code(self) -> i32 {
         match self {
             Method::Rk4 => 0,
+            Method::Ros2 => 1,
+            Method::Invalid(c) => c,
         }
     }
 
-    /// The scheme of FMI code `code`, if there is one.
-    pub fn from_code(code: i32) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.code() == code)
+    /// The scheme of FMI code `code` ([`Method::Invalid`] if none).
+    pub fn from_code(code: i32) -> Method {
+        Method::ALL.into_iter().find(|m| m.code() == code).unwrap_or(Method::Invalid(code))
     }
 
     /// Short human-readable name.
     pub fn label(self) -> &'static str {
         match self {
             Method::Rk4 => "RK4, fixed step",
+            Method::Ros2 => "ROS2, adaptive (W-method)",
+            Method::Invalid(_) => "invalid",
         }
     }
 }
@@ -400,18 +411,26 @@ impl Method {
 pub struct Solver {
     /// Scheme.
     pub method: Method,
-    /// Fixed internal step [s] (the paper's 1 ms).
+    /// Fixed internal step of RK4 [s] (the paper's 1 ms).
     pub step_s: f64,
+    /// Error tolerance per step of the adaptive scheme, absolute, on every
+    /// state component in its unit (m, m/s) [-]. The default keeps the payload
+    /// within about 0.1 mm of RK4 at 1 ms over scenario A.
+    pub tolerance: f64,
 }
 
 impl Default for Solver {
     fn default() -> Self {
-        Self { method: Method::Rk4, step_s: 1e-3 }
+        Self { method: Method::Rk4, step_s: 1e-3, tolerance: 1e-4 }
     }
 }
 
 impl Solver {
     fn validate(&self) -> Result<(), ParamError> {
+        if let Method::Invalid(c) = self.method {
+            return Err(err("solver.method", format!("unknown scheme {c} (0 = RK4, 1 = ROS2)")));
+        }
+        positive("solver.tolerance", self.tolerance)?;
         positive("solver.step_s", self.step_s)?;
         if self.step_s > 0.1 {
             return Err(err("solver.step_s", format!("at most 0.1 s, got {}", self.step_s)));

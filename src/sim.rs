@@ -2,12 +2,15 @@
 //! sub-steps to any requested time, re-samples the held gusts on their own
 //! schedule, guards against divergence, and computes the outputs. No FFI here.
 
-use crate::integrate::{Integrator, Rk4};
+use crate::integrate::{Integrator, Rk4, Ros2};
 use crate::lar::{self, AEROSTAT, PAYLOAD};
-use crate::params::{Controller, Params, Wind};
+use crate::params::{Controller, Method, Params, Wind};
 use crate::system::{System, node};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+
+/// Largest step of the adaptive scheme [s]: its accuracy control decides below it.
+const ROS2_MAX_STEP_S: f64 = 0.05;
 
 /// Why an advance stopped early.
 #[derive(Debug, Clone, PartialEq)]
@@ -93,6 +96,7 @@ pub struct Simulator {
     system: System,
     leash: usize,
     integrator: Rk4,
+    ros2: Ros2,
     state: SimState,
     initial: SimState,
     y_good: Vec<f64>,
@@ -121,6 +125,7 @@ impl Simulator {
             system: antenna.system,
             leash: antenna.leash,
             integrator: Rk4::new(dim),
+            ros2: Ros2::new(dim, params.solver.tolerance, 0.0, ROS2_MAX_STEP_S, ROS2_MAX_STEP_S),
             initial: state.clone(),
             y_good: vec![0.0; dim],
             scratch: vec![0.0; dim],
@@ -149,6 +154,11 @@ impl Simulator {
     /// The assembled system (read-only).
     pub fn system(&self) -> &System {
         &self.system
+    }
+
+    /// Work counters of the adaptive scheme (zero under RK4).
+    pub fn solver_stats(&self) -> crate::integrate::ros2::Ros2Stats {
+        self.ros2.stats
     }
 
     /// The current state.
@@ -201,6 +211,10 @@ impl Simulator {
             return Err(SimError::BadTime(format!("cannot advance from t = {} s to t = {t_end} s", self.state.t)));
         }
         self.load_inputs();
+        // The adaptive scheme starts every call afresh (new factorisation,
+        // first step from the interval), so a rollback re-steps bit for bit.
+        self.ros2.invalidate();
+        self.ros2.h = ROS2_MAX_STEP_S;
         let dt = self.params.solver.step_s;
         let gust_dt = self.params.turbulence.sample_interval_s;
         let eps = 1e-12 * t_end.abs().max(1.0);
@@ -224,7 +238,17 @@ impl Simulator {
             }
             let h = if stop - t < dt * (1.0 + 1e-9) { stop - t } else { dt };
             self.y_good.copy_from_slice(&self.state.y);
-            self.integrator.step(&mut self.system, t, h, &mut self.state.y);
+            let h = if self.params.solver.method == Method::Ros2 {
+                // Adaptive steps up to the next event; a failure is a divergence.
+                let ok = self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y).is_ok();
+                if !ok {
+                    self.state.y.fill(f64::NAN);
+                }
+                stop - t
+            } else {
+                self.integrator.step(&mut self.system, t, h, &mut self.state.y);
+                h
+            };
             if !self.state_is_sane() {
                 self.state.y.copy_from_slice(&self.y_good);
                 self.state.t = t;

@@ -11,7 +11,8 @@ use crate::control::{self, Winch};
 use crate::fastmath::{self, Arith, Plain};
 #[cfg(target_arch = "x86_64")]
 use crate::fastmath::Fused;
-use crate::integrate::OdeSystem;
+use crate::blocktree::{BlockTree, M3};
+use crate::integrate::{OdeSystem, ShiftedSolve};
 use crate::params::{Controller, Environment, Wind};
 use crate::physics::{
     cable::{Cable, ElementBatch},
@@ -73,9 +74,19 @@ pub struct System {
     force: [Vec<f64>; 3],
     mass: Vec<f64>,
     wind_u: Vec<f64>,
+    // Heights and mean speeds of the free nodes at a gust re-sample.
+    gust_z: Vec<f64>,
+    gust_u: Vec<f64>,
     // End nodes (A, B) of every element of every cable, in order, and scratch per element.
     el_nodes: Vec<(usize, usize)>,
     elements: ElementBatch,
+    // Linearly implicit solves: the block pattern (None if the cables close a
+    // loop), each element's axial stiffness block, each free node's mass.
+    tree: Option<BlockTree>,
+    jac_k: Vec<M3>,
+    jac_mass: Vec<f64>,
+    jac_g: f64,
+    jac_sx: Vec<f64>,
 }
 
 impl System {
@@ -92,7 +103,8 @@ impl System {
             }
         }
         let n_elements = cables.iter().map(Cable::elements).sum();
-        let el_nodes = cables.iter().flat_map(|c| c.nodes.windows(2).map(|w| (w[0], w[1]))).collect();
+        let el_nodes: Vec<(usize, usize)> = cables.iter().flat_map(|c| c.nodes.windows(2).map(|w| (w[0], w[1]))).collect();
+        let tree = BlockTree::new(n_free, el_nodes.iter().copied().filter(|&(a, b)| a < n_free && b < n_free));
         Self {
             n_free,
             bodies,
@@ -113,8 +125,15 @@ impl System {
             force: zeros3(),
             mass: vec![0.0; n],
             wind_u: vec![0.0; n],
+            gust_z: vec![0.0; n_free],
+            gust_u: vec![0.0; n_free],
+            jac_k: vec![[0.0; 9]; el_nodes.len()],
             el_nodes,
             elements: ElementBatch::new(n_elements),
+            tree,
+            jac_mass: vec![0.0; n_free],
+            jac_g: 0.0,
+            jac_sx: vec![0.0; 3 * n_free],
         }
     }
 
@@ -161,18 +180,35 @@ impl System {
 
     /// Re-samples the held gusts at every node for state `y` at time `t`.
     pub fn sample_gusts(&mut self, t: f64, y: &[f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.simd && fastmath::avx2_fma() {
+            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
+            unsafe { self.sample_gusts_avx2_fma(t, y) };
+            return;
+        }
+        self.sample_gusts_with::<Plain>(t, y);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn sample_gusts_avx2_fma(&mut self, t: f64, y: &[f64]) {
+        self.sample_gusts_with::<Fused>(t, y);
+    }
+
+    #[inline(always)]
+    fn sample_gusts_with<A: Arith>(&mut self, t: f64, y: &[f64]) {
         let Some(g) = &self.gusts else { return };
         let [dx, dy] = mean::direction(&self.wind);
         let ug = self.gradient_speed();
-        for i in 0..self.n_free {
+        let nf = self.n_free;
+        for (h, r) in self.gust_z[..nf].iter_mut().zip(y.chunks_exact(3)) {
+            *h = r[2];
+        }
+        mean::speeds_with::<A>(&self.wind, ug, &self.gust_z[..nf], &mut self.gust_u[..nf]);
+        for i in 0..nf {
             let r = node(y, i);
-            let u = mean::speed_at(&self.wind, ug, r.z);
-            self.gust_hold[i] = if u > 0.0 {
-                let x = r.x * dx + r.y * dy;
-                g.gust_over_u_simd(x, r.z, u * (t - self.wind.onset_s), self.simd)
-            } else {
-                [0.0; 3]
-            };
+            let u = self.gust_u[i];
+            self.gust_hold[i] = if u > 0.0 { g.sums_with::<A>(r.x * dx + r.y * dy, r.z, u * (t - self.wind.onset_s)) } else { [0.0; 3] };
         }
     }
 
@@ -387,4 +423,97 @@ impl OdeSystem for System {
 #[inline]
 pub fn node(y: &[f64], i: usize) -> Vector3<f64> {
     Vector3::new(y[3 * i], y[3 * i + 1], y[3 * i + 2])
+}
+
+/// The stiff part of the system is the axial elasticity and damping of the
+/// elements: J holds exactly those (taut elements only), ∂(EA ε + C_v l̇)/∂(x, v),
+/// with the element's geometric stiffness T/l across its axis. With
+/// y = (x, v, ∫e), W = I − gJ reduces to the SPD block system
+/// (M + g C + g² S) k_v = M b_v − g S b_x, k_x = b_x + g k_v, on the cables'
+/// tree of nodes: O(n). Drag, weight, spheres and the controller stay out of J.
+impl ShiftedSolve for System {
+    fn factor_shifted(&mut self, y: &[f64], g: f64) -> bool {
+        let nf = self.n_free;
+        self.apply_winches(y, None);
+        self.update_masses();
+        let Some(tree) = self.tree.as_mut() else { return false };
+        tree.clear();
+        for i in 0..nf {
+            let m = self.mass[i] + self.bodies[i].added_mass_kg;
+            self.jac_mass[i] = m;
+            tree.add_diag(i, &[m, 0.0, 0.0, 0.0, m, 0.0, 0.0, 0.0, m]);
+        }
+        let at = |i: usize| -> Vector3<f64> { if i < nf { Vector3::new(y[3 * i], y[3 * i + 1], y[3 * i + 2]) } else { Vector3::new(self.pos[0][i], self.pos[1][i], self.pos[2][i]) } };
+        let mut e = 0;
+        for c in &self.cables {
+            for (j, props) in c.props.iter().enumerate() {
+                let (a, b) = self.el_nodes[e];
+                let d = at(b) - at(a);
+                let (l, lu) = (d.norm(), c.element_length_m(j));
+                let mut k = [0.0; 9];
+                let mut w = [0.0; 9];
+                if l > lu {
+                    let ax = d / l;
+                    let (ka, kt, ca) = (props.ea_n / lu, props.ea_n * (l - lu) / (lu * l), props.damping_n_s_m);
+                    for r in 0..3 {
+                        for s in 0..3 {
+                            let aa = ax[r] * ax[s];
+                            let id = if r == s { 1.0 } else { 0.0 };
+                            k[3 * r + s] = ka * aa + kt * (id - aa);
+                            w[3 * r + s] = g * ca * aa + g * g * k[3 * r + s];
+                        }
+                    }
+                }
+                self.jac_k[e] = k;
+                if a < nf {
+                    tree.add_diag(a, &w);
+                }
+                if b < nf {
+                    tree.add_diag(b, &w);
+                }
+                if a < nf && b < nf {
+                    tree.add_edge(a, b, &w.map(|v| -v));
+                }
+                e += 1;
+            }
+        }
+        self.jac_g = g;
+        tree.factor()
+    }
+
+    fn solve_shifted(&mut self, b: &mut [f64]) {
+        let nf = self.n_free;
+        let np = 3 * nf;
+        let g = self.jac_g;
+        // S b_x, element by element (fixed nodes have no displacement).
+        let sx = &mut self.jac_sx;
+        sx.fill(0.0);
+        for (e, &(a, bn)) in self.el_nodes.iter().enumerate() {
+            let k = &self.jac_k[e];
+            let xa = if a < nf { [b[3 * a], b[3 * a + 1], b[3 * a + 2]] } else { [0.0; 3] };
+            let xb = if bn < nf { [b[3 * bn], b[3 * bn + 1], b[3 * bn + 2]] } else { [0.0; 3] };
+            let d = [xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]];
+            for r in 0..3 {
+                let f = k[3 * r] * d[0] + k[3 * r + 1] * d[1] + k[3 * r + 2] * d[2];
+                if a < nf {
+                    sx[3 * a + r] += f;
+                }
+                if bn < nf {
+                    sx[3 * bn + r] -= f;
+                }
+            }
+        }
+        let (bx, rest) = b.split_at_mut(np);
+        let bv = &mut rest[..np];
+        for i in 0..nf {
+            for r in 0..3 {
+                bv[3 * i + r] = self.jac_mass[i] * bv[3 * i + r] - g * sx[3 * i + r];
+            }
+        }
+        self.tree.as_ref().expect("factored").solve(bv);
+        for k in 0..np {
+            bx[k] += g * bv[k];
+        }
+        // The controller integrals are outside J: their rows of W are the identity.
+    }
 }

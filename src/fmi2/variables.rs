@@ -237,7 +237,7 @@ fn build_table() -> Vec<Variable> {
             access: Access::Integer(|p| p.geometry.leash_elements as i32, |p, v| p.geometry.leash_elements = v as usize),
         },
         real_param!("leash.length", Fixed, Some("m"), "Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)", geometry.leash_length_m),
-        real_param!("solver.step", Fixed, Some("s"), "Internal fixed integration step (RK4)", solver.step_s),
+        real_param!("solver.step", Fixed, Some("s"), "Internal fixed integration step of RK4 (solver.method = 0)", solver.step_s),
         real_param!("geometry.hemisphere_radius", Fixed, Some("m"), "Hemisphere radius R (payload distance from the reflector centre)", geometry.hemisphere_radius_m),
         real_param!("geometry.winch_radius", Fixed, Some("m"), "Radius of the winch circle", geometry.winch_radius_m),
         real_param!("tether.diameter", Fixed, Some("m"), "Tether rope diameter", tether.diameter_m),
@@ -259,6 +259,15 @@ fn build_table() -> Vec<Variable> {
         real_param!("environment.gravity", Fixed, Some("m/s2"), "Gravitational acceleration", environment.gravity_m_s2),
         real_param!("environment.air_density", Fixed, Some("kg/m3"), "Air density", environment.air_density_kg_m3),
         real_param!("environment.air_viscosity", Fixed, Some("Pa.s"), "Air dynamic viscosity (sphere Reynolds number)", environment.air_viscosity_pa_s),
+        Variable {
+            name: "solver.method",
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            unit: None,
+            description: "Integration scheme: 0 = RK4 at solver.step (the paper's), 1 = ROS2, adaptive linearly implicit to solver.tolerance",
+            access: Access::Integer(|p| p.solver.method.code(), |p, v| p.solver.method = crate::params::Method::from_code(v)),
+        },
+        real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive scheme (solver.method = 1), absolute, in the state's units (m, m/s)", solver.tolerance),
     ]);
     v
 }

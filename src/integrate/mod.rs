@@ -1,8 +1,10 @@
 //! Time integration of first-order systems dy/dt = f(t, y). Knows no physics.
 
 pub mod rk4;
+pub mod ros2;
 
 pub use rk4::Rk4;
+pub use ros2::Ros2;
 
 /// A first-order ODE system whose right-hand side writes into a caller buffer
 /// (`call_inplace` style: nothing is allocated per evaluation).
@@ -17,4 +19,15 @@ pub trait OdeSystem {
 pub trait Integrator {
     /// Advances `y` by one step of size `h`.
     fn step<S: OdeSystem>(&mut self, system: &mut S, t: f64, h: f64, y: &mut [f64]);
+}
+
+/// A system that solves linear systems with its own approximation J of the
+/// Jacobian ∂f/∂y (any approximation: the linearly implicit schemes here are
+/// W-methods, whose order does not depend on it; a good one buys stability).
+pub trait ShiftedSolve: OdeSystem {
+    /// Factors W = I − g·J at state `y`; false when it cannot (then the
+    /// caller must not call [`solve_shifted`](Self::solve_shifted)).
+    fn factor_shifted(&mut self, y: &[f64], g: f64) -> bool;
+    /// Overwrites `b` with W⁻¹ b for the last factorisation.
+    fn solve_shifted(&mut self, b: &mut [f64]);
 }

@@ -77,6 +77,8 @@ pub struct GustField {
     pub phase: [[f64; COMPONENTS]; 3],
     /// a_i(h) on the height grid: `table[k][c][i]` at h = k·5 m (zero past COMPONENTS).
     table: Vec<[[f64; PADDED]; 3]>,
+    /// `table[k + 1] − table[k]`, for the interpolation.
+    slope: Vec<[[f64; PADDED]; 3]>,
     /// `omega` and `phase` padded to PADDED.
     omega_p: [[f64; PADDED]; 3],
     phase_p: [[f64; PADDED]; 3],
@@ -100,7 +102,7 @@ impl GustField {
             }
         }
         let rows = (TABLE_TOP_M / TABLE_DH_M) as usize + 1;
-        let table = (0..rows)
+        let table: Vec<[[f64; PADDED]; 3]> = (0..rows)
             .map(|k| {
                 let h = (k as f64 * TABLE_DH_M).max(MIN_HEIGHT_M);
                 let mut row = [[0.0; PADDED]; 3];
@@ -117,7 +119,19 @@ impl GustField {
             omega_p[c][..COMPONENTS].copy_from_slice(&omega[c]);
             phase_p[c][..COMPONENTS].copy_from_slice(&phase[c]);
         }
-        Self { omega, phase, table, omega_p, phase_p }
+        let slope = (0..table.len())
+            .map(|k| {
+                let next = table.get(k + 1).unwrap_or(&table[k]);
+                let mut d = [[0.0; PADDED]; 3];
+                for c in 0..3 {
+                    for i in 0..PADDED {
+                        d[c][i] = next[c][i] - table[k][c][i];
+                    }
+                }
+                d
+            })
+            .collect();
+        Self { omega, phase, table, slope, omega_p, phase_p }
     }
 
     /// Dimensionless amplitudes a_i of component `c` at height `h`, interpolated.
@@ -145,33 +159,36 @@ impl GustField {
             return unsafe { self.sums_avx2_fma(x, h, travel) };
         }
         let _ = simd;
-        self.sums::<Plain>(x, h, travel)
+        self.sums_with::<Plain>(x, h, travel)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn sums_avx2_fma(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
-        self.sums::<Fused>(x, h, travel)
+        self.sums_with::<Fused>(x, h, travel)
     }
 
+    /// [`gust_over_u_simd`](Self::gust_over_u_simd) with the rounding of `A`,
+    /// inlined into its caller (so it takes the caller's target features).
     #[inline(always)]
-    fn sums<A: Arith>(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
+    pub fn sums_with<A: Arith>(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
         let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
         let k = hc as usize;
         let f = hc - k as f64;
         let s = x - travel;
+        // One plain map over all 3 × PADDED terms (vectorised, with many
+        // independent chains in flight), then a fixed four-lane sum per component.
+        let (om, ph) = (self.omega_p.as_flattened(), self.phase_p.as_flattened());
+        let (a0, da) = (self.table[k].as_flattened(), self.slope[k].as_flattened());
+        let mut term = [0.0; 3 * PADDED];
+        for i in 0..3 * PADDED {
+            let a = a0[i] + f * da[i];
+            term[i] = a * fastmath::cos::<A>(A::fma(om[i], s, ph[i]));
+        }
         let mut out = [0.0; 3];
-        for (c, o) in out.iter_mut().enumerate() {
-            let (om, ph) = (&self.omega_p[c], &self.phase_p[c]);
-            let (a0, a1) = (&self.table[k][c], &self.table[k + 1][c]);
-            // A plain map (vectorised over i), then a fixed four-lane sum.
-            let mut term = [0.0; PADDED];
-            for i in 0..PADDED {
-                let a = a0[i] + f * (a1[i] - a0[i]);
-                term[i] = a * fastmath::cos::<A>(A::fma(om[i], s, ph[i]));
-            }
+        for (o, comp) in out.iter_mut().zip(term.chunks_exact(PADDED)) {
             let mut acc = [0.0; 4];
-            for chunk in term.chunks_exact(4) {
+            for chunk in comp.chunks_exact(4) {
                 for j in 0..4 {
                     acc[j] += chunk[j];
                 }

@@ -1,0 +1,215 @@
+//! ROS2, the two-stage linearly implicit (Rosenbrock-W) scheme of Verwer,
+//! Spee, Blom & Hundsdorfer (SIAM J. Sci. Comput. 20, 1999), with step-size
+//! control:
+//!
+//!   W = I − γ h J,  γ = 1 + 1/√2,
+//!   W k₁ = f(yₙ),   W k₂ = f(yₙ + h k₁) − 2 k₁,
+//!   yₙ₊₁ = yₙ + 3/2 h k₁ + 1/2 h k₂,   error estimate h (k₁ + k₂)/2.
+//!
+//! It is second order for any matrix J (a W-method), so J may be a cheap
+//! approximation of the Jacobian and its factorisation may be kept over
+//! several steps; with the true stiff part it is L-stable, so the step is set
+//! by accuracy, not by the stiffest mode. Two evaluations and two solves per
+//! step. Steps never cross the end of an interval (the caller puts events of
+//! the forcing there). It knows no physics.
+
+use super::ShiftedSolve;
+
+/// Why an interval could not be integrated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Ros2Error {
+    /// The system could not factor W (e.g. its Jacobian has no usable structure).
+    Factor,
+    /// The step fell below its floor without meeting the tolerance (divergence).
+    StepTooSmall,
+}
+
+/// Work counters, cumulative.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Ros2Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+    /// Factorisations of W.
+    pub factorizations: u64,
+}
+
+const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+/// Keep a factorisation for at most this many steps.
+const MAX_AGE: u32 = 20;
+
+/// ROS2 with its buffers, the step it will try next, and its counters.
+#[derive(Debug, Clone)]
+pub struct Ros2 {
+    /// Absolute error tolerance per step on every state component (units of the component).
+    pub atol: f64,
+    /// Relative error tolerance per step.
+    pub rtol: f64,
+    /// Largest step [s].
+    pub max_step: f64,
+    /// Step the next interval starts with [s].
+    pub h: f64,
+    /// Work done so far.
+    pub stats: Ros2Stats,
+    k1: Vec<f64>,
+    k2: Vec<f64>,
+    tmp: Vec<f64>,
+    // h of the current factorisation (None: none valid) and its age in steps.
+    factored_h: Option<f64>,
+    age: u32,
+}
+
+impl Ros2 {
+    /// Buffers for a state of length `dim`; tolerances per step.
+    pub fn new(dim: usize, atol: f64, rtol: f64, first_step: f64, max_step: f64) -> Self {
+        Self {
+            atol,
+            rtol,
+            max_step,
+            h: first_step.min(max_step),
+            stats: Ros2Stats::default(),
+            k1: vec![0.0; dim],
+            k2: vec![0.0; dim],
+            tmp: vec![0.0; dim],
+            factored_h: None,
+            age: 0,
+        }
+    }
+
+    /// Forgets the factorisation (call when the system changed under it).
+    pub fn invalidate(&mut self) {
+        self.factored_h = None;
+    }
+
+    /// Integrates `y` from `t0` to exactly `t1`, with as many steps as the
+    /// tolerance asks. On error `y` is left at the last accepted state, and the
+    /// time reached is returned with it.
+    pub fn integrate<S: ShiftedSolve>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), (Ros2Error, f64)> {
+        let n = y.len();
+        let mut t = t0;
+        let span = t1 - t0;
+        let floor = 1e-10 * span.abs().max(1e-3);
+        while t1 - t > 1e-12 * t1.abs().max(1.0) {
+            let left = t1 - t;
+            let h_try = self.h.min(self.max_step);
+            let mut h = h_try;
+            // Land on t1 without a sliver of a last step.
+            if left <= 1.05 * h {
+                h = left;
+            } else if left < 2.0 * h {
+                h = 0.5 * left;
+            }
+            // A factorisation of another h is a valid W (J scaled); keep it
+            // unless the ratio drifts far or it is old.
+            let refactor = match self.factored_h {
+                None => true,
+                Some(hf) => self.age >= MAX_AGE || !(0.5..=2.0).contains(&(h / hf)),
+            };
+            if refactor {
+                self.stats.factorizations += 1;
+                if !sys.factor_shifted(y, GAMMA * h) {
+                    self.factored_h = None;
+                    return Err((Ros2Error::Factor, t));
+                }
+                self.factored_h = Some(h);
+                self.age = 0;
+            }
+            // The W in use is I − γ·h_f·J for the factored h_f: that is this
+            // step's W with J scaled by h_f/h, which a W-method allows.
+            sys.rhs(t, y, &mut self.k1);
+            sys.solve_shifted(&mut self.k1);
+            for i in 0..n {
+                self.tmp[i] = y[i] + h * self.k1[i];
+            }
+            sys.rhs(t + h, &self.tmp, &mut self.k2);
+            for i in 0..n {
+                self.k2[i] -= 2.0 * self.k1[i];
+            }
+            sys.solve_shifted(&mut self.k2);
+            self.stats.evaluations += 2;
+            let mut sum = 0.0;
+            for i in 0..n {
+                let ynew = y[i] + h * (1.5 * self.k1[i] + 0.5 * self.k2[i]);
+                let err = 0.5 * h * (self.k1[i] + self.k2[i]);
+                let sc = self.atol + self.rtol * y[i].abs().max(ynew.abs());
+                sum += (err / sc) * (err / sc);
+                self.tmp[i] = ynew;
+            }
+            let err = (sum / n as f64).sqrt();
+            // Second-order step, first-order estimate: h ∝ err^(−1/2). From a
+            // shortened landing step h·raw is still the estimate for the next.
+            let raw = if err > 0.0 { 0.9 / err.sqrt() } else { 4.0 };
+            if err <= 1.0 && err.is_finite() {
+                y.copy_from_slice(&self.tmp);
+                t += h;
+                self.age += 1;
+                self.stats.steps += 1;
+                self.h = (h * raw).min(2.0 * h_try).max(0.2 * h).min(self.max_step);
+            } else {
+                self.stats.rejected += 1;
+                self.h = h * if err.is_finite() { raw.clamp(0.2, 0.8) } else { 0.25 };
+                // A rejection may mean J is stale.
+                self.factored_h = None;
+                if self.h < floor {
+                    return Err((Ros2Error::StepTooSmall, t));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::OdeSystem;
+
+    /// A stiff nonlinear pair: a slow decay fed by a fast one,
+    /// y₀' = −y₀ + y₁², y₁' = −1000 y₁ + sin y₀; J is the linear part only.
+    struct Stiff {
+        g: f64,
+    }
+    impl OdeSystem for Stiff {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = -y[0] + y[1] * y[1];
+            dy[1] = -1000.0 * y[1] + y[0].sin();
+        }
+    }
+    impl ShiftedSolve for Stiff {
+        fn factor_shifted(&mut self, _y: &[f64], g: f64) -> bool {
+            self.g = g;
+            true
+        }
+        fn solve_shifted(&mut self, b: &mut [f64]) {
+            // W = I − g J, J = diag(−1, −1000): an approximate Jacobian.
+            b[0] /= 1.0 + self.g;
+            b[1] /= 1.0 + 1000.0 * self.g;
+        }
+    }
+
+    #[test]
+    fn second_order_and_stable_on_a_stiff_problem() {
+        // Reference: the same problem with a tight tolerance.
+        let solve = |atol: f64| {
+            let mut y = [1.0, 1.0];
+            let mut r = Ros2::new(2, atol, 0.0, 1e-4, 0.5);
+            r.integrate(&mut Stiff { g: 0.0 }, 0.0, 5.0, &mut y).unwrap();
+            (y, r.stats)
+        };
+        let (exact, _) = solve(1e-12);
+        let (loose, stats) = solve(1e-4);
+        assert!((loose[0] - exact[0]).abs() < 1e-3, "{loose:?} vs {exact:?}");
+        // The fast mode (1000/s) does not limit the step: an explicit RK4 would need > 5/2.8e-3 ≈ 1800.
+        assert!(stats.steps < 600, "{stats:?}");
+        // Tightening the tolerance 100× cuts the error roughly 100× (order 2, err ∝ tol).
+        let (tight, _) = solve(1e-6);
+        let (e5, e7) = ((loose[0] - exact[0]).abs(), (tight[0] - exact[0]).abs());
+        assert!(e7 < e5 / 10.0, "{e5:e} -> {e7:e}");
+    }
+}

@@ -1,0 +1,79 @@
+//! The adaptive scheme (solver.method = 1) against the paper's RK4 at 1 ms:
+//! same physics, payload within 1 mm over scenario A; and its parameter checks.
+
+use tethered_aerostat::params::{Method, Params};
+use tethered_aerostat::Simulator;
+
+/// Payload positions every 0.1 s over `t_end` s.
+fn payload_track(p: Params, t_end: f64) -> Vec<[f64; 3]> {
+    let mut sim = Simulator::new(p).expect("builds");
+    (1..=(t_end * 10.0).round() as usize)
+        .map(|k| {
+            sim.advance_to(k as f64 * 0.1).expect("runs");
+            let o = sim.outputs();
+            [o.payload_m.x, o.payload_m.y, o.payload_m.z]
+        })
+        .collect()
+}
+
+fn max_gap(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()).fold(0.0, f64::max)
+}
+
+#[test]
+fn ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
+    for turbulence in [true, false] {
+        let mut p = Params::scenario_a();
+        p.turbulence.enabled = turbulence;
+        let reference = payload_track(p.clone(), 60.0);
+        p.solver.method = Method::Ros2;
+        let track = payload_track(p, 60.0);
+        let gap = max_gap(&track, &reference);
+        assert!(gap < 1e-3, "turbulence {turbulence}: payload {gap:e} m from RK4");
+        // And it did move: the comparison is not between two resting payloads.
+        let swing = reference.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
+        assert!(swing > 1e-2, "the payload barely moved ({swing} m)");
+    }
+}
+
+#[test]
+fn ros2_steps_over_the_axial_stiffness() {
+    // 80 elements per tether: a 16 m element rings at ~560 rad/s, so explicit
+    // RK4 would need steps under ~5 ms; the adaptive scheme takes steps set by
+    // accuracy (no turbulence: nothing caps them at 10 ms).
+    let mut p = Params::scenario_a();
+    p.turbulence.enabled = false;
+    p.geometry.tether_elements = 80;
+    p.solver.method = Method::Ros2;
+    let mut sim = Simulator::new(p).expect("builds");
+    sim.advance_to(20.0).expect("runs");
+    let s = sim.solver_stats();
+    assert!(s.steps < 20 * 100, "{s:?}: mean step {} ms", 20e3 / s.steps as f64);
+}
+
+#[test]
+fn unknown_method_codes_and_bad_tolerances_are_rejected() {
+    let mut p = Params::default();
+    p.solver.method = Method::from_code(7);
+    assert_eq!(p.validate().unwrap_err().name, "solver.method");
+    let mut p = Params::default();
+    p.solver.tolerance = 0.0;
+    assert_eq!(p.validate().unwrap_err().name, "solver.tolerance");
+    assert_eq!(Method::from_code(1), Method::Ros2);
+    assert_eq!(Method::Ros2.code(), 1);
+    assert_eq!(Method::Rk4.code(), 0);
+}
+
+#[test]
+fn ros2_rolls_back_and_resteps_bit_for_bit() {
+    let mut p = Params::scenario_a();
+    p.solver.method = Method::Ros2;
+    let mut sim = Simulator::new(p).expect("builds");
+    sim.advance_to(6.0).expect("runs");
+    let saved = sim.state().clone();
+    sim.advance_to(6.5).expect("runs");
+    let first = sim.state().y.clone();
+    sim.restore(&saved).expect("restores");
+    sim.advance_to(6.5).expect("runs");
+    assert!(first.iter().zip(&sim.state().y).all(|(a, b)| a.to_bits() == b.to_bits()));
+}
