@@ -1,0 +1,11 @@
+"""Wind-case sweeps of the tethered-aerostat FMU on Dask (see examples/sweep_README.md).
+
+Modules: grid (cases and their ids), worker (one reused FMU instance per
+worker), table (the resumable CSV), runner (Dask or serial), report (heat
+maps, seed spread, findings), cli (the command line of examples/sweep.py).
+"""
+from .grid import Case, Controller, Grid
+from .runner import SweepResult, run_sweep
+from .table import ResultTable, comparable, read_table
+
+__all__ = ["Case", "Controller", "Grid", "SweepResult", "run_sweep", "ResultTable", "comparable", "read_table"]

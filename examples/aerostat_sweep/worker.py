@@ -1,0 +1,272 @@
+"""The worker side: one FMU instance that runs case after case.
+
+It imports nothing from this repository (only fmpy, numpy, the standard
+library and distributed), so that for an existing cluster the sweep can
+upload this one file to the scheduler and workers (Client.upload_file, under
+a name unique to its content): remote machines need no copy of the repository.
+
+fmpy's parameter-variation pattern: instantiate once, then for every case
+reset(), setupExperiment, set the start values, enter/exit initialisation and
+step. An FMU error (fmi2DoStep returning fmi2Discard when the model diverges,
+fmi2Error for a bad parameter) becomes the case's recorded error, with the
+messages the FMU logged; the instance is then reset for the next case.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import itertools
+import os
+import pathlib
+import shutil
+import socket
+import tempfile
+import threading
+import time
+from typing import Any
+
+import numpy as np
+
+#: Outputs read at every communication point, in this order.
+OUTPUTS = ("error.focal_plane", "error.out_of_plane", "winch1.tension", "winch2.tension", "winch3.tension")
+
+#: Result fields a run returns (besides status, error and bookkeeping).
+METRICS = ("peak_focal_m", "rms_focal_m", "peak_out_of_plane_m",
+           "peak_tension1_n", "peak_tension2_n", "peak_tension3_n",
+           "mean_tension1_n", "mean_tension2_n", "mean_tension3_n")
+
+
+def file_sha256(path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+#: Hash of this file: tells apart plugins of different versions on one cluster.
+_CODE_VERSION = file_sha256(__file__)[:8]
+
+#: Messages by FMU instance name. fmpy's native logger proxy (which formats the
+#: printf-style message) keeps ONE Python callback per process, so every
+#: instance in a process shares the callback below, which routes each message
+#: to the instance that sent it by its instance name.
+_LOG_SINKS: dict[bytes, list] = {}
+_LOGGER = None
+_NAMES = itertools.count()
+
+
+def _dispatching_logger():
+    global _LOGGER
+    if _LOGGER is None:
+        from fmpy.fmi2 import fmi2CallbackLoggerTYPE
+
+        def logger(env, name, status, category, message):
+            sink = _LOG_SINKS.get(name)
+            if sink is not None:
+                sink.append((int(status), (category or b"").decode(errors="replace"),
+                             (message or b"").decode(errors="replace")))
+
+        _LOGGER = fmi2CallbackLoggerTYPE(logger)
+    return _LOGGER
+
+
+class FmuCaseRunner:
+    """One FMU2Slave, instantiated once and reused through fmi2Reset."""
+
+    def __init__(self, fmu_path, instance_name: str = "sweep"):
+        from fmpy import extract, read_model_description
+
+        self.fmu_path = str(fmu_path)
+        self.md = read_model_description(self.fmu_path)
+        self.unzip_dir = extract(self.fmu_path, unzipdir=tempfile.mkdtemp(prefix="aerostat_fmu_"))
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        # Unique in this process: the logger routes messages by it.
+        self.instance_name = f"{instance_name}-{os.getpid()}-{next(_NAMES)}"
+        self.messages: list[tuple[int, str, str]] = []
+        self.runs = 0
+        self.slave = None
+        self._instantiate()
+
+    # -- instance life cycle -------------------------------------------------
+
+    def _instantiate(self) -> None:
+        from fmpy.fmi2 import (FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, free)
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = _dispatching_logger()
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:  # fmpy's native proxy formats the printf-style message before Python sees it
+            from fmpy.logging import addLoggerProxy
+            addLoggerProxy(ctypes.byref(cb))
+        except Exception:  # pragma: no cover - the proxy ships with fmpy on all its platforms
+            pass
+        _LOG_SINKS[self.instance_name.encode()] = self.messages
+        self.slave = FMU2Slave(guid=self.md.guid, modelIdentifier=self.md.coSimulation.modelIdentifier,
+                               unzipDirectory=self.unzip_dir, instanceName=self.instance_name)
+        self.slave.instantiate(callbacks=cb)
+        self.fresh = True
+        from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+        self._vr_out = (fmi2ValueReference * len(OUTPUTS))(*(self.variables[n].valueReference for n in OUTPUTS))
+        self._out = (fmi2Real * len(OUTPUTS))()
+        self._out_np = np.ctypeslib.as_array(self._out)
+
+    def _reinstantiate(self) -> None:
+        try:
+            self.slave.fmi2FreeInstance(self.slave.component)
+        except Exception:
+            pass
+        self._instantiate()
+
+    def close(self) -> None:
+        if self.slave is not None:
+            try:
+                self.slave.terminate()
+            except Exception:
+                pass
+            try:
+                self.slave.freeInstance()
+            except Exception:
+                pass
+            self.slave = None
+        _LOG_SINKS.pop(self.instance_name.encode(), None)
+        shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+    # -- one case -------------------------------------------------------------
+
+    def _set(self, settings: dict[str, Any]) -> None:
+        by_type: dict[str, tuple[list, list]] = {}
+        for name, value in settings.items():
+            v = self.variables.get(name)
+            if v is None:
+                raise KeyError(f"the FMU has no variable '{name}'")
+            vrs, vals = by_type.setdefault(v.type, ([], []))
+            vrs.append(v.valueReference)
+            vals.append(value)
+        s = self.slave
+        for typ, (vrs, vals) in by_type.items():
+            if typ == "Real":
+                s.setReal(vrs, [float(x) for x in vals])
+            elif typ == "Integer":
+                s.setInteger(vrs, [int(x) for x in vals])
+            elif typ == "Boolean":
+                s.setBoolean(vrs, [bool(x) for x in vals])
+            else:
+                raise TypeError(f"cannot set {typ} variables")
+
+    def run(self, task: dict[str, Any]) -> dict[str, Any]:
+        """Runs one case; never raises for an FMU or parameter error (it is recorded)."""
+        t0 = time.perf_counter()
+        self.runs += 1
+        self.messages.clear()
+        duration, step, onset = float(task["duration_s"]), float(task["step_s"]), float(task["onset_s"])
+        n = int(round(duration / step))
+        result: dict[str, Any] = {"case_id": task["case_id"], "status": "ok", "error": "", "t_end_s": 0.0}
+        result.update({m: None for m in METRICS})
+        s = self.slave
+        t = 0.0
+        try:
+            if not self.fresh:
+                try:
+                    s.reset()
+                except Exception:  # e.g. a fatal state: start over with a new instance
+                    self._reinstantiate()
+                    s = self.slave
+            self.fresh = False
+            s.setupExperiment(startTime=0.0, stopTime=n * step)
+            self._set(task["settings"])
+            s.enterInitializationMode()
+            s.exitInitializationMode()
+            buf = np.empty((n + 1, len(OUTPUTS)))
+            get_real, do_step, comp, vr, out = s.fmi2GetReal, s.fmi2DoStep, s.component, self._vr_out, self._out
+            k = len(OUTPUTS)
+            get_real(comp, vr, k, out)
+            buf[0] = self._out_np
+            for i in range(1, n + 1):
+                do_step(comp, t, step, 1)
+                t = i * step
+                get_real(comp, vr, k, out)
+                buf[i] = self._out_np
+            result["t_end_s"] = t
+            after = buf[np.arange(n + 1) * step >= onset - 1e-9 * max(1.0, onset)]
+            if len(after) == 0:
+                raise ValueError(f"no communication point at or after the wind onset {onset} s")
+            focal, oop, tension = after[:, 0], after[:, 1], after[:, 2:]
+            result.update({
+                "peak_focal_m": float(focal.max()),
+                "rms_focal_m": float(np.sqrt(np.mean(focal * focal))),
+                "peak_out_of_plane_m": float(np.abs(oop).max()),
+                **{f"peak_tension{j + 1}_n": float(tension[:, j].max()) for j in range(3)},
+                **{f"mean_tension{j + 1}_n": float(tension[:, j].mean()) for j in range(3)},
+            })
+        except Exception as e:  # the FMU said no (FMICallException) or the settings were bad
+            result["status"] = "failed"
+            fmu_msgs = [m for (st, _c, m) in self.messages if st >= 1]
+            result["t_end_s"] = self._last_successful_time(t)
+            # The FMU logs the same diagnosis under two categories: keep one copy.
+            text = " | ".join(dict.fromkeys(fmu_msgs))
+            result["error"] = f"{text} [{type(e).__name__}: {e}]" if text else f"{type(e).__name__}: {e}"
+        result["wall_s"] = time.perf_counter() - t0
+        result["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+        result["instance_runs"] = self.runs
+        return result
+
+    def _last_successful_time(self, fallback: float) -> float:
+        try:
+            from fmpy.fmi2 import fmi2LastSuccessfulTime
+            return float(self.slave.getRealStatus(fmi2LastSuccessfulTime))
+        except Exception:
+            return fallback
+
+
+# -- Dask -------------------------------------------------------------------------
+
+try:
+    from distributed import WorkerPlugin as _WorkerPlugin
+except ImportError:  # pragma: no cover - the serial runner needs no Dask
+    _WorkerPlugin = object
+
+
+class FmuPlugin(_WorkerPlugin):
+    """Ships the FMU to every worker and keeps one FmuCaseRunner per worker
+    thread (an FMU instance is not for concurrent calls; instances are
+    independent, so threads each get their own)."""
+
+    def __init__(self, fmu_bytes: bytes, sha256: str):
+        self.fmu_bytes = fmu_bytes
+        self.sha256 = sha256
+        # One plugin per FMU build and per version of this code.
+        self.name = f"aerostat-fmu-{sha256[:12]}-{_CODE_VERSION}"
+
+    def setup(self, worker=None):
+        base = pathlib.Path(getattr(worker, "local_directory", None) or tempfile.gettempdir())
+        self.path = base / f"TetheredAerostat-{self.sha256[:12]}.fmu"
+        tmp = self.path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_bytes(self.fmu_bytes)
+        os.replace(tmp, self.path)
+        self.worker_name = str(getattr(worker, "name", os.getpid()))
+        self._local = threading.local()
+        self._runners: list[FmuCaseRunner] = []
+        self._lock = threading.Lock()
+
+    def runner(self) -> FmuCaseRunner:
+        r = getattr(self._local, "runner", None)
+        if r is None:
+            r = FmuCaseRunner(self.path, instance_name=f"sweep-{self.worker_name}-{threading.get_ident()}")
+            self._local.runner = r
+            with self._lock:
+                self._runners.append(r)
+        return r
+
+    def teardown(self, worker=None):
+        for r in getattr(self, "_runners", []):
+            r.close()
+
+
+def run_case_on_worker(task: dict[str, Any], plugin: str) -> dict[str, Any]:
+    """The Dask task: runs one case on this worker's FMU instance."""
+    from distributed import get_worker
+
+    return get_worker().plugins[plugin].runner().run(task)
