@@ -7,7 +7,8 @@ with everything well below the surface (all of the system shifted down by
 SHIFT_M, seabed far below), so its lines are fully submerged in air.
 
 Both are driven the same way from this one Python process: a 10 ms
-communication step, one position read per step. Only the stepping loop is
+communication step, one position read per step (the FMU through fmpy's
+ctypes bindings of the FMI functions, with preallocated arrays). Only the stepping loop is
 timed (not the set-up or MoorDyn's initial-condition solve). Each run is
 repeated and the best wall time kept, since the machine is shared.
 
@@ -29,7 +30,7 @@ import time
 
 import moordyn
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import FMU2Slave, fmi2Real, fmi2True, fmi2ValueReference
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 COMM_STEP = 0.01
@@ -58,7 +59,7 @@ class Fmu:
         self.dir = extract(str(path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
 
-    def run(self, seconds: float, still_air: bool) -> tuple[float, dict]:
+    def run(self, seconds: float, still_air: bool, method: int = 0) -> tuple[float, dict]:
         fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
                         modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="aerostat")
         fmu.instantiate()
@@ -67,17 +68,22 @@ class Fmu:
         if still_air:
             fmu.setBoolean([self.vr["turbulence.enabled"], self.vr["controller.enabled"]], [False, False])
             fmu.setReal([self.vr["wind.speed"]], [0.0])
+        fmu.setInteger([self.vr["solver.method"]], [method])
         fmu.exitInitializationMode()
         names = ["winch1.length", "winch2.length", "winch3.length", "payload.z", "aerostat.z"]
         start = dict(zip(names, fmu.getReal([self.vr[n] for n in names])))
-        vr_z = [self.vr["payload.z"]]
+        # fmpy's own ctypes bindings with preallocated arrays: FMU2Slave.getReal
+        # builds two ctypes arrays per call (~8 us), which would be timed as ours.
+        vr_z = (fmi2ValueReference * 1)(self.vr["payload.z"])
+        z = (fmi2Real * 1)()
+        do_step, get_real, c = fmu.fmi2DoStep, fmu.fmi2GetReal, fmu.component
         n = round(seconds / COMM_STEP)
         wall = time.perf_counter()
         t = 0.0
         for k in range(n):
-            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=COMM_STEP)
+            do_step(c, t, COMM_STEP, fmi2True)
             t = (k + 1) * COMM_STEP
-            fmu.getReal(vr_z)
+            get_real(c, vr_z, 1, z)
         wall = time.perf_counter() - wall
         fmu.terminate()
         fmu.freeInstance()
@@ -186,6 +192,7 @@ def main():
         md_wall = min(m[0] for m in md)
         still = min(fmu.run(a.seconds, still_air=True)[0] for _ in range(a.repeat))
         full = min(fmu.run(a.seconds, still_air=False)[0] for _ in range(a.repeat))
+        adaptive = min(fmu.run(a.seconds, still_air=False, method=1)[0] for _ in range(a.repeat))
     finally:
         fmu.cleanup()
         shutil.rmtree(work, ignore_errors=True)
@@ -198,6 +205,8 @@ def main():
           f"MoorDyn/FMU = {md_wall / still:6.2f}")
     print(f"aerostat FMU via fmpy, scenario A (gusts, PID): {per(full):8.3f} ms wall per simulated s   "
           f"MoorDyn/FMU = {md_wall / full:6.2f}")
+    print(f"  same, solver.method = 1 (ROS2, adaptive):     {per(adaptive):8.3f} ms wall per simulated s   "
+          f"MoorDyn/FMU = {md_wall / adaptive:6.2f}")
 
 
 if __name__ == "__main__":

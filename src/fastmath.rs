@@ -6,8 +6,9 @@
 //!
 //! The arithmetic is generic over [`Arith`]: [`Plain`] (separate multiply and
 //! add, the portable baseline) or [`Fused`] (fused multiply-add, only inside
-//! functions compiled with `#[target_feature(enable = "avx2,fma")]` and called
-//! after [`avx2_fma`] said yes). The two differ by rounding only.
+//! functions compiled with `#[target_feature(enable = "avx2,fma")]` (or
+//! AVX-512) and called after [`Simd::detect`] said so). The two differ by
+//! rounding only.
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 use std::sync::OnceLock;
@@ -41,6 +42,35 @@ impl Arith for Fused {
     }
 }
 
+/// Instruction-set level of the hot loops, lowest first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Simd {
+    /// Portable x86-64 (SSE2) or other architecture; separate multiply and add.
+    Baseline,
+    /// AVX2 with FMA.
+    Avx2Fma,
+    /// AVX-512F (with AVX2 and FMA): the same arithmetic as `Avx2Fma`, 8 lanes.
+    Avx512,
+}
+
+impl Simd {
+    /// The best level this CPU runs (detected once).
+    pub fn detect() -> Simd {
+        if avx512() {
+            Simd::Avx512
+        } else if avx2_fma() {
+            Simd::Avx2Fma
+        } else {
+            Simd::Baseline
+        }
+    }
+
+    /// This level, lowered to what the CPU runs.
+    pub fn usable(self) -> Simd {
+        self.min(Simd::detect())
+    }
+}
+
 /// True when this CPU runs AVX2 and FMA (detected once).
 pub fn avx2_fma() -> bool {
     static HAS: OnceLock<bool> = OnceLock::new();
@@ -48,6 +78,22 @@ pub fn avx2_fma() -> bool {
         #[cfg(target_arch = "x86_64")]
         {
             is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
+    })
+}
+
+/// True when this CPU also runs AVX-512F (detected once): the gust sums,
+/// 150 independent terms per node, take 8-wide vectors there.
+pub fn avx512() -> bool {
+    static HAS: OnceLock<bool> = OnceLock::new();
+    *HAS.get_or_init(|| {
+        #[cfg(target_arch = "x86_64")]
+        {
+            avx2_fma() && is_x86_feature_detected!("avx512f")
         }
         #[cfg(not(target_arch = "x86_64"))]
         {

@@ -215,6 +215,7 @@ impl Simulator {
         // first step from the interval), so a rollback re-steps bit for bit.
         self.ros2.invalidate();
         self.ros2.h = ROS2_MAX_STEP_S;
+        self.system.reset_caches();
         let dt = self.params.solver.step_s;
         let gust_dt = self.params.turbulence.sample_interval_s;
         let eps = 1e-12 * t_end.abs().max(1.0);

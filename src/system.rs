@@ -8,7 +8,7 @@
 //! Free nodes come first in the global node numbering, fixed nodes after.
 
 use crate::control::{self, Winch};
-use crate::fastmath::{self, Arith, Plain};
+use crate::fastmath::{self, Arith, Plain, Simd};
 #[cfg(target_arch = "x86_64")]
 use crate::fastmath::Fused;
 use crate::blocktree::{BlockTree, M3};
@@ -63,9 +63,11 @@ pub struct System {
     pub gust_hold: Vec<[f64; 3]>,
     /// Lower bound of a cable's unstretched length as a fraction of its initial length.
     pub min_length_fraction: f64,
-    /// Use the AVX2+FMA builds of the hot loops where the CPU has them (set at
-    /// construction; clear it to run the portable baseline, which agrees to rounding).
-    pub simd: bool,
+    /// Highest instruction-set level the hot loops may use (the best the CPU
+    /// has, by default; lowered to what it has at each call). The levels
+    /// agree to rounding: `Avx2Fma` and `Avx512` bit for bit, `Baseline`
+    /// (no FMA) to a few ulp.
+    pub simd: Simd,
     // Scratch, per global node, as structure of arrays (x, y, z): positions
     // (fixed nodes' set once), velocities, air velocity relative to the node, forces.
     pos: [Vec<f64>; 3],
@@ -74,11 +76,20 @@ pub struct System {
     force: [Vec<f64>; 3],
     mass: Vec<f64>,
     wind_u: Vec<f64>,
+    // Mean-wind cache per node: height, its reciprocal and (z₀/h_g)^α at the last exact value.
+    u_cache_key: Option<(u64, u64)>,
+    u_z0: Vec<f64>,
+    u_inv_z0: Vec<f64>,
+    u_r0: Vec<f64>,
+    direction_cache: (Option<u64>, [f64; 2]),
     // Heights and mean speeds of the free nodes at a gust re-sample.
     gust_z: Vec<f64>,
     gust_u: Vec<f64>,
     // End nodes (A, B) of every element of every cable, in order, and scratch per element.
     el_nodes: Vec<(usize, usize)>,
+    // (first element, count, first A node) of each run of elements along a
+    // chain of consecutive nodes (A = B of the previous, B = A + 1), in order.
+    el_runs: Vec<(usize, usize, usize)>,
     elements: ElementBatch,
     // Linearly implicit solves: the block pattern (None if the cables close a
     // loop), each element's axial stiffness block, each free node's mass.
@@ -118,16 +129,22 @@ impl System {
             gusts: None,
             gust_hold: vec![[0.0; 3]; n],
             min_length_fraction: 0.05,
-            simd: true,
+            simd: Simd::detect(),
             pos,
             vel: zeros3(),
             rel_air: zeros3(),
             force: zeros3(),
             mass: vec![0.0; n],
             wind_u: vec![0.0; n],
+            u_cache_key: None,
+            u_z0: vec![0.0; n],
+            u_inv_z0: vec![0.0; n],
+            u_r0: vec![0.0; n],
+            direction_cache: (None, [1.0, 0.0]),
             gust_z: vec![0.0; n_free],
             gust_u: vec![0.0; n_free],
             jac_k: vec![[0.0; 9]; el_nodes.len()],
+            el_runs: chain_runs(&el_nodes),
             el_nodes,
             elements: ElementBatch::new(n_elements),
             tree,
@@ -180,13 +197,22 @@ impl System {
 
     /// Re-samples the held gusts at every node for state `y` at time `t`.
     pub fn sample_gusts(&mut self, t: f64, y: &[f64]) {
-        #[cfg(target_arch = "x86_64")]
-        if self.simd && fastmath::avx2_fma() {
-            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-            unsafe { self.sample_gusts_avx2_fma(t, y) };
-            return;
+        match self.simd.usable() {
+            // SAFETY: `usable` keeps only levels the CPU supports.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { self.sample_gusts_avx512(t, y) },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2Fma => unsafe { self.sample_gusts_avx2_fma(t, y) },
+            _ => self.sample_gusts_with::<Plain>(t, y),
         }
-        self.sample_gusts_with::<Plain>(t, y);
+    }
+
+    /// The same arithmetic as the AVX2+FMA build (FMA, same order), 8 lanes wide.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    unsafe fn sample_gusts_avx512(&mut self, t: f64, y: &[f64]) {
+        self.sample_gusts_with::<Fused>(t, y);
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -212,6 +238,16 @@ impl System {
         }
     }
 
+    /// [`mean::direction`], recomputed only when the direction changes (it is
+    /// a sine and a cosine per evaluation otherwise).
+    fn wind_direction(&mut self) -> [f64; 2] {
+        let key = self.wind.direction_deg.to_bits();
+        if self.direction_cache.0 != Some(key) {
+            self.direction_cache = (Some(key), mean::direction(&self.wind));
+        }
+        self.direction_cache.1
+    }
+
     /// Gradient wind speed in effect [m/s]: zero until the wind is active.
     pub fn gradient_speed(&self) -> f64 {
         if self.wind_active { self.wind.speed_m_s } else { 0.0 }
@@ -227,17 +263,85 @@ impl System {
         }
     }
 
+    /// [`update_masses`](Self::update_masses) fused with copying each
+    /// element's length and properties into the batch (one pass over the
+    /// elements; the masses are summed in the same order).
+    fn element_props_and_masses(&mut self) {
+        for (m, b) in self.mass.iter_mut().zip(&self.bodies) {
+            *m = b.mass_kg;
+        }
+        let el = &mut self.elements;
+        let ne = self.el_nodes.len();
+        let (lu, ea, cv, df) = (&mut el.lu[..ne], &mut el.ea[..ne], &mut el.cv[..ne], &mut el.df[..ne]);
+        let mut e = 0;
+        for c in &self.cables {
+            for ((p, &share), w) in c.props.iter().zip(&c.share).zip(c.nodes.windows(2)) {
+                let l = share * c.length_m;
+                (lu[e], ea[e], cv[e], df[e]) = (l, p.ea_n, p.damping_n_s_m, p.drag_factor_kg_m2);
+                let half = 0.5 * p.mass_per_length_kg_m * l;
+                self.mass[w[0]] += half;
+                self.mass[w[1]] += half;
+                e += 1;
+            }
+        }
+    }
+
+    /// Mean wind speed at every node into `wind_u`: exactly (polynomial
+    /// power) where a node moved more than 1e-6 of its height since the last
+    /// exact value, else from that value by the binomial series of
+    /// (1 + δz/z₀)^α to third order (error below 1e-24 relative: an RK4 step's
+    /// stages differ by far less). The simulator resets the cache at every
+    /// advance, so a rollback re-steps bit for bit.
+    #[inline(always)]
+    fn mean_speeds<A: Arith>(&mut self, ug: f64) {
+        let n = self.n_nodes();
+        let (hg, alpha) = (self.wind.gradient_height_m, self.wind.exponent);
+        let key = (hg.to_bits(), alpha.to_bits());
+        if self.u_cache_key != Some(key) {
+            self.u_cache_key = Some(key);
+            self.u_z0.fill(0.0);
+        }
+        let (c1, c2, c3) = (alpha, alpha * (alpha - 1.0) / 2.0, alpha * (alpha - 1.0) * (alpha - 2.0) / 6.0);
+        let (z, z0, inv_z0, r0, u) = (&self.pos[2][..n], &mut self.u_z0[..n], &mut self.u_inv_z0[..n], &mut self.u_r0[..n], &mut self.wind_u[..n]);
+        let mut stale = false;
+        for i in 0..n {
+            let r = (z[i] - z0[i]) * inv_z0[i];
+            let near = r.abs() <= 1e-6 && z0[i] > 0.0;
+            let below = 0.0 < z[i] && z[i] < hg;
+            stale |= below && !near;
+            let ratio = r0[i] * A::fma(r, A::fma(r, A::fma(r, c3, c2), c1), 1.0);
+            u[i] = if z[i] <= 0.0 || ug == 0.0 { 0.0 } else if z[i] >= hg { ug } else { ug * ratio };
+        }
+        if stale {
+            for i in 0..n {
+                let r = (z[i] - z0[i]) * inv_z0[i];
+                if 0.0 < z[i] && z[i] < hg && !(r.abs() <= 1e-6 && z0[i] > 0.0) {
+                    (z0[i], inv_z0[i], r0[i]) = (z[i], 1.0 / z[i], fastmath::pow::<A>(z[i] / hg, alpha));
+                    u[i] = if ug == 0.0 { 0.0 } else { ug * r0[i] };
+                }
+            }
+        }
+    }
+
+    /// Forgets the cached mean-wind values (see `mean_speeds`), so that the
+    /// next evaluations depend on the state alone.
+    pub fn reset_caches(&mut self) {
+        self.u_cache_key = None;
+    }
+
     /// Evaluates every force for state `y`, writing dy/dt. The system is
     /// autonomous between steps: time-dependent forcing (wind onset, gusts) is
     /// held and updated by the simulator at step boundaries.
     fn evaluate(&mut self, y: &[f64], dy: &mut [f64]) {
-        #[cfg(target_arch = "x86_64")]
-        if self.simd && fastmath::avx2_fma() {
-            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-            unsafe { self.evaluate_avx2_fma(y, dy) };
-            return;
+        match self.simd.usable() {
+            // SAFETY: `usable` keeps only levels the CPU supports.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { self.evaluate_avx512(y, dy) },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2Fma => unsafe { self.evaluate_avx2_fma(y, dy) },
+            _ => self.evaluate_with::<Plain>(y, dy),
         }
-        self.evaluate_with::<Plain>(y, dy);
     }
 
     /// The whole right-hand side compiled for AVX2+FMA: every loop in it
@@ -245,6 +349,13 @@ impl System {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn evaluate_avx2_fma(&mut self, y: &[f64], dy: &mut [f64]) {
+        self.evaluate_with::<Fused>(y, dy);
+    }
+
+    /// The same, 8 lanes wide where AVX-512F is there (same arithmetic as AVX2+FMA).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    unsafe fn evaluate_avx512(&mut self, y: &[f64], dy: &mut [f64]) {
         self.evaluate_with::<Fused>(y, dy);
     }
 
@@ -265,18 +376,15 @@ impl System {
             }
         }
         self.apply_winches(y, Some(&mut dy[n_i..]));
-        self.update_masses();
+        self.element_props_and_masses();
 
         let g = self.env.gravity_m_s2;
-        let [dx, dyw] = mean::direction(&self.wind);
+        let [dx, dyw] = self.wind_direction();
         let ug = self.gradient_speed();
-        mean::speeds_with::<A>(&self.wind, ug, &self.pos[2], &mut self.wind_u);
+        self.mean_speeds::<A>(ug);
         {
             let [fx, fy, fz] = &mut self.force;
-            let [wx, wy, wz] = &mut self.rel_air;
-            let [vx, vy, vz] = &self.vel;
-            let (fx, fy, fz, wx, wy, wz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n], &mut wx[..n], &mut wy[..n], &mut wz[..n]);
-            let (vx, vy, vz, u, mass, bodies, gust) = (&vx[..n], &vy[..n], &vz[..n], &self.wind_u[..n], &mut self.mass[..n], &self.bodies[..n], &self.gust_hold[..n]);
+            let (fx, fy, fz, mass, bodies) = (&mut fx[..n], &mut fy[..n], &mut fz[..n], &mut self.mass[..n], &self.bodies[..n]);
             for i in 0..n {
                 // The weight is the mass minus the inertia-only added mass.
                 let weight = mass[i] * g;
@@ -284,6 +392,11 @@ impl System {
                 fy[i] = 0.0;
                 fz[i] = bodies[i].buoyancy_n - weight;
                 mass[i] += bodies[i].added_mass_kg;
+            }
+            let [wx, wy, wz] = &mut self.rel_air;
+            let [vx, vy, vz] = &self.vel;
+            let (wx, wy, wz, vx, vy, vz, u, gust) = (&mut wx[..n], &mut wy[..n], &mut wz[..n], &vx[..n], &vy[..n], &vz[..n], &self.wind_u[..n], &self.gust_hold[..n]);
+            for i in 0..n {
                 let (u, gh) = (u[i], gust[i]);
                 // Along-wind (1 + u'), cross-wind v' and vertical w', times the local mean speed.
                 let air = if u > 0.0 { [(dx * (1.0 + gh[0]) + -dyw * gh[1]) * u, (dyw * (1.0 + gh[0]) + dx * gh[1]) * u, gh[2] * u] } else { [0.0; 3] };
@@ -325,41 +438,42 @@ impl System {
     /// vector quantity at a time, so that their few pointers stay in registers.
     #[inline(always)]
     fn cable_forces<A: Arith>(&mut self) {
-        let ne = self.el_nodes.len();
-        let nodes = &self.el_nodes[..];
         let el = &mut self.elements;
-        for (out, pos) in el.dx.iter_mut().zip(&self.pos) {
-            let (out, pos) = (&mut out[..ne], &pos[..]);
-            for (o, &(a, b)) in out.iter_mut().zip(nodes) {
-                *o = pos[b] - pos[a];
+        // Runs of a chain's consecutive nodes are contiguous slices (a vectorised
+        // difference); elsewhere the node indices are gathered one by one.
+        for &(e0, len, a0) in &self.el_runs {
+            let (a, b) = (a0, self.el_nodes[e0].1);
+            for (out, pos) in el.dx.iter_mut().zip(&self.pos) {
+                gather_diff(&mut out[e0..e0 + len], pos, a, b, &self.el_nodes[e0..e0 + len], len > 1);
             }
-        }
-        for (out, vel) in el.dv.iter_mut().zip(&self.vel) {
-            let (out, vel) = (&mut out[..ne], &vel[..]);
-            for (o, &(a, b)) in out.iter_mut().zip(nodes) {
-                *o = vel[b] - vel[a];
+            for (out, vel) in el.dv.iter_mut().zip(&self.vel) {
+                gather_diff(&mut out[e0..e0 + len], vel, a, b, &self.el_nodes[e0..e0 + len], len > 1);
             }
-        }
-        for (out, w) in el.rel.iter_mut().zip(&self.rel_air) {
-            let (out, w) = (&mut out[..ne], &w[..]);
-            for (o, &(a, b)) in out.iter_mut().zip(nodes) {
-                *o = 0.5 * (w[a] + w[b]);
-            }
-        }
-        let (lu, ea, cv, df) = (&mut el.lu[..ne], &mut el.ea[..ne], &mut el.cv[..ne], &mut el.df[..ne]);
-        let mut e = 0;
-        for c in &self.cables {
-            for (j, p) in c.props.iter().enumerate() {
-                (lu[e], ea[e], cv[e], df[e]) = (c.element_length_m(j), p.ea_n, p.damping_n_s_m, p.drag_factor_kg_m2);
-                e += 1;
+            for (out, w) in el.rel.iter_mut().zip(&self.rel_air) {
+                let out = &mut out[e0..e0 + len];
+                if len > 1 {
+                    let (wa, wb) = (&w[a..a + len], &w[b..b + len]);
+                    for j in 0..len {
+                        out[j] = 0.5 * (wa[j] + wb[j]);
+                    }
+                } else {
+                    out[0] = 0.5 * (w[a] + w[b]);
+                }
             }
         }
         el.forces_with::<A>();
+        // In element order, and within a chain run all B ends before all A ends:
+        // each node then sums its contributions in the element-by-element order.
         for ((f, fa), fb) in self.force.iter_mut().zip(&el.fa).zip(&el.fb) {
-            let (fa, fb) = (&fa[..ne], &fb[..ne]);
-            for (e, &(a, b)) in nodes.iter().enumerate() {
-                f[a] += fa[e];
-                f[b] += fb[e];
+            for &(e0, len, a0) in &self.el_runs {
+                let b0 = self.el_nodes[e0].1;
+                let (fa, fb) = (&fa[e0..e0 + len], &fb[e0..e0 + len]);
+                for (fi, v) in f[b0..b0 + len].iter_mut().zip(fb) {
+                    *fi += v;
+                }
+                for (fi, v) in f[a0..a0 + len].iter_mut().zip(fa) {
+                    *fi += v;
+                }
             }
         }
         let mut e = 0;
@@ -515,5 +629,38 @@ impl ShiftedSolve for System {
             bx[k] += g * bv[k];
         }
         // The controller integrals are outside J: their rows of W are the identity.
+    }
+}
+
+/// Splits the element list into runs along chains of consecutive nodes:
+/// within a run element j joins nodes a₀ + j and a₀ + j + 1.
+fn chain_runs(el_nodes: &[(usize, usize)]) -> Vec<(usize, usize, usize)> {
+    let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+    for (e, &(a, b)) in el_nodes.iter().enumerate() {
+        let extend = match runs.last() {
+            Some(&(e0, len, a0)) => b == a + 1 && el_nodes[e0].1 == a0 + 1 && e == e0 + len && a == a0 + len,
+            None => false,
+        };
+        match runs.last_mut() {
+            Some(run) if extend => run.1 += 1,
+            _ => runs.push((e, 1, a)),
+        }
+    }
+    runs
+}
+
+/// `out[j] = v[B_j] − v[A_j]`: contiguous slices along a chain run, else one gather.
+#[inline(always)]
+fn gather_diff(out: &mut [f64], v: &[f64], a: usize, b: usize, nodes: &[(usize, usize)], chain: bool) {
+    if chain {
+        let len = out.len();
+        let (va, vb) = (&v[a..a + len], &v[b..b + len]);
+        for j in 0..len {
+            out[j] = vb[j] - va[j];
+        }
+    } else {
+        for (o, &(a, b)) in out.iter_mut().zip(nodes) {
+            *o = v[b] - v[a];
+        }
     }
 }

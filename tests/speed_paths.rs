@@ -1,7 +1,9 @@
-//! The vectorised AVX2+FMA paths and the portable baseline compute the same
-//! physics: they agree to rounding, and both agree with the plain libm
-//! definitions. (On a CPU without AVX2 both runs take the baseline.)
+//! The vectorised AVX2+FMA and AVX-512 paths and the portable baseline
+//! compute the same physics: they agree to rounding (the two FMA paths bit
+//! for bit), and with the plain libm definitions. (Levels the CPU lacks fall
+//! back to the ones it has, so on an old CPU these compare a path with itself.)
 
+use tethered_aerostat::fastmath::Simd;
 use tethered_aerostat::integrate::{Integrator, OdeSystem, Rk4};
 use tethered_aerostat::lar;
 use tethered_aerostat::params::Params;
@@ -9,7 +11,7 @@ use tethered_aerostat::wind::turbulence::GustField;
 
 /// The default antenna, wind on, gusts sampled, displaced from rest so every
 /// element stretches, moves and feels drag.
-fn windy(simd: bool) -> (lar::Antenna, Vec<f64>) {
+fn windy(simd: Simd) -> (lar::Antenna, Vec<f64>) {
     let mut a = lar::build(&Params::scenario_a()).expect("builds");
     a.system.simd = simd;
     a.system.wind_active = true;
@@ -24,8 +26,8 @@ fn windy(simd: bool) -> (lar::Antenna, Vec<f64>) {
 
 #[test]
 fn rhs_fast_and_baseline_agree_to_rounding() {
-    let (mut fast, y) = windy(true);
-    let (mut base, _) = windy(false);
+    let (mut fast, y) = windy(Simd::Avx2Fma);
+    let (mut base, _) = windy(Simd::Baseline);
     let mut d1 = vec![0.0; fast.system.dim()];
     let mut d2 = d1.clone();
     fast.system.rhs(12.0, &y, &mut d1);
@@ -58,7 +60,7 @@ fn gusts_fast_baseline_and_libm_agree() {
 
 #[test]
 fn trajectories_of_both_paths_agree() {
-    let run = |simd: bool| {
+    let run = |simd: Simd| {
         let (mut a, mut y) = windy(simd);
         let mut rk = Rk4::new(a.system.dim());
         for k in 0..2000 {
@@ -70,7 +72,9 @@ fn trajectories_of_both_paths_agree() {
         }
         y
     };
-    let (f, b) = (run(true), run(false));
+    let (f, b, w) = (run(Simd::Avx2Fma), run(Simd::Baseline), run(Simd::Avx512));
     let worst = f[..3].iter().zip(&b[..3]).map(|(p, q)| (p - q).abs()).fold(0.0, f64::max);
     assert!(worst < 1e-9, "payload positions differ by {worst:e} m after 2 s");
+    // Same operations in the same order, only wider: bit for bit.
+    assert!(f.iter().zip(&w).all(|(p, q)| p.to_bits() == q.to_bits()), "AVX2 and AVX-512 paths differ");
 }
