@@ -287,13 +287,16 @@ impl System {
     }
 
     /// Mean wind speed at every node into `wind_u`: exactly (polynomial
-    /// power) where a node moved more than 1e-6 of its height since the last
+    /// power) where a node moved more than 1e-3 of its height since the last
     /// exact value, else from that value by the binomial series of
-    /// (1 + δz/z₀)^α to third order (error below 1e-24 relative: an RK4 step's
-    /// stages differ by far less). The simulator resets the cache at every
-    /// advance, so a rollback re-steps bit for bit.
+    /// (1 + δz/z₀)^α to fourth order (truncation below a rounding for
+    /// exponents up to ~1). The simulator resets the cache at every advance,
+    /// so a rollback re-steps bit for bit.
     #[inline(always)]
     fn mean_speeds<A: Arith>(&mut self, ug: f64) {
+        // |δz/z₀| up to which the series is used: its first omitted term,
+        // C(α, 5)·1e-15 ≈ 2.5e-17 for α = 0.19, is below a rounding.
+        const NEAR: f64 = 1e-3;
         let n = self.n_nodes();
         let (hg, alpha) = (self.wind.gradient_height_m, self.wind.exponent);
         let key = (hg.to_bits(), alpha.to_bits());
@@ -301,21 +304,24 @@ impl System {
             self.u_cache_key = Some(key);
             self.u_z0.fill(0.0);
         }
-        let (c1, c2, c3) = (alpha, alpha * (alpha - 1.0) / 2.0, alpha * (alpha - 1.0) * (alpha - 2.0) / 6.0);
+        let c1 = alpha;
+        let c2 = c1 * (alpha - 1.0) / 2.0;
+        let c3 = c2 * (alpha - 2.0) / 3.0;
+        let c4 = c3 * (alpha - 3.0) / 4.0;
         let (z, z0, inv_z0, r0, u) = (&self.pos[2][..n], &mut self.u_z0[..n], &mut self.u_inv_z0[..n], &mut self.u_r0[..n], &mut self.wind_u[..n]);
         let mut stale = false;
         for i in 0..n {
             let r = (z[i] - z0[i]) * inv_z0[i];
-            let near = r.abs() <= 1e-6 && z0[i] > 0.0;
+            let near = r.abs() <= NEAR && z0[i] > 0.0;
             let below = 0.0 < z[i] && z[i] < hg;
             stale |= below && !near;
-            let ratio = r0[i] * A::fma(r, A::fma(r, A::fma(r, c3, c2), c1), 1.0);
+            let ratio = r0[i] * A::fma(r, A::fma(r, A::fma(r, A::fma(r, c4, c3), c2), c1), 1.0);
             u[i] = if z[i] <= 0.0 || ug == 0.0 { 0.0 } else if z[i] >= hg { ug } else { ug * ratio };
         }
         if stale {
             for i in 0..n {
                 let r = (z[i] - z0[i]) * inv_z0[i];
-                if 0.0 < z[i] && z[i] < hg && !(r.abs() <= 1e-6 && z0[i] > 0.0) {
+                if 0.0 < z[i] && z[i] < hg && !(r.abs() <= NEAR && z0[i] > 0.0) {
                     (z0[i], inv_z0[i], r0[i]) = (z[i], 1.0 / z[i], fastmath::pow::<A>(z[i] / hg, alpha));
                     u[i] = if ug == 0.0 { 0.0 } else { ug * r0[i] };
                 }
