@@ -94,9 +94,9 @@ def test_simulate_fmu_gives_the_rust_peaks(fmu_path, tmp_path):
         )
         after = res["error.focal_plane"][res["time"] > 5.0]
         peak = float(np.max(after))
-        # Same code, same 10 ms sampling; the example's CSV keeps 6
-        # decimals, hence the tolerance.
-        assert peak == pytest.approx(rust[run_name], abs=6e-7), (run_name, peak, rust[run_name])
+        # Same code, same 10 ms sampling; the example's CSV writes {:.6e}
+        # (7 significant digits: relative rounding up to 5e-7).
+        assert peak == pytest.approx(rust[run_name], rel=6e-7), (run_name, peak, rust[run_name])
     assert rust["uncontrolled"] > 10 * rust["controlled"]
 
 
