@@ -256,19 +256,24 @@ setter!(fmi2SetReal, "fmi2SetReal", Fmi2Real, set_real, |v: &f64| *v);
 setter!(fmi2SetInteger, "fmi2SetInteger", Fmi2Integer, set_integer, |v: &i32| *v);
 setter!(fmi2SetBoolean, "fmi2SetBoolean", Fmi2Boolean, set_boolean, |v: &i32| *v != 0);
 
+/// Body of fmi2GetString/fmi2SetString: the model has no String variables.
+fn no_strings(function: &str, c: Fmi2Component, allowed: Mask, vr: *const Fmi2ValueReference, nvr: usize) -> Fmi2Status {
+    guarded(c, function, allowed, |inst| {
+        let vrs = try_status!(unsafe { slice(inst, function, "vr", vr, nvr) });
+        match vrs.first() {
+            None => Fmi2Status::Ok,
+            Some(v) => inst.error(&format!("{function}: value reference {v} is not a String (the model has none)")),
+        }
+    })
+}
+
 /// `fmi2GetString`: the model has no String variables.
 ///
 /// # Safety
 /// `vr` and `value` must hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, _value: *mut Fmi2String) -> Fmi2Status {
-    guarded(c, "fmi2GetString", mask::GET, |inst| {
-        let vrs = try_status!(unsafe { slice(inst, "fmi2GetString", "vr", vr, nvr) });
-        match vrs.first() {
-            None => Fmi2Status::Ok,
-            Some(v) => inst.error(&format!("fmi2GetString: value reference {v} is not a String (the model has none)")),
-        }
-    })
+    no_strings("fmi2GetString", c, mask::GET, vr, nvr)
 }
 
 /// `fmi2SetString`: the model has no String variables.
@@ -277,13 +282,7 @@ pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueRef
 /// `vr` and `value` must hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, _value: *const Fmi2String) -> Fmi2Status {
-    guarded(c, "fmi2SetString", mask::SET, |inst| {
-        let vrs = try_status!(unsafe { slice(inst, "fmi2SetString", "vr", vr, nvr) });
-        match vrs.first() {
-            None => Fmi2Status::Ok,
-            Some(v) => inst.error(&format!("fmi2SetString: value reference {v} is not a String (the model has none)")),
-        }
-    })
+    no_strings("fmi2SetString", c, mask::SET, vr, nvr)
 }
 
 /// `fmi2GetFMUstate`: saves a snapshot (reusing `*state` if it points to one).
