@@ -18,6 +18,7 @@ an interpreter), so build them on the machine that runs them: never ship or
 commit the .fmu or .ssp files.
 """
 import argparse
+import os
 import pathlib
 import subprocess
 import sys
@@ -28,6 +29,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 REPO = HERE.parents[1]
 WINCH_SCRIPT = REPO / "examples" / "winch_motor" / "winch_drive.py"
 PID_SCRIPT = HERE / "winch_pid.py"
+SUPPORT = WINCH_SCRIPT.parent / "fmu_support.py"
 SSD = HERE / "SystemStructure.ssd"
 SSV = HERE / "ScenarioA.ssv"
 
@@ -35,8 +37,10 @@ SSV = HERE / "ScenarioA.ssv"
 def build_python_fmu(script: pathlib.Path, dest: pathlib.Path) -> pathlib.Path:
     """Builds one pythonfmu FMU from ``script`` into ``dest``; returns its path."""
     dest.mkdir(parents=True, exist_ok=True)
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(dest),
-                    "--no-external-tool"], check=True, capture_output=True, text=True)
+    # fmu_support.py (shared by both FMUs) ships in each FMU and must be importable at build time.
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(SUPPORT.parent), os.environ.get("PYTHONPATH")])))
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), str(SUPPORT), "-d", str(dest),
+                    "--no-external-tool"], check=True, capture_output=True, text=True, env=env)
     fmus = {"winch_drive.py": "WinchDrive.fmu", "winch_pid.py": "WinchPid.fmu"}
     path = dest / fmus[script.name]
     if not path.is_file():

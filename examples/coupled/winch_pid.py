@@ -28,19 +28,14 @@ before the wind starts at 5 s, while the aerostat still rests at its
 equilibrium.
 """
 import math
-from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
+from fmu_support import UnitSlave
+from pythonfmu import Fmi2Causality, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 
 N_WINCH = 3
 
-# Unit name -> SI base-unit exponents, written to <UnitDefinitions>.
-UNITS = {"m": dict(m=1), "m/s": dict(m=1, s=-1), "s": dict(s=1), "1/s": dict(s=-1),
-         "deg": dict(rad=1, factor=repr(math.pi / 180))}
-
-
-class WinchPid(Fmi2Slave):
+class WinchPid(UnitSlave):
     """Independent PID per winch on the payload-to-winch distance."""
 
     author = "tethered_aerostat examples"
@@ -50,9 +45,6 @@ class WinchPid(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._initialized = False
-        self._units = {}
-        self.v = {}
         inp, cont = Fmi2Causality.input, Fmi2Variability.continuous
         # Start values: the payload resting at p_d of the default geometry (zenith 0, R = 500 m).
         for axis, start in (("x", 0.0), ("y", 0.0), ("z", 500.0)):
@@ -81,39 +73,6 @@ class WinchPid(Fmi2Slave):
         self.integral = [0.0] * N_WINCH
         self.winches = []
         self.desired = []
-
-    def _var(self, name, causality, variability, start, unit, description):
-        self.v[name] = float(start)
-        self._units[name] = unit
-        writable = causality != Fmi2Causality.output
-        initial = Fmi2Initial.exact if causality == Fmi2Causality.output else None
-        self.register_variable(
-            Real(name, start=start, causality=causality, variability=variability, initial=initial,
-                 description=description if unit is None else f"{description} [{unit}]", getter=lambda: self.v[name],
-                 setter=(lambda x: self._set(name, variability, x)) if writable else None),
-            nested=False)
-
-    def _set(self, name, variability, value):
-        value = float(value)
-        if not math.isfinite(value):
-            raise ValueError(f"{name} must be finite, got {value}")
-        if self._initialized and variability == Fmi2Variability.fixed:
-            raise ValueError(f"{name} is fixed: it cannot change after initialization")
-        self.v[name] = value
-
-    def to_xml(self, model_options=dict()):
-        """pythonfmu's modelDescription plus units (UnitDefinitions and Real@unit)."""
-        root = super().to_xml(model_options)
-        for sv in root.iter("ScalarVariable"):
-            unit = self._units.get(sv.get("name"))
-            if unit is not None:
-                sv.find("Real").set("unit", unit)
-        defs = Element("UnitDefinitions")
-        for name in sorted({u for u in self._units.values() if u is not None}):
-            SubElement(SubElement(defs, "Unit", name=name), "BaseUnit",
-                       {k: str(e) for k, e in UNITS[name].items()})
-        root.insert(list(root).index(root.find("CoSimulation")) + 1, defs)
-        return root
 
     def exit_initialization_mode(self):
         v = self.v

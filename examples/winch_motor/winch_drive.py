@@ -47,27 +47,12 @@ in equal sub-steps no longer than ``solver.max_step``; every ``fmi2DoStep``
 ends exactly at t + h, whatever h.
 """
 import math
-from xml.etree.ElementTree import Element, SubElement
 
-from pythonfmu import Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variability, Real
+from fmu_support import UnitSlave
+from pythonfmu import Fmi2Causality, Fmi2Variability
 from pythonfmu.enums import Fmi2Status
 
-# Unit name -> SI base-unit exponents, written to <UnitDefinitions>.
-UNITS = {
-    "m": dict(m=1),
-    "s": dict(s=1),
-    "1/s": dict(s=-1),
-    "m/s": dict(m=1, s=-1),
-    "rad/s": dict(rad=1, s=-1),
-    "N": dict(kg=1, m=1, s=-2),
-    "N.m": dict(kg=1, m=2, s=-2),
-    "N.m.s/rad": dict(kg=1, m=2, s=-1, rad=-1),
-    "kg.m2": dict(kg=1, m=2),
-    "W": dict(kg=1, m=2, s=-3),
-}
-
-
-class WinchDrive(Fmi2Slave):
+class WinchDrive(UnitSlave):
     """Drum, motor with torque, speed and power limits, and a length controller."""
 
     author = "tethered_aerostat examples"
@@ -77,9 +62,6 @@ class WinchDrive(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        self._units = {}
-        self._initialized = False
-        self.v = {}
         # Inputs.
         self._var("tension", Fmi2Causality.input, Fmi2Variability.continuous, 0.0, "N",
                   "Rope tension at the drum (the aerostat's winchN.tension)")
@@ -117,41 +99,6 @@ class WinchDrive(Fmi2Slave):
         self.state = (0.0, 0.0, 0.0, 0.0)  # drum angle, drum speed, filtered command and its rate
 
     # ---- variable table ------------------------------------------------------------------
-    def _var(self, name, causality, variability, start, unit, description):
-        self.v[name] = float(start)
-        self._units[name] = unit
-        writable = causality != Fmi2Causality.output
-        initial = Fmi2Initial.exact if causality == Fmi2Causality.output else None
-        self.register_variable(
-            Real(name, start=start, causality=causality, variability=variability, initial=initial,
-                 description=f"{description} [{unit}]",
-                 getter=lambda: self.v[name],
-                 setter=(lambda x: self._set(name, variability, x)) if writable else None),
-            nested=False)
-
-    def _set(self, name, variability, value):
-        value = float(value)
-        if not math.isfinite(value):
-            raise ValueError(f"{name} must be finite, got {value}")
-        if self._initialized and variability == Fmi2Variability.fixed:
-            raise ValueError(f"{name} is fixed: it cannot change after initialization")
-        self.v[name] = value
-
-    def to_xml(self, model_options=dict()):
-        """pythonfmu's modelDescription plus units (UnitDefinitions and Real@unit)."""
-        root = super().to_xml(model_options)
-        for sv in root.iter("ScalarVariable"):
-            unit = self._units.get(sv.get("name"))
-            if unit is not None:
-                sv.find("Real").set("unit", unit)
-        defs = Element("UnitDefinitions")
-        for name in sorted(set(self._units.values())):
-            SubElement(SubElement(defs, "Unit", name=name), "BaseUnit",
-                       {k: str(e) for k, e in UNITS[name].items()})
-        index = list(root).index(root.find("CoSimulation")) + 1
-        root.insert(index, defs)
-        return root
-
     # ---- life cycle ------------------------------------------------------------------------
     def exit_initialization_mode(self):
         for name in ("drum.radius", "drum.inertia", "motor.torque_max", "motor.speed_max", "motor.power_max",
