@@ -228,7 +228,10 @@ impl Simulator {
             let gusts = self.system.gusts.is_some();
             if gusts && t >= self.state.next_gust_s - eps {
                 self.system.sample_gusts(t, &self.state.y);
-                self.state.next_gust_s = ((t / gust_dt + 1e-9).floor() + 1.0) * gust_dt;
+                // From t + eps, as the trigger above: an importer's accumulated
+                // communication time (t a hair before a sample time) must not
+                // schedule the same sample again a hair later (a sliver step).
+                self.state.next_gust_s = (((t + eps) / gust_dt + 1e-9).floor() + 1.0) * gust_dt;
             }
             let mut stop = t_end;
             if !self.system.wind_active && onset < stop {

@@ -1,0 +1,113 @@
+//! Accuracy against speed of each scheme on scenario A, and cost per
+//! simulated second against the number of elements per tether. Writes CSVs
+//! to out/solver_study/ (plotted by benches/plot_solver_study.py).
+//!
+//!   cargo run --release --example solver_study [-- --quick]
+//!
+//! Accuracy: the largest payload distance over 60 s from RK4 at 1 ms, read
+//! every `COMM` = 0.1 s. Cost: thread CPU time of the advances per simulated
+//! second, best of three, with `advance_to` every 0.1 s (not to cap the
+//! adaptive steps; the realtime example uses the FMU's usual 10 ms).
+
+use std::io::Write;
+use tethered_aerostat::params::Method;
+use tethered_aerostat::{Params, Simulator};
+
+const COMM: f64 = 0.1;
+
+fn cpu_s() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: a valid timespec to write into.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// Payload track (every COMM), CPU seconds of the advances, and the adaptive
+/// scheme's evaluations.
+fn run(p: &Params, t_end: f64) -> (Vec<[f64; 3]>, f64, u64) {
+    let mut sim = Simulator::new(p.clone()).expect("builds");
+    let n = (t_end / COMM).round() as usize;
+    let mut track = Vec::with_capacity(n);
+    let mut cpu = 0.0;
+    for k in 1..=n {
+        let t0 = cpu_s();
+        sim.advance_to(k as f64 * COMM).expect("runs");
+        cpu += cpu_s() - t0;
+        let o = sim.outputs();
+        track.push([o.payload_m.x, o.payload_m.y, o.payload_m.z]);
+    }
+    (track, cpu, sim.solver_stats().evaluations)
+}
+
+fn best_of_three(p: &Params, t_end: f64) -> (Vec<[f64; 3]>, f64, u64) {
+    let mut best = run(p, t_end);
+    for _ in 0..2 {
+        let r = run(p, t_end);
+        if r.1 < best.1 {
+            best = r;
+        }
+    }
+    best
+}
+
+fn gap(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()).fold(0.0, f64::max)
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("out/solver_study");
+    std::fs::create_dir_all(&dir).expect("out/solver_study");
+
+    let t_end = if quick { 20.0 } else { 60.0 };
+    let mut f = std::fs::File::create(dir.join("accuracy_speed.csv")).expect("csv");
+    writeln!(f, "turbulence,scheme,setting,cpu_ms_per_s,max_payload_error_m,evaluations").unwrap();
+    for turbulence in [true, false] {
+        let mut base = Params::scenario_a();
+        base.turbulence.enabled = turbulence;
+        let (reference, ref_cpu, _) = best_of_three(&base, t_end);
+        println!("turbulence {turbulence}: RK4 1 ms reference {:.3} ms CPU per simulated s", ref_cpu / t_end * 1e3);
+        for h in [1e-3, 2e-3, 5e-3, 1e-2] {
+            let mut p = base.clone();
+            p.solver.step_s = h;
+            let (track, cpu, _) = if h == 1e-3 { (reference.clone(), ref_cpu, 0) } else { best_of_three(&p, t_end) };
+            let e = gap(&track, &reference);
+            println!("  RK4  h = {:>5.1} ms: {:7.3} ms/s  error {e:.2e} m", h * 1e3, cpu / t_end * 1e3);
+            writeln!(f, "{turbulence},RK4,{h},{},{e},{}", cpu / t_end * 1e3, (4.0 * t_end / h).round()).unwrap();
+        }
+        for tol in [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6] {
+            let mut p = base.clone();
+            p.solver.method = Method::Ros2;
+            p.solver.tolerance = tol;
+            let (track, cpu, evals) = best_of_three(&p, t_end);
+            let e = gap(&track, &reference);
+            println!("  ROS2 tol = {tol:.0e}: {:7.3} ms/s  error {e:.2e} m  speed-up {:5.1}x", cpu / t_end * 1e3, ref_cpu / cpu);
+            writeln!(f, "{turbulence},ROS2,{tol},{},{e},{evals}", cpu / t_end * 1e3).unwrap();
+        }
+    }
+
+    let t_end = 20.0;
+    let mut f = std::fs::File::create(dir.join("cost_vs_elements.csv")).expect("csv");
+    writeln!(f, "turbulence,elements,scheme,cpu_ms_per_s,max_payload_error_m,evaluations").unwrap();
+    let sizes: &[usize] = if quick { &[10, 20, 40] } else { &[10, 20, 40, 80, 160] };
+    for turbulence in [false, true] {
+        for &n in sizes {
+            let mut p = Params::scenario_a();
+            p.turbulence.enabled = turbulence;
+            p.geometry.tether_elements = n;
+            let (reference, ref_cpu, _) = run(&p, t_end);
+            p.solver.method = Method::Ros2;
+            let (track, cpu, evals) = run(&p, t_end);
+            let e = gap(&track, &reference);
+            println!(
+                "turbulence {turbulence:5}, {n:3} elements per tether: RK4 1 ms {:8.3} ms/s, ROS2 1e-4 {:7.3} ms/s ({} evaluations/s), error {e:.2e} m",
+                ref_cpu / t_end * 1e3,
+                cpu / t_end * 1e3,
+                evals as f64 / t_end
+            );
+            writeln!(f, "{turbulence},{n},RK4,{},0,{}", ref_cpu / t_end * 1e3, 4.0 * t_end / 1e-3).unwrap();
+            writeln!(f, "{turbulence},{n},ROS2,{},{e},{evals}", cpu / t_end * 1e3).unwrap();
+        }
+    }
+    println!("wrote {}", dir.display());
+}
