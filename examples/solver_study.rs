@@ -1,4 +1,4 @@
-//! Accuracy against speed of each scheme on scenario A, and cost per
+//! Accuracy against speed of each scheme (RK4 fixed, ROS2, RK4(3)) on scenario A, and cost per
 //! simulated second against the number of elements per tether. Writes CSVs
 //! to out/solver_study/ (plotted by benches/plot_solver_study.py).
 //!
@@ -84,6 +84,15 @@ fn main() {
             println!("  ROS2 tol = {tol:.0e}: {:7.3} ms/s  error {e:.2e} m  speed-up {:5.1}x", cpu / t_end * 1e3, ref_cpu / cpu);
             writeln!(f, "{turbulence},ROS2,{tol},{},{e},{evals}", cpu / t_end * 1e3).unwrap();
         }
+        for tol in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7] {
+            let mut p = base.clone();
+            p.solver.method = Method::Rk43;
+            p.solver.tolerance = tol;
+            let (track, cpu, evals) = best_of_three(&p, t_end);
+            let e = gap(&track, &reference);
+            println!("  RK4(3) tol = {tol:.0e}: {:7.3} ms/s  error {e:.2e} m  speed-up {:5.1}x", cpu / t_end * 1e3, ref_cpu / cpu);
+            writeln!(f, "{turbulence},RK4(3),{tol},{},{e},{evals}", cpu / t_end * 1e3).unwrap();
+        }
     }
 
     let t_end = 20.0;
@@ -96,18 +105,32 @@ fn main() {
             p.turbulence.enabled = turbulence;
             p.geometry.tether_elements = n;
             let (reference, ref_cpu, _) = run(&p, t_end);
-            p.solver.method = Method::Ros2;
-            let (track, cpu, evals) = run(&p, t_end);
-            let e = gap(&track, &reference);
-            println!(
-                "turbulence {turbulence:5}, {n:3} elements per tether: RK4 1 ms {:8.3} ms/s, ROS2 1e-4 {:7.3} ms/s ({} evaluations/s), error {e:.2e} m",
-                ref_cpu / t_end * 1e3,
-                cpu / t_end * 1e3,
-                evals as f64 / t_end
-            );
             writeln!(f, "{turbulence},{n},RK4,{},0,{}", ref_cpu / t_end * 1e3, 4.0 * t_end / 1e-3).unwrap();
-            writeln!(f, "{turbulence},{n},ROS2,{},{e},{evals}", cpu / t_end * 1e3).unwrap();
+            print!("turbulence {turbulence:5}, {n:3} elements per tether: RK4 1 ms {:8.3} ms/s", ref_cpu / t_end * 1e3);
+            for method in [Method::Ros2, Method::Rk43] {
+                p.solver.method = method;
+                let (track, cpu, evals) = run(&p, t_end);
+                let e = gap(&track, &reference);
+                print!(" | {} {:7.3} ms/s ({:.0} evaluations/s, error {e:.1e} m)", if method == Method::Ros2 { "ROS2" } else { "RK4(3)" }, cpu / t_end * 1e3, evals as f64 / t_end);
+                writeln!(f, "{turbulence},{n},{},{},{e},{evals}", if method == Method::Ros2 { "ROS2" } else { "RK4(3)" }, cpu / t_end * 1e3).unwrap();
+            }
+            println!();
         }
+    }
+    // The price of holding the gusts: re-sampled every 10 ms (the default)
+    // against every 1 ms step, RK4 at 1 ms, 60 s.
+    let t_end = if quick { 20.0 } else { 60.0 };
+    let mut f = std::fs::File::create(dir.join("turbulence_sampling.csv")).expect("csv");
+    writeln!(f, "sample_interval_s,cpu_ms_per_s,max_payload_difference_m").unwrap();
+    let mut p = Params::scenario_a();
+    p.turbulence.sample_interval_s = 1e-3;
+    let (every_step, cpu_every, _) = best_of_three(&p, t_end);
+    for dt in [1e-3, 2e-3, 5e-3, 1e-2, 2e-2] {
+        p.turbulence.sample_interval_s = dt;
+        let (track, cpu, _) = if dt == 1e-3 { (every_step.clone(), cpu_every, 0) } else { best_of_three(&p, t_end) };
+        let e = gap(&track, &every_step);
+        println!("gusts re-sampled every {:>4.0} ms: {:7.3} ms/s, payload {e:.2e} m from sampling every step", dt * 1e3, cpu / t_end * 1e3);
+        writeln!(f, "{dt},{},{e}", cpu / t_end * 1e3).unwrap();
     }
     println!("wrote {}", dir.display());
 }

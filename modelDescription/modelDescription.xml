@@ -233,10 +233,10 @@
     <ScalarVariable name="environment.air_viscosity" valueReference="62" description="Air dynamic viscosity (sphere Reynolds number)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.8e-5" unit="Pa.s"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.method" valueReference="63" description="Integration scheme: 0 = RK4 at solver.step (the paper&apos;s), 1 = ROS2, adaptive linearly implicit to solver.tolerance" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.method" valueReference="63" description="Integration scheme: 0 = RK4 at solver.step (the paper&apos;s), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit (both to solver.tolerance)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.tolerance" valueReference="64" description="Error tolerance per step of the adaptive scheme (solver.method = 1), absolute, in the state&apos;s units (m, m/s)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.tolerance" valueReference="64" description="Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state&apos;s units (m, m/s)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0001"/>
     </ScalarVariable>
   </ModelVariables>

@@ -373,19 +373,24 @@ pub enum Method {
     /// `solver.tolerance`: its step follows the accuracy, not the stiffest
     /// element, so its cost grows linearly with the number of elements.
     Ros2,
+    /// RK4 with an embedded third-order estimate and step-size control to
+    /// `solver.tolerance` (explicit: its step stays below the stiffest
+    /// element's stability limit, so it suits coarse meshes).
+    Rk43,
     /// An FMI code that names no scheme (rejected by validation).
     Invalid(i32),
 }
 
 impl Method {
     /// Every scheme, in the order of their FMI codes.
-    pub const ALL: [Method; 2] = [Method::Rk4, Method::Ros2];
+    pub const ALL: [Method; 3] = [Method::Rk4, Method::Ros2, Method::Rk43];
 
-    /// Code of the scheme in the FMI parameter `solver.method`: 0 = RK4, 1 = ROS2.
+    /// Code of the scheme in the FMI parameter `solver.method`: 0 = RK4, 1 = ROS2, 2 = RK4(3).
     pub fn code(self) -> i32 {
         match self {
             Method::Rk4 => 0,
             Method::Ros2 => 1,
+            Method::Rk43 => 2,
             Method::Invalid(c) => c,
         }
     }
@@ -400,6 +405,7 @@ impl Method {
         match self {
             Method::Rk4 => "RK4, fixed step",
             Method::Ros2 => "ROS2, adaptive (W-method)",
+            Method::Rk43 => "RK4(3), adaptive explicit",
             Method::Invalid(_) => "invalid",
         }
     }
@@ -413,9 +419,10 @@ pub struct Solver {
     pub method: Method,
     /// Fixed internal step of RK4 [s] (the paper's 1 ms).
     pub step_s: f64,
-    /// Error tolerance per step of the adaptive scheme, absolute, on every
-    /// state component in its unit (m, m/s) [-]. The default keeps the payload
-    /// within about 0.1 mm of RK4 at 1 ms over scenario A.
+    /// Error tolerance per step of the adaptive schemes, absolute, on every
+    /// state component in its unit (m, m/s) [-]. With the default, over
+    /// scenario A, ROS2 keeps the payload within 0.5 mm of RK4 at 1 ms and
+    /// RK4(3) within 1 µm.
     pub tolerance: f64,
 }
 
@@ -428,7 +435,7 @@ impl Default for Solver {
 impl Solver {
     fn validate(&self) -> Result<(), ParamError> {
         if let Method::Invalid(c) = self.method {
-            return Err(err("solver.method", format!("unknown scheme {c} (0 = RK4, 1 = ROS2)")));
+            return Err(err("solver.method", format!("unknown scheme {c} (0 = RK4, 1 = ROS2, 2 = RK4(3))")));
         }
         positive("solver.tolerance", self.tolerance)?;
         positive("solver.step_s", self.step_s)?;

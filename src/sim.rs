@@ -2,14 +2,14 @@
 //! sub-steps to any requested time, re-samples the held gusts on their own
 //! schedule, guards against divergence, and computes the outputs. No FFI here.
 
-use crate::integrate::{Integrator, Rk4, Ros2};
+use crate::integrate::{Integrator, Rk4, Rk43, Ros2};
 use crate::lar::{self, AEROSTAT, PAYLOAD};
 use crate::params::{Controller, Method, Params, Wind};
 use crate::system::{System, node};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// Largest step of the adaptive scheme [s]: its accuracy control decides below it.
+/// Largest step of the adaptive schemes [s]: their error control decides below it.
 const ROS2_MAX_STEP_S: f64 = 0.05;
 
 /// Why an advance stopped early.
@@ -97,6 +97,7 @@ pub struct Simulator {
     leash: usize,
     integrator: Rk4,
     ros2: Ros2,
+    rk43: Rk43,
     state: SimState,
     initial: SimState,
     y_good: Vec<f64>,
@@ -126,6 +127,7 @@ impl Simulator {
             leash: antenna.leash,
             integrator: Rk4::new(dim),
             ros2: Ros2::new(dim, params.solver.tolerance, 0.0, ROS2_MAX_STEP_S, ROS2_MAX_STEP_S),
+            rk43: Rk43::new(dim, params.solver.tolerance, ROS2_MAX_STEP_S, ROS2_MAX_STEP_S),
             initial: state.clone(),
             y_good: vec![0.0; dim],
             scratch: vec![0.0; dim],
@@ -156,9 +158,10 @@ impl Simulator {
         &self.system
     }
 
-    /// Work counters of the adaptive scheme (zero under RK4).
+    /// Work counters of the adaptive schemes (zero under RK4; RK4(3) has no factorisations).
     pub fn solver_stats(&self) -> crate::integrate::ros2::Ros2Stats {
-        self.ros2.stats
+        let (r, e) = (self.ros2.stats, self.rk43.stats);
+        crate::integrate::ros2::Ros2Stats { steps: r.steps + e.steps, rejected: r.rejected + e.rejected, evaluations: r.evaluations + e.evaluations, factorizations: r.factorizations }
     }
 
     /// The current state.
@@ -215,6 +218,7 @@ impl Simulator {
         // first step from the interval), so a rollback re-steps bit for bit.
         self.ros2.invalidate();
         self.ros2.h = ROS2_MAX_STEP_S;
+        self.rk43.h = ROS2_MAX_STEP_S;
         self.system.reset_caches();
         let dt = self.params.solver.step_s;
         let gust_dt = self.params.turbulence.sample_interval_s;
@@ -242,16 +246,23 @@ impl Simulator {
             }
             let h = if stop - t < dt * (1.0 + 1e-9) { stop - t } else { dt };
             self.y_good.copy_from_slice(&self.state.y);
-            let h = if self.params.solver.method == Method::Ros2 {
+            let adaptive = match self.params.solver.method {
+                Method::Ros2 => Some(self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y).is_ok()),
+                Method::Rk43 => Some(self.rk43.integrate(&mut self.system, t, stop, &mut self.state.y).is_ok()),
+                _ => None,
+            };
+            let h = match adaptive {
                 // Adaptive steps up to the next event; a failure is a divergence.
-                let ok = self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y).is_ok();
-                if !ok {
-                    self.state.y.fill(f64::NAN);
+                Some(ok) => {
+                    if !ok {
+                        self.state.y.fill(f64::NAN);
+                    }
+                    stop - t
                 }
-                stop - t
-            } else {
-                self.integrator.step(&mut self.system, t, h, &mut self.state.y);
-                h
+                None => {
+                    self.integrator.step(&mut self.system, t, h, &mut self.state.y);
+                    h
+                }
             };
             if !self.state_is_sane() {
                 self.state.y.copy_from_slice(&self.y_good);

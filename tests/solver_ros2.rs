@@ -1,5 +1,6 @@
-//! The adaptive scheme (solver.method = 1) against the paper's RK4 at 1 ms:
-//! same physics, payload within 1 mm over scenario A; and its parameter checks.
+//! The adaptive schemes (solver.method = 1, ROS2, and 2, RK4(3)) against the
+//! paper's RK4 at 1 ms: same physics, payload within 1 mm over scenario A;
+//! and their parameter checks.
 
 use tethered_aerostat::params::{Method, Params};
 use tethered_aerostat::Simulator;
@@ -26,10 +27,12 @@ fn ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
         let mut p = Params::scenario_a();
         p.turbulence.enabled = turbulence;
         let reference = payload_track(p.clone(), 60.0);
-        p.solver.method = Method::Ros2;
-        let track = payload_track(p, 60.0);
-        let gap = max_gap(&track, &reference);
-        assert!(gap < 1e-3, "turbulence {turbulence}: payload {gap:e} m from RK4");
+        for method in [Method::Ros2, Method::Rk43] {
+            p.solver.method = method;
+            let track = payload_track(p.clone(), 60.0);
+            let gap = max_gap(&track, &reference);
+            assert!(gap < 1e-3, "{method:?}, turbulence {turbulence}: payload {gap:e} m from RK4");
+        }
         // And it did move: the comparison is not between two resting payloads.
         let swing = reference.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
         assert!(swing > 1e-2, "the payload barely moved ({swing} m)");
@@ -62,18 +65,21 @@ fn unknown_method_codes_and_bad_tolerances_are_rejected() {
     assert_eq!(Method::from_code(1), Method::Ros2);
     assert_eq!(Method::Ros2.code(), 1);
     assert_eq!(Method::Rk4.code(), 0);
+    assert_eq!(Method::from_code(2), Method::Rk43);
 }
 
 #[test]
-fn ros2_rolls_back_and_resteps_bit_for_bit() {
-    let mut p = Params::scenario_a();
-    p.solver.method = Method::Ros2;
-    let mut sim = Simulator::new(p).expect("builds");
-    sim.advance_to(6.0).expect("runs");
-    let saved = sim.state().clone();
-    sim.advance_to(6.5).expect("runs");
-    let first = sim.state().y.clone();
-    sim.restore(&saved).expect("restores");
-    sim.advance_to(6.5).expect("runs");
-    assert!(first.iter().zip(&sim.state().y).all(|(a, b)| a.to_bits() == b.to_bits()));
+fn adaptive_schemes_roll_back_and_restep_bit_for_bit() {
+    for method in [Method::Ros2, Method::Rk43] {
+        let mut p = Params::scenario_a();
+        p.solver.method = method;
+        let mut sim = Simulator::new(p).expect("builds");
+        sim.advance_to(6.0).expect("runs");
+        let saved = sim.state().clone();
+        sim.advance_to(6.5).expect("runs");
+        let first = sim.state().y.clone();
+        sim.restore(&saved).expect("restores");
+        sim.advance_to(6.5).expect("runs");
+        assert!(first.iter().zip(&sim.state().y).all(|(a, b)| a.to_bits() == b.to_bits()), "{method:?}");
+    }
 }

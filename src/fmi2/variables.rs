@@ -264,10 +264,10 @@ fn build_table() -> Vec<Variable> {
             causality: Causality::Parameter,
             variability: Variability::Fixed,
             unit: None,
-            description: "Integration scheme: 0 = RK4 at solver.step (the paper's), 1 = ROS2, adaptive linearly implicit to solver.tolerance",
+            description: "Integration scheme: 0 = RK4 at solver.step (the paper's), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit (both to solver.tolerance)",
             access: Access::Integer(|p| p.solver.method.code(), |p, v| p.solver.method = crate::params::Method::from_code(v)),
         },
-        real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive scheme (solver.method = 1), absolute, in the state's units (m, m/s)", solver.tolerance),
+        real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state's units (m, m/s)", solver.tolerance),
     ]);
     v
 }

@@ -1,9 +1,11 @@
 //! Time integration of first-order systems dy/dt = f(t, y). Knows no physics.
 
 pub mod rk4;
+pub mod rk43;
 pub mod ros2;
 
 pub use rk4::Rk4;
+pub use rk43::Rk43;
 pub use ros2::Ros2;
 
 /// A first-order ODE system whose right-hand side writes into a caller buffer

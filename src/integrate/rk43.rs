@@ -1,0 +1,137 @@
+//! Classical RK4 with an embedded third-order estimate and step-size control:
+//! the fifth stage k₅ = f(yₙ₊₁) is both the estimate's last stage and the next
+//! step's first (FSAL), so an accepted step costs four evaluations. With
+//! weights b̂ = (1/6, 1/3, 1/3, 0, 1/6) the third-order solution differs from
+//! RK4's by h (k₄ − k₅)/6, which is the error estimate.
+//!
+//! It is explicit: its step stays below the stability limit of the stiffest
+//! element mode (the controller finds that limit by itself), so on fine meshes
+//! its cost grows faster than linearly; on the default mesh it is limited by
+//! the 10 ms gust schedule or by the leash's ~180 rad/s mode, at errors far
+//! below the tolerance. Steps never cross the end of an interval (the caller
+//! puts events of the forcing there). It knows no physics.
+
+use super::OdeSystem;
+
+/// Work counters, cumulative.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Rk43Stats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+}
+
+/// The adaptive RK4(3) with its buffers, the step it will try next and its counters.
+#[derive(Debug, Clone)]
+pub struct Rk43 {
+    /// Absolute error tolerance per step on every state component.
+    pub atol: f64,
+    /// Largest step [s].
+    pub max_step: f64,
+    /// Step the next interval starts with [s].
+    pub h: f64,
+    /// Work done so far.
+    pub stats: Rk43Stats,
+    k: [Vec<f64>; 5],
+    tmp: Vec<f64>,
+}
+
+impl Rk43 {
+    /// Buffers for a state of length `dim`.
+    pub fn new(dim: usize, atol: f64, first_step: f64, max_step: f64) -> Self {
+        Self { atol, max_step, h: first_step.min(max_step), stats: Rk43Stats::default(), k: std::array::from_fn(|_| vec![0.0; dim]), tmp: vec![0.0; dim] }
+    }
+
+    /// Integrates `y` from `t0` to exactly `t1`; on failure (the step fell
+    /// below its floor) `y` is the last accepted state and its time is returned.
+    pub fn integrate<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
+        let n = y.len();
+        let mut t = t0;
+        let floor = 1e-10 * (t1 - t0).abs().max(1e-3);
+        // The system may have changed since the last call: a fresh first stage.
+        sys.rhs(t, y, &mut self.k[0]);
+        self.stats.evaluations += 1;
+        while t1 - t > 1e-12 * t1.abs().max(1.0) {
+            let left = t1 - t;
+            let h_try = self.h.min(self.max_step);
+            let h = if left <= 1.05 * h_try { left } else if left < 2.0 * h_try { 0.5 * left } else { h_try };
+            let [k1, k2, k3, k4, k5] = &mut self.k;
+            for i in 0..n {
+                self.tmp[i] = y[i] + 0.5 * h * k1[i];
+            }
+            sys.rhs(t + 0.5 * h, &self.tmp, k2);
+            for i in 0..n {
+                self.tmp[i] = y[i] + 0.5 * h * k2[i];
+            }
+            sys.rhs(t + 0.5 * h, &self.tmp, k3);
+            for i in 0..n {
+                self.tmp[i] = y[i] + h * k3[i];
+            }
+            sys.rhs(t + h, &self.tmp, k4);
+            for i in 0..n {
+                self.tmp[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            }
+            sys.rhs(t + h, &self.tmp, k5);
+            self.stats.evaluations += 4;
+            let mut sum = 0.0;
+            for i in 0..n {
+                let e = h / 6.0 * (k4[i] - k5[i]) / self.atol;
+                sum += e * e;
+            }
+            let err = (sum / n as f64).sqrt();
+            // Fourth-order step, third-order estimate: h ∝ err^(−1/4).
+            let raw = if err > 0.0 { 0.9 * err.powf(-0.25) } else { 4.0 };
+            if err <= 1.0 && err.is_finite() {
+                y.copy_from_slice(&self.tmp);
+                std::mem::swap(k1, k5);
+                t += h;
+                self.stats.steps += 1;
+                self.h = (h * raw).min(2.0 * h_try).max(0.2 * h).min(self.max_step);
+            } else {
+                self.stats.rejected += 1;
+                self.h = h * if err.is_finite() { raw.clamp(0.2, 0.8) } else { 0.25 };
+                if self.h < floor {
+                    return Err(t);
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Harmonic oscillator y'' = −y.
+    struct Oscillator;
+    impl OdeSystem for Oscillator {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+    }
+
+    #[test]
+    fn meets_the_tolerance_and_finds_the_stability_limit() {
+        let solve = |atol: f64| {
+            let mut y = [1.0, 0.0];
+            let mut r = Rk43::new(2, atol, 1e-3, 10.0);
+            r.integrate(&mut Oscillator, 0.0, 20.0, &mut y).unwrap();
+            (((y[0] - 20f64.cos()).powi(2) + (y[1] + 20f64.sin()).powi(2)).sqrt(), r.stats)
+        };
+        let (e6, s6) = solve(1e-6);
+        let (e9, s9) = solve(1e-9);
+        assert!(e6 < 1e-3 && e9 < 1e-6, "{e6:e} {e9:e}");
+        assert!(s9.steps > s6.steps);
+        // A loose tolerance: the step is capped by stability (|hω| < 2.8), not accuracy.
+        let (_, loose) = solve(10.0);
+        assert!(loose.steps >= (20.0f64 / 2.83) as u64, "{loose:?}");
+    }
+}
