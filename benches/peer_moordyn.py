@@ -192,7 +192,7 @@ def main():
         md_wall = min(m[0] for m in md)
         still = min(fmu.run(a.seconds, still_air=True)[0] for _ in range(a.repeat))
         full = min(fmu.run(a.seconds, still_air=False)[0] for _ in range(a.repeat))
-        adaptive = min(fmu.run(a.seconds, still_air=False, method=1)[0] for _ in range(a.repeat))
+        adaptive = [min(fmu.run(a.seconds, still_air=False, method=m)[0] for _ in range(a.repeat)) for m in (1, 2)]
     finally:
         fmu.cleanup()
         shutil.rmtree(work, ignore_errors=True)
@@ -205,8 +205,9 @@ def main():
           f"MoorDyn/FMU = {md_wall / still:6.2f}")
     print(f"aerostat FMU via fmpy, scenario A (gusts, PID): {per(full):8.3f} ms wall per simulated s   "
           f"MoorDyn/FMU = {md_wall / full:6.2f}")
-    print(f"  same, solver.method = 1 (ROS2, adaptive):     {per(adaptive):8.3f} ms wall per simulated s   "
-          f"MoorDyn/FMU = {md_wall / adaptive:6.2f}")
+    for m, name, wall in zip((1, 2), ("ROS2", "RK4(3)"), adaptive):
+        print(f"  same, solver.method = {m} ({name + ', adaptive):':<19} {per(wall):8.3f} ms wall per simulated s   "
+              f"MoorDyn/FMU = {md_wall / wall:6.2f}")
 
 
 if __name__ == "__main__":
