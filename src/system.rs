@@ -445,41 +445,48 @@ impl System {
     #[inline(always)]
     fn cable_forces<A: Arith>(&mut self) {
         let el = &mut self.elements;
-        // Runs of a chain's consecutive nodes are contiguous slices (a vectorised
-        // difference); elsewhere the node indices are gathered one by one.
+        // Along a chain run element j joins nodes a₀ + j and a₀ + j + 1: the
+        // differences are of neighbouring entries of contiguous slices.
         for &(e0, len, a0) in &self.el_runs {
-            let (a, b) = (a0, self.el_nodes[e0].1);
-            for (out, pos) in el.dx.iter_mut().zip(&self.pos) {
-                gather_diff(&mut out[e0..e0 + len], pos, a, b, &self.el_nodes[e0..e0 + len], len > 1);
+            if len == 1 {
+                let (a, b) = self.el_nodes[e0];
+                for k in 0..3 {
+                    el.dx[k][e0] = self.pos[k][b] - self.pos[k][a];
+                    el.dv[k][e0] = self.vel[k][b] - self.vel[k][a];
+                    el.rel[k][e0] = 0.5 * (self.rel_air[k][a] + self.rel_air[k][b]);
+                }
+                continue;
             }
-            for (out, vel) in el.dv.iter_mut().zip(&self.vel) {
-                gather_diff(&mut out[e0..e0 + len], vel, a, b, &self.el_nodes[e0..e0 + len], len > 1);
-            }
-            for (out, w) in el.rel.iter_mut().zip(&self.rel_air) {
-                let out = &mut out[e0..e0 + len];
-                if len > 1 {
-                    let (wa, wb) = (&w[a..a + len], &w[b..b + len]);
-                    for j in 0..len {
-                        out[j] = 0.5 * (wa[j] + wb[j]);
-                    }
-                } else {
-                    out[0] = 0.5 * (w[a] + w[b]);
+            for k in 0..3 {
+                let (p, v, w) = (&self.pos[k][a0..=a0 + len], &self.vel[k][a0..=a0 + len], &self.rel_air[k][a0..=a0 + len]);
+                let (dx, dv, rel) = (&mut el.dx[k][e0..e0 + len], &mut el.dv[k][e0..e0 + len], &mut el.rel[k][e0..e0 + len]);
+                for j in 0..len {
+                    dx[j] = p[j + 1] - p[j];
+                    dv[j] = v[j + 1] - v[j];
+                    rel[j] = 0.5 * (w[j] + w[j + 1]);
                 }
             }
         }
         el.forces_with::<A>();
-        // In element order, and within a chain run all B ends before all A ends:
-        // each node then sums its contributions in the element-by-element order.
-        for ((f, fa), fb) in self.force.iter_mut().zip(&el.fa).zip(&el.fb) {
-            for &(e0, len, a0) in &self.el_runs {
-                let b0 = self.el_nodes[e0].1;
-                let (fa, fb) = (&fa[e0..e0 + len], &fb[e0..e0 + len]);
-                for (fi, v) in f[b0..b0 + len].iter_mut().zip(fb) {
-                    *fi += v;
+        // In element order; along a run an inner node gets its left element's
+        // B-end force, then its right element's A-end force, as element by element.
+        for &(e0, len, a0) in &self.el_runs {
+            if len == 1 {
+                let (a, b) = self.el_nodes[e0];
+                for k in 0..3 {
+                    self.force[k][a] += el.fa[k][e0];
+                    self.force[k][b] += el.fb[k][e0];
                 }
-                for (fi, v) in f[a0..a0 + len].iter_mut().zip(fa) {
-                    *fi += v;
+                continue;
+            }
+            for k in 0..3 {
+                let f = &mut self.force[k][a0..=a0 + len];
+                let (fa, fb) = (&el.fa[k][e0..e0 + len], &el.fb[k][e0..e0 + len]);
+                f[0] += fa[0];
+                for j in 1..len {
+                    f[j] = (f[j] + fb[j - 1]) + fa[j];
                 }
+                f[len] += fb[len - 1];
             }
         }
         let mut e = 0;
@@ -653,20 +660,4 @@ fn chain_runs(el_nodes: &[(usize, usize)]) -> Vec<(usize, usize, usize)> {
         }
     }
     runs
-}
-
-/// `out[j] = v[B_j] − v[A_j]`: contiguous slices along a chain run, else one gather.
-#[inline(always)]
-fn gather_diff(out: &mut [f64], v: &[f64], a: usize, b: usize, nodes: &[(usize, usize)], chain: bool) {
-    if chain {
-        let len = out.len();
-        let (va, vb) = (&v[a..a + len], &v[b..b + len]);
-        for j in 0..len {
-            out[j] = vb[j] - va[j];
-        }
-    } else {
-        for (o, &(a, b)) in out.iter_mut().zip(nodes) {
-            *o = v[b] - v[a];
-        }
-    }
 }
