@@ -418,7 +418,6 @@ fn null_pointers_are_errors_with_a_log_line() {
         ("SetDebugLogging category", Box::new(|f| unsafe { fmi2SetDebugLogging(f.c, FMI2_TRUE, 1, [null()].as_ptr()) }), "fmi2SetDebugLogging: a category is a null pointer"),
         ("GetFMUstate", Box::new(|f| unsafe { fmi2GetFMUstate(f.c, null_mut()) }), "fmi2GetFMUstate: FMUstate is a null pointer"),
         ("SetFMUstate", Box::new(|f| fmi2SetFMUstate(f.c, null_mut())), "fmi2SetFMUstate: FMUstate is a null pointer"),
-        ("FreeFMUstate", Box::new(|f| unsafe { fmi2FreeFMUstate(f.c, null_mut()) }), "fmi2FreeFMUstate: FMUstate is a null pointer"),
         ("SerializedFMUstateSize state", Box::new(|f| unsafe { fmi2SerializedFMUstateSize(f.c, null_mut(), &mut 0) }), "fmi2SerializedFMUstateSize: null pointer"),
         (
             "SerializedFMUstateSize size",
@@ -456,6 +455,13 @@ fn null_pointers_are_errors_with_a_log_line() {
         assert!(f.outputs().iter().all(|x| x.is_finite()), "{what}");
         assert_eq!(fmi2Reset(f.c), Fmi2Status::Ok, "{what}");
     }
+
+    // fmi2FreeFMUstate ignores a null pointer, as the standard says.
+    let f = Fmu::new("free null");
+    f.init();
+    // SAFETY: a null pointer, which the function must ignore.
+    assert_eq!(unsafe { fmi2FreeFMUstate(f.c, null_mut()) }, Fmi2Status::Ok);
+    assert_eq!(f.step(0.0, H), Fmi2Status::Ok);
 
     // Null arrays are fine when there is nothing to read or write.
     let f = Fmu::new("empty-arrays");
@@ -952,6 +958,41 @@ fn a_serialised_fmu_state_reproduces_the_trajectory_in_the_same_and_another_inst
 }
 
 #[test]
+fn deserialising_into_an_existing_state_overwrites_it_in_place() {
+    // Other copies of the importer's FMUstate pointer must stay valid.
+    let f = Fmu::new("in-place");
+    f.init();
+    let mut t = 0.0;
+    f.run(&mut t, H, 300);
+    let bytes = f.serialize(f.get_state());
+    f.run(&mut t, H, 100);
+    let mut st = f.get_state();
+    let alias = st;
+    // SAFETY: `bytes` is a serialised state; `st` points to one of ours.
+    assert_eq!(unsafe { fmi2DeSerializeFMUstate(f.c, bytes.as_ptr().cast(), bytes.len(), &mut st) }, Fmi2Status::Ok);
+    assert_eq!(st, alias, "the state was reallocated");
+    assert_eq!(f.serialize(alias), bytes, "the alias sees the deserialised state");
+    f.free_state(st);
+}
+
+#[test]
+fn a_state_saved_in_initialization_mode_restores_into_initialization_mode() {
+    let f = Fmu::new("phase");
+    assert_eq!(fmi2SetupExperiment(f.c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0), Fmi2Status::Ok);
+    assert_eq!(fmi2EnterInitializationMode(f.c), Fmi2Status::Ok);
+    let st = f.get_state();
+    assert_eq!(fmi2ExitInitializationMode(f.c), Fmi2Status::Ok);
+    assert_eq!(f.step(0.0, H), Fmi2Status::Ok);
+    assert_eq!(fmi2SetFMUstate(f.c, st), Fmi2Status::Ok);
+    // Back in initialisation mode: exiting it is legal again, stepping is not yet.
+    assert_eq!(f.step(0.0, H), Fmi2Status::Error);
+    assert_eq!(fmi2SetFMUstate(f.c, st), Fmi2Status::Ok);
+    assert_eq!(fmi2ExitInitializationMode(f.c), Fmi2Status::Ok);
+    assert_eq!(f.step(0.0, H), Fmi2Status::Ok);
+    f.free_state(st);
+}
+
+#[test]
 fn a_corrupted_or_foreign_fmu_state_is_rejected() {
     let f = Fmu::new("victim");
     f.init_with(CALM_FAST);
@@ -1142,11 +1183,12 @@ fn debug_logging_categories_are_honoured() {
     assert!(lines.iter().any(|l| l.category == "logAll" && l.message.contains("fmi2DoStep")));
     assert!(lines.iter().all(|l| CATEGORY_NAMES.contains(&l.category.as_str())), "{lines:?}");
 
-    // Unknown category: fmi2Error naming it.
+    // Unknown category: a warning naming it; the run goes on.
     let cat = CString::new("logEverything").unwrap();
     // SAFETY: one valid category string.
-    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, FMI2_TRUE, 1, [cat.as_ptr()].as_ptr()) }, Fmi2Status::Error);
-    f.assert_logged(Fmi2Status::Error, &["fmi2SetDebugLogging", "logEverything"]);
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, FMI2_TRUE, 1, [cat.as_ptr()].as_ptr()) }, Fmi2Status::Warning);
+    f.assert_logged(Fmi2Status::Warning, &["fmi2SetDebugLogging", "logEverything"]);
+    assert_eq!(f.step(H, H), Fmi2Status::Ok);
 
     // loggingOn = false: errors still reach the importer, events and calls do not.
     let q = Fmu::with_logging("quiet", false);
@@ -1189,8 +1231,8 @@ fn log_messages_never_contain_a_raw_percent() {
     let f = Fmu::new("percent");
     let cat = CString::new("log%s%n%%d").unwrap();
     // SAFETY: one valid category string.
-    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, FMI2_TRUE, 1, [cat.as_ptr()].as_ptr()) }, Fmi2Status::Error);
-    f.assert_logged(Fmi2Status::Error, &["fmi2SetDebugLogging", "log"]);
+    assert_eq!(unsafe { fmi2SetDebugLogging(f.c, FMI2_TRUE, 1, [cat.as_ptr()].as_ptr()) }, Fmi2Status::Warning);
+    f.assert_logged(Fmi2Status::Warning, &["fmi2SetDebugLogging", "log"]);
 
     // A GUID the importer passed, echoed by fmi2Instantiate.
     let rec = Box::new(Recorder::default());
@@ -1265,12 +1307,16 @@ fn a_mismatched_communication_point_or_a_bad_step_is_rejected() {
     }
 
     // A bad experiment interval.
-    for (start, stop) in [(1.0, Some(0.5)), (f64::NAN, None), (0.0, Some(f64::INFINITY))] {
+    for (start, stop) in [(1.0, Some(0.5)), (f64::NAN, None), (0.0, Some(f64::NAN)), (0.0, Some(f64::NEG_INFINITY))] {
         let f = Fmu::new("interval");
         let s = fmi2SetupExperiment(f.c, FMI2_FALSE, 0.0, start, stop.is_some() as Fmi2Boolean, stop.unwrap_or(0.0));
         assert_eq!(s, Fmi2Status::Error, "[{start}, {stop:?}]");
         f.assert_logged(Fmi2Status::Error, &["fmi2SetupExperiment", "time interval"]);
     }
+
+    // An infinite stop time is an open-ended run, not an error.
+    let f = Fmu::new("open-ended");
+    assert_eq!(fmi2SetupExperiment(f.c, FMI2_FALSE, 0.0, 0.0, FMI2_TRUE, f64::INFINITY), Fmi2Status::Ok);
 
     // Past the stop time of fmi2SetupExperiment.
     let f = Fmu::new("stop");
@@ -1334,11 +1380,6 @@ fn unsupported_functions_return_error_and_say_why() {
         ("fmi2SetRealInputDerivatives", Box::new(|f| fmi2SetRealInputDerivatives(f.c, null(), 0, null(), null())), &["canInterpolateInputs"]),
         ("fmi2GetRealOutputDerivatives", Box::new(|f| fmi2GetRealOutputDerivatives(f.c, null(), 0, null(), null_mut())), &["maxOutputDerivativeOrder"]),
         ("fmi2CancelStep", Box::new(|f| fmi2CancelStep(f.c)), &["illegal call sequence"]),
-        ("fmi2GetStatus", Box::new(|f| fmi2GetStatus(f.c, Fmi2StatusKind::DoStepStatus as c_int, &mut Fmi2Status::Ok)), &["synchronous"]),
-        ("fmi2GetIntegerStatus", Box::new(|f| fmi2GetIntegerStatus(f.c, 0, &mut 0)), &["not supported"]),
-        ("fmi2GetStringStatus", Box::new(|f| fmi2GetStringStatus(f.c, Fmi2StatusKind::PendingStatus as c_int, &mut null())), &["not supported"]),
-        ("fmi2GetRealStatus", Box::new(|f| unsafe { fmi2GetRealStatus(f.c, Fmi2StatusKind::DoStepStatus as c_int, &mut 0.0) }), &["not a Real status"]),
-        ("fmi2GetBooleanStatus", Box::new(|f| unsafe { fmi2GetBooleanStatus(f.c, Fmi2StatusKind::LastSuccessfulTime as c_int, &mut 0) }), &["not a Boolean status"]),
         ("fmi2SetString", Box::new(|f| unsafe { fmi2SetString(f.c, [0].as_ptr(), 1, [c"x".as_ptr()].as_ptr()) }), &["not a String", "has none"]),
     ];
     for (name, call, why) in &cases {
@@ -1349,5 +1390,26 @@ fn unsupported_functions_return_error_and_say_why() {
         let mut needles = vec![*name];
         needles.extend(why.iter());
         f.assert_logged(Fmi2Status::Error, &needles);
+    }
+
+    // Status queries the FMU cannot answer return fmi2Discard (FMI 2.0.2, 4.2.3)
+    // with a warning, and leave the instance stepping.
+    let queries: Vec<(&str, ApiCall<'_>, &[&str])> = vec![
+        ("fmi2GetStatus", Box::new(|f| fmi2GetStatus(f.c, Fmi2StatusKind::DoStepStatus as c_int, &mut Fmi2Status::Ok)), &["synchronous"]),
+        ("fmi2GetIntegerStatus", Box::new(|f| fmi2GetIntegerStatus(f.c, 0, &mut 0)), &["not supported"]),
+        ("fmi2GetStringStatus", Box::new(|f| fmi2GetStringStatus(f.c, Fmi2StatusKind::PendingStatus as c_int, &mut null())), &["not supported"]),
+        ("fmi2GetRealStatus", Box::new(|f| unsafe { fmi2GetRealStatus(f.c, Fmi2StatusKind::DoStepStatus as c_int, &mut 0.0) }), &["not a Real status"]),
+        ("fmi2GetBooleanStatus", Box::new(|f| unsafe { fmi2GetBooleanStatus(f.c, Fmi2StatusKind::LastSuccessfulTime as c_int, &mut 0) }), &["not a Boolean status"]),
+    ];
+    for (name, call, why) in &queries {
+        let f = Fmu::new("query");
+        f.init();
+        assert_eq!(f.step(0.0, H), Fmi2Status::Ok);
+        f.clear_log();
+        assert_eq!(call(&f), Fmi2Status::Discard, "{name}");
+        let mut needles = vec![*name];
+        needles.extend(why.iter());
+        f.assert_logged(Fmi2Status::Discard, &needles);
+        assert_eq!(f.step(H, H), Fmi2Status::Ok, "{name}: the instance must still step");
     }
 }

@@ -330,9 +330,10 @@ pub extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2
 /// `state` must be null or point to a state pointer.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    guarded(c, "fmi2FreeFMUstate", mask::RESET, |inst| {
+    guarded(c, "fmi2FreeFMUstate", mask::RESET, |_| {
+        // The standard ignores a null pointer here.
         if state.is_null() {
-            return inst.error("fmi2FreeFMUstate: FMUstate is a null pointer");
+            return Fmi2Status::Ok;
         }
         // SAFETY: checked non-null; *state is null or one of ours.
         unsafe {
@@ -401,18 +402,17 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const
             Ok(s) => s,
             Err(e) => return inst.error(&format!("fmi2DeSerializeFMUstate: not a TetheredAerostat state ({e})")),
         };
-        if parsed.model != "TetheredAerostat" || parsed.guid != variables::guid() || parsed.format != super::instance::STATE_FORMAT {
-            return inst.error(&format!(
-                "fmi2DeSerializeFMUstate: the state belongs to another model or version (model {}, GUID {}, format {})",
-                parsed.model, parsed.guid, parsed.format
-            ));
+        if let Err(e) = parsed.check_origin() {
+            return inst.error(&format!("fmi2DeSerializeFMUstate: {e}"));
         }
-        // SAFETY: checked non-null.
+        // SAFETY: checked non-null; a non-null *state came from this library and is
+        // overwritten in place (other copies of the pointer stay valid).
         unsafe {
-            if !(*state).is_null() {
-                drop(Box::from_raw((*state) as *mut FmuState));
+            if (*state).is_null() {
+                *state = Box::into_raw(Box::new(parsed)) as Fmi2FmuState;
+            } else {
+                *((*state) as *mut FmuState) = parsed;
             }
-            *state = Box::into_raw(Box::new(parsed)) as Fmi2FmuState;
         }
         Fmi2Status::Ok
     })
@@ -462,10 +462,12 @@ pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
     guarded(c, "fmi2CancelStep", mask::CANCEL_STEP, |inst| inst.error("fmi2CancelStep: steps are synchronous"))
 }
 
-/// `fmi2GetStatus`: only meaningful for asynchronous steps, which this FMU never runs.
+/// `fmi2GetStatus`: only meaningful for asynchronous steps, which this FMU never
+/// runs. Status queries it cannot answer return fmi2Discard (FMI 2.0.2, 4.2.3)
+/// and leave the instance as it was.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetStatus(c: Fmi2Component, _kind: c_int, _value: *mut Fmi2Status) -> Fmi2Status {
-    guarded(c, "fmi2GetStatus", mask::STATUS, |inst| inst.error("fmi2GetStatus: steps are synchronous; no status to query"))
+    guarded(c, "fmi2GetStatus", mask::STATUS, |inst| inst.discard("fmi2GetStatus: steps are synchronous; no status to query"))
 }
 
 /// `fmi2GetRealStatus`: supports fmi2LastSuccessfulTime.
@@ -479,7 +481,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value:
             return inst.error("fmi2GetRealStatus: value is a null pointer");
         }
         if kind != Fmi2StatusKind::LastSuccessfulTime as c_int {
-            return inst.error(&format!("fmi2GetRealStatus: status kind {kind} is not a Real status"));
+            return inst.discard(&format!("fmi2GetRealStatus: status kind {kind} is not a Real status"));
         }
         // SAFETY: checked non-null.
         unsafe { *value = inst.last_successful_time() };
@@ -490,7 +492,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value:
 /// `fmi2GetIntegerStatus`: there is no Integer status.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, _value: *mut Fmi2Integer) -> Fmi2Status {
-    guarded(c, "fmi2GetIntegerStatus", mask::STATUS, |inst| inst.error(&format!("fmi2GetIntegerStatus: status kind {kind} is not supported")))
+    guarded(c, "fmi2GetIntegerStatus", mask::STATUS, |inst| inst.discard(&format!("fmi2GetIntegerStatus: status kind {kind} is not supported")))
 }
 
 /// `fmi2GetBooleanStatus`: supports fmi2Terminated (always false: the model never asks to stop).
@@ -504,7 +506,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, val
             return inst.error("fmi2GetBooleanStatus: value is a null pointer");
         }
         if kind != Fmi2StatusKind::Terminated as c_int {
-            return inst.error(&format!("fmi2GetBooleanStatus: status kind {kind} is not a Boolean status"));
+            return inst.discard(&format!("fmi2GetBooleanStatus: status kind {kind} is not a Boolean status"));
         }
         // SAFETY: checked non-null.
         unsafe { *value = FMI2_FALSE };
@@ -515,5 +517,5 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, val
 /// `fmi2GetStringStatus`: steps are synchronous, there is no pending status.
 #[unsafe(no_mangle)]
 pub extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, _value: *mut Fmi2String) -> Fmi2Status {
-    guarded(c, "fmi2GetStringStatus", mask::STATUS, |inst| inst.error(&format!("fmi2GetStringStatus: status kind {kind} is not supported")))
+    guarded(c, "fmi2GetStringStatus", mask::STATUS, |inst| inst.discard(&format!("fmi2GetStringStatus: status kind {kind} is not supported")))
 }

@@ -3,6 +3,7 @@
 //! here is global; every instance owns all it uses.
 
 use super::types::*;
+use super::MODEL_IDENTIFIER;
 use super::variables::{self, Access, Causality, Variability, Variable};
 use crate::params::Params;
 use crate::sim::{Outputs, SimError, SimState, Simulator};
@@ -98,8 +99,21 @@ pub enum Category {
 /// Version of the serialised FMU-state format.
 pub const STATE_FORMAT: u32 = 1;
 
-/// A saved FMU state (what fmi2GetFMUstate returns, boxed).
+/// Where in its life an instance was when its state was saved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    /// Instantiated, not yet in initialisation mode.
+    Instantiated,
+    /// In initialisation mode.
+    Initialization,
+    /// Stepping (step complete, failed, terminated or error: restored as step complete).
+    Stepping,
+}
+
+/// A saved FMU state (what fmi2GetFMUstate returns, boxed). Unknown fields are
+/// rejected, so a state written by a build with another layout fails loudly.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FmuState {
     /// Model identifier, checked on restore.
     pub model: String,
@@ -107,14 +121,36 @@ pub struct FmuState {
     pub guid: String,
     /// Format version, checked on restore.
     pub format: u32,
+    /// Version of the crate that wrote it, checked on restore.
+    pub crate_version: String,
     /// Parameters in effect.
     pub params: Params,
     /// Inputs.
     pub payout_m: [f64; variables::WINCHES],
-    /// Whether the instance had left initialisation mode.
-    pub initialized: bool,
+    /// Life-cycle phase.
+    pub phase: Phase,
     /// The simulator's dynamic state, if one was built.
     pub sim: Option<SimState>,
+}
+
+impl FmuState {
+    /// Checks that the state was written by this model, variable list, format
+    /// and crate version.
+    pub fn check_origin(&self) -> Result<(), String> {
+        let version = env!("CARGO_PKG_VERSION");
+        if self.model != MODEL_IDENTIFIER || self.guid != variables::guid() || self.format != STATE_FORMAT || self.crate_version != version {
+            return Err(format!(
+                "the FMU state belongs to another model or version (model {}, GUID {}, format {}, version {}; \
+                 this is {MODEL_IDENTIFIER}, GUID {}, format {STATE_FORMAT}, version {version})",
+                self.model,
+                self.guid,
+                self.format,
+                self.crate_version,
+                variables::guid()
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// One instance of the FMU.
@@ -182,6 +218,13 @@ impl Instance {
         Fmi2Status::Error
     }
 
+    /// Logs a warning and returns fmi2Discard: the request cannot be met, the
+    /// instance is unaffected (e.g. a status query it cannot answer).
+    pub fn discard(&mut self, msg: &str) -> Fmi2Status {
+        self.log(Fmi2Status::Discard, Category::Warning, msg);
+        Fmi2Status::Discard
+    }
+
     /// Checks that `function` may be called now; logs and errors otherwise.
     pub fn allowed(&mut self, function: &str, mask: Mask) -> bool {
         if mask & self.state as Mask != 0 {
@@ -194,23 +237,30 @@ impl Instance {
         }
     }
 
-    /// Turns logging categories on or off (fmi2SetDebugLogging).
+    /// Turns logging categories on or off (fmi2SetDebugLogging). An unknown
+    /// category is skipped with a warning: logging is no reason to stop a run.
     pub fn set_debug_logging(&mut self, on: bool, names: &[String]) -> Fmi2Status {
         if names.is_empty() {
             self.categories = [on; 4];
             return Fmi2Status::Ok;
         }
+        let mut status = Fmi2Status::Ok;
         for n in names {
             match CATEGORIES.iter().position(|(c, _)| c == n) {
                 Some(i) => self.categories[i] = on,
-                None => return self.error(&format!("fmi2SetDebugLogging: unknown log category '{n}'")),
+                None => {
+                    self.log(Fmi2Status::Warning, Category::Warning, &format!("fmi2SetDebugLogging: unknown log category '{n}' ignored"));
+                    status = Fmi2Status::Warning;
+                }
             }
         }
-        Fmi2Status::Ok
+        status
     }
 
     /// fmi2SetupExperiment.
     pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {
+        // An infinite stop time means no stop time (open-ended runs).
+        let stop = stop.filter(|s| *s != f64::INFINITY);
         if !start.is_finite() || stop.is_some_and(|s| !s.is_finite() || s < start) {
             return self.error(&format!("fmi2SetupExperiment: bad time interval [{start}, {stop:?}]"));
         }
@@ -476,24 +526,24 @@ impl Instance {
     /// fmi2GetFMUstate: a snapshot of everything that changes.
     pub fn snapshot(&self) -> FmuState {
         FmuState {
-            model: "TetheredAerostat".into(),
-            guid: variables::guid(),
+            model: MODEL_IDENTIFIER.into(),
+            guid: variables::guid().into(),
             format: STATE_FORMAT,
+            crate_version: env!("CARGO_PKG_VERSION").into(),
             params: self.params.clone(),
             payout_m: self.payout_m,
-            initialized: !matches!(self.state, State::Instantiated | State::InitializationMode),
+            phase: match self.state {
+                State::Instantiated => Phase::Instantiated,
+                State::InitializationMode => Phase::Initialization,
+                _ => Phase::Stepping,
+            },
             sim: self.sim.as_ref().map(|s| s.state().clone()),
         }
     }
 
     /// fmi2SetFMUstate: restores a snapshot (checked first; untouched on error).
     pub fn restore(&mut self, s: &FmuState) -> Result<(), String> {
-        if s.model != "TetheredAerostat" || s.guid != variables::guid() || s.format != STATE_FORMAT {
-            return Err(format!(
-                "the FMU state belongs to another model or version (model {}, GUID {}, format {})",
-                s.model, s.guid, s.format
-            ));
-        }
+        s.check_origin()?;
         s.params.validate().map_err(|e| e.to_string())?;
         match (&mut self.sim, &s.sim) {
             // Same structure: restore in place (Simulator::restore checks before it writes).
@@ -511,10 +561,10 @@ impl Instance {
         if let Some(sim) = &self.sim {
             self.last_successful_time = sim.time();
         }
-        self.state = match (s.initialized, self.state) {
-            (true, _) => State::StepComplete,
-            (false, State::InitializationMode) => State::InitializationMode,
-            (false, _) => State::Instantiated,
+        self.state = match s.phase {
+            Phase::Instantiated => State::Instantiated,
+            Phase::Initialization => State::InitializationMode,
+            Phase::Stepping => State::StepComplete,
         };
         Ok(())
     }

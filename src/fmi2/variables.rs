@@ -281,9 +281,10 @@ pub fn canonical() -> String {
     s
 }
 
-/// GUID of this variable list: [`guid_of`] the [`canonical`] text.
-pub fn guid() -> String {
-    guid_of(&canonical())
+/// GUID of this variable list: [`guid_of`] the [`canonical`] text (computed once).
+pub fn guid() -> &'static str {
+    static GUID: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    GUID.get_or_init(|| guid_of(&canonical()))
 }
 
 /// A GUID-shaped hash of `text`: two FNV-1a 64-bit hashes.
