@@ -324,7 +324,12 @@ impl Default for Turbulence {
 
 impl Turbulence {
     fn validate(&self) -> Result<(), ParamError> {
-        positive("turbulence.sample_interval_s", self.sample_interval_s)
+        positive("turbulence.sample_interval_s", self.sample_interval_s)?;
+        // Finer sampling resolves nothing more and would cost a re-sample per sliver step.
+        if !(1e-4..=1.0).contains(&self.sample_interval_s) {
+            return Err(err("turbulence.sample_interval_s", format!("must be in [1e-4, 1] s, got {}", self.sample_interval_s)));
+        }
+        Ok(())
     }
 }
 
@@ -438,9 +443,14 @@ impl Solver {
             return Err(err("solver.method", format!("unknown scheme {c} (0 = RK4, 1 = ROS2, 2 = RK4(3))")));
         }
         positive("solver.tolerance", self.tolerance)?;
+        if !(1e-12..=1.0).contains(&self.tolerance) {
+            return Err(err("solver.tolerance", format!("must be in [1e-12, 1], got {}", self.tolerance)));
+        }
         positive("solver.step_s", self.step_s)?;
-        if self.step_s > 0.1 {
-            return Err(err("solver.step_s", format!("at most 0.1 s, got {}", self.step_s)));
+        // Below 1 µs a simulated second would take over a million steps (and
+        // t + h could stop advancing at large t).
+        if !(1e-6..=0.1).contains(&self.step_s) {
+            return Err(err("solver.step_s", format!("must be in [1e-6, 0.1] s, got {}", self.step_s)));
         }
         Ok(())
     }
@@ -569,6 +579,13 @@ mod tests {
         let mut p = Params::default();
         p.aerostat.buoyancy_n = 1000.0;
         assert_eq!(p.validate().unwrap_err().name, "aerostat.buoyancy_n");
+        // Regression: a 1e-300 s step or a 1e-13 s gust interval hung fmi2DoStep.
+        let mut p = Params::default();
+        p.solver.step_s = 1e-300;
+        assert_eq!(p.validate().unwrap_err().name, "solver.step_s");
+        let mut p = Params::default();
+        p.turbulence.sample_interval_s = 1e-13;
+        assert_eq!(p.validate().unwrap_err().name, "turbulence.sample_interval_s");
     }
 
     #[test]
