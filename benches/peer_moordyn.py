@@ -12,6 +12,7 @@ ctypes bindings of the FMI functions, with preallocated arrays). Only the steppi
 timed (not the set-up or MoorDyn's initial-condition solve). Each run is
 repeated and the best wall time kept, since the machine is shared.
 
+    .venv/bin/pip install -r benches/requirements.txt
     .venv/bin/python benches/peer_moordyn.py [--fmu PATH] [--seconds 30]
 
 Differences that do not change the cost per step: MoorDyn's line elements

@@ -8,5 +8,5 @@ if [ ! -x .venv/bin/python ]; then
 fi
 .venv/bin/pip install --quiet --disable-pip-version-check -r requirements.txt
 cargo test
-cargo run --release --quiet --bin build_fmu
+# The pytest session builds the FMU from this checkout (tests/python/conftest.py).
 .venv/bin/python -m pytest tests/python -q -p no:cacheprovider
