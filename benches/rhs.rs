@@ -26,7 +26,8 @@ fn windy(elements: usize) -> lar::Antenna {
     let mut a = lar::build(&params(elements)).expect("builds");
     a.system.wind_active = true;
     let y = a.y0.clone();
-    a.system.sample_gusts(T, &y);
+    a.system.wind_run_m = 10.0 * (T - 5.0);
+    a.system.sample_gusts(&y);
     a
 }
 
@@ -61,7 +62,7 @@ fn bench(c: &mut Criterion) {
     for n in [10usize, 40, 160] {
         let mut a = windy(n);
         let y = a.y0.clone();
-        g.bench_with_input(BenchmarkId::new("sample", n), &n, |b, _| b.iter(|| a.system.sample_gusts(black_box(T), black_box(&y))));
+        g.bench_with_input(BenchmarkId::new("sample", n), &n, |b, _| b.iter(|| a.system.sample_gusts(black_box(&y))));
     }
     g.finish();
 

@@ -50,6 +50,10 @@ pub struct SimState {
     pub gust_hold: Vec<[f64; 3]>,
     /// Time of the next gust re-sample [s].
     pub next_gust_s: f64,
+    /// Distance the gradient wind has run since the onset, ∫ U_g dt [m]: the
+    /// frozen field's travel (integrated, so a tunable change of the wind speed
+    /// or onset mid-run does not shift the whole gust field).
+    pub wind_run_m: f64,
     /// Winch payout inputs [m].
     pub payout_m: Vec<f64>,
     /// Tunable wind.
@@ -118,6 +122,7 @@ impl Simulator {
             y: antenna.y0,
             gust_hold: vec![[0.0; 3]; n],
             next_gust_s: 0.0,
+            wind_run_m: 0.0,
             payout_m: vec![0.0; params.geometry.tethers],
             wind: params.wind.clone(),
             controller: params.controller.clone(),
@@ -231,11 +236,16 @@ impl Simulator {
             self.system.wind_active = t >= onset - eps;
             let gusts = self.system.gusts.is_some();
             if gusts && t >= self.state.next_gust_s - eps {
-                self.system.sample_gusts(t, &self.state.y);
+                self.system.wind_run_m = self.state.wind_run_m;
+                self.system.sample_gusts(&self.state.y);
                 // From t + eps, as the trigger above: an importer's accumulated
                 // communication time (t a hair before a sample time) must not
                 // schedule the same sample again a hair later (a sliver step).
                 self.state.next_gust_s = (((t + eps) / gust_dt + 1e-9).floor() + 1.0) * gust_dt;
+                if !self.system.wind_active && onset < self.state.next_gust_s {
+                    // The gusts start with the wind, not at the next grid time.
+                    self.state.next_gust_s = onset;
+                }
             }
             let mut stop = t_end;
             if !self.system.wind_active && onset < stop {
@@ -269,6 +279,9 @@ impl Simulator {
                 self.state.t = t;
                 self.state.gust_hold.copy_from_slice(&self.system.gust_hold);
                 return Err(SimError::Diverged { last_good_s: t });
+            }
+            if self.system.wind_active {
+                self.state.wind_run_m += self.state.wind.speed_m_s * h;
             }
             t += h;
             if (stop - t).abs() <= eps {

@@ -61,6 +61,9 @@ pub struct System {
     pub gusts: Option<GustField>,
     /// Held gust velocity over local mean speed, (u, v, w) per node.
     pub gust_hold: Vec<[f64; 3]>,
+    /// The gradient wind's run ∫ U_g dt since the onset [m], set by the
+    /// simulator before each gust re-sample.
+    pub wind_run_m: f64,
     /// Lower bound of a cable's unstretched length as a fraction of its initial length.
     pub min_length_fraction: f64,
     /// Highest instruction-set level the hot loops may use (the best the CPU
@@ -128,6 +131,7 @@ impl System {
             wind_active: false,
             gusts: None,
             gust_hold: vec![[0.0; 3]; n],
+            wind_run_m: 0.0,
             min_length_fraction: 0.05,
             simd: Simd::detect(),
             pos,
@@ -196,33 +200,33 @@ impl System {
     }
 
     /// Re-samples the held gusts at every node for state `y` at time `t`.
-    pub fn sample_gusts(&mut self, t: f64, y: &[f64]) {
+    pub fn sample_gusts(&mut self, y: &[f64]) {
         match self.simd.usable() {
             // SAFETY: `usable` keeps only levels the CPU supports.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { self.sample_gusts_avx512(t, y) },
+            Simd::Avx512 => unsafe { self.sample_gusts_avx512(y) },
             // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2Fma => unsafe { self.sample_gusts_avx2_fma(t, y) },
-            _ => self.sample_gusts_with::<Plain>(t, y),
+            Simd::Avx2Fma => unsafe { self.sample_gusts_avx2_fma(y) },
+            _ => self.sample_gusts_with::<Plain>(y),
         }
     }
 
     /// The same arithmetic as the AVX2+FMA build (FMA, same order), 8 lanes wide.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2,fma")]
-    unsafe fn sample_gusts_avx512(&mut self, t: f64, y: &[f64]) {
-        self.sample_gusts_with::<Fused>(t, y);
+    unsafe fn sample_gusts_avx512(&mut self, y: &[f64]) {
+        self.sample_gusts_with::<Fused>(y);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn sample_gusts_avx2_fma(&mut self, t: f64, y: &[f64]) {
-        self.sample_gusts_with::<Fused>(t, y);
+    unsafe fn sample_gusts_avx2_fma(&mut self, y: &[f64]) {
+        self.sample_gusts_with::<Fused>(y);
     }
 
     #[inline(always)]
-    fn sample_gusts_with<A: Arith>(&mut self, t: f64, y: &[f64]) {
+    fn sample_gusts_with<A: Arith>(&mut self, y: &[f64]) {
         let Some(g) = &self.gusts else { return };
         let [dx, dy] = mean::direction(&self.wind);
         let ug = self.gradient_speed();
@@ -234,7 +238,8 @@ impl System {
         for i in 0..nf {
             let r = node(y, i);
             let u = self.gust_u[i];
-            self.gust_hold[i] = if u > 0.0 { g.sums_with::<A>(r.x * dx + r.y * dy, r.z, u * (t - self.wind.onset_s)) } else { [0.0; 3] };
+            // Frozen-field travel of the local wind: U(h)/U_g times the gradient wind's run.
+            self.gust_hold[i] = if u > 0.0 { g.sums_with::<A>(r.x * dx + r.y * dy, r.z, u / ug * self.wind_run_m) } else { [0.0; 3] };
         }
     }
 

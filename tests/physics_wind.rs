@@ -98,3 +98,26 @@ fn calm_and_ground_level_gusts_are_finite() {
         }
     }
 }
+
+/// Regression (review): the frozen field's travel was U·(t − onset) from the
+/// current tunable speed, so changing `wind.speed` mid-run shifted the whole
+/// gust field at once. The travel is now the integrated wind run.
+#[test]
+fn regression_a_wind_speed_change_mid_run_does_not_shift_the_gust_field() {
+    use tethered_aerostat::lar::PAYLOAD;
+    let mut steady = tethered_aerostat::Simulator::new(tethered_aerostat::Params::default()).unwrap();
+    let mut gusty = steady.clone();
+    steady.advance_to(40.0).unwrap();
+    gusty.advance_to(40.0).unwrap();
+    let mut w = gusty.state().wind.clone();
+    w.speed_m_s = 10.5;
+    gusty.set_wind(w).unwrap();
+    steady.advance_to(40.02).unwrap();
+    gusty.advance_to(40.02).unwrap();
+    let (a, b) = (steady.system().gust_hold[PAYLOAD], gusty.system().gust_hold[PAYLOAD]);
+    let jump = (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max);
+    // 20 ms at +0.5 m/s moves the field by 1 cm: a change of gust/U well below
+    // 1e-3; the old shift of 0.5 m/s × 35 s = 17.5 m changed it by ~0.05.
+    assert!(jump < 1e-3, "gust/U at the payload jumped by {jump}: {a:?} vs {b:?}");
+    assert!(a.iter().any(|v| v.abs() > 0.01), "the gusts must be on for this test to mean anything");
+}

@@ -20,7 +20,8 @@ fn windy(simd: Simd) -> (lar::Antenna, Vec<f64>) {
     for (i, v) in y[..2 * np].iter_mut().enumerate() {
         *v += 0.05 * ((i as f64) * 0.37).sin();
     }
-    a.system.sample_gusts(12.0, &y);
+    a.system.wind_run_m = 70.0;
+    a.system.sample_gusts(&y);
     (a, y)
 }
 
@@ -66,7 +67,8 @@ fn trajectories_of_both_paths_agree() {
         for k in 0..2000 {
             let t = 12.0 + k as f64 * 1e-3;
             if k % 10 == 0 {
-                a.system.sample_gusts(t, &y);
+                a.system.wind_run_m = 10.0 * (t - 5.0);
+                a.system.sample_gusts(&y);
             }
             rk.step(&mut a.system, t, 1e-3, &mut y);
         }

@@ -290,7 +290,7 @@ mod tests {
         let axis = Vector3::z();
         let rel = Vector3::new(10.0, 0.0, 0.0);
         let d = drag(&p, 100.0, &axis, &rel);
-        // f_p(π/2) = 1: D = ½ ρ C_d d l |v|² along the flow; f_q(π/2) ≈ −6.8e-5 along the axis.
+        // f_p(π/2) = 1: D = ½ ρ C_d d l |v|² along the flow; f_q(π/2) = 0 (clamped).
         let expect = 0.5 * 1.225 * 1.2 * 0.0185 * 100.0 * 100.0;
         assert!((d.x - expect).abs() < 1e-9 * expect);
         assert!(d.y.abs() < 1e-12);

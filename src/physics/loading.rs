@@ -17,10 +17,12 @@ pub fn normal(eta: f64) -> f64 {
 }
 
 /// Tangential loading function
-/// f_q = 0.01 (2.008 − 0.3858 η + 1.9159 η² − 4.16147 η³ + 3.5064 η⁴ − 1.187299 η⁵).
+/// f_q = 0.01 (2.008 − 0.3858 η + 1.9159 η² − 4.16147 η³ + 3.5064 η⁴ − 1.187299 η⁵),
+/// clamped at 0: the fit dips to −6.8e-5 past η ≈ 89.94°, where a tangential
+/// drag against the tangential flow would be unphysical.
 #[inline]
 pub fn tangential(eta: f64) -> f64 {
-    0.01 * (2.008 + eta * (-0.3858 + eta * (1.9159 + eta * (-4.16147 + eta * (3.5064 - 1.187299 * eta)))))
+    (0.01 * (2.008 + eta * (-0.3858 + eta * (1.9159 + eta * (-4.16147 + eta * (3.5064 - 1.187299 * eta)))))).max(0.0)
 }
 
 /// Folds an angle between a line and a flow into [0, π/2] (a line has no sense).
@@ -45,10 +47,10 @@ mod tests {
         assert!((tangential(0.0) - 0.02008).abs() < 1e-15);
         // Term by term: 0.01·(2.008 − 0.303007 + 1.181823 − 2.016120 + 1.334200
         // − 0.354821) = 0.0185008 at π/4, and 0.01·(2.008 − 0.606013 + 4.727294
-        // − 16.128961 + 21.347202 − 11.354277) = −6.755e-5 at π/2
-        // (the fit crosses zero just before π/2; the tangential speed is ~0 there).
+        // − 16.128961 + 21.347202 − 11.354277) = −6.755e-5 at π/2, clamped to 0.
         assert!((tangential(FRAC_PI_4) - 0.0185008).abs() < 1e-7, "{}", tangential(FRAC_PI_4));
-        assert!((tangential(FRAC_PI_2) + 6.755e-5).abs() < 1e-8, "{}", tangential(FRAC_PI_2));
+        assert_eq!(tangential(FRAC_PI_2), 0.0);
+        assert!(tangential(1.5) > 0.0);
     }
 
     #[test]
