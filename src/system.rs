@@ -193,12 +193,6 @@ impl System {
         }
     }
 
-    /// Current unstretched length of the cable driven by winch `j`, for state `y` [m].
-    pub fn winch_length_m(&mut self, y: &[f64], j: usize) -> f64 {
-        self.apply_winches(y, None);
-        self.cables[self.winches[j].cable].length_m
-    }
-
     /// Re-samples the held gusts at every node for state `y` at time `t`.
     pub fn sample_gusts(&mut self, y: &[f64]) {
         match self.simd.usable() {

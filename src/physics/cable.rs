@@ -119,27 +119,6 @@ impl Cable {
         }
     }
 
-    /// Adds the elastic, damping and drag forces of every element to `force`
-    /// (indexed by global node) and records the tensions. `air` is the air
-    /// velocity at each node.
-    pub fn add_forces(&mut self, pos: &[Vector3<f64>], vel: &[Vector3<f64>], air: &[Vector3<f64>], force: &mut [Vector3<f64>]) {
-        for e in 0..self.elements() {
-            let (a, b) = (self.nodes[e], self.nodes[e + 1]);
-            let lu = self.element_length_m(e);
-            let p = &self.props[e];
-            let dx = pos[b] - pos[a];
-            let l = dx.norm();
-            let axis = if l > 0.0 { dx / l } else { Vector3::z() };
-            let stretch_rate = (vel[b] - vel[a]).dot(&axis);
-            let t = tension(p, l, lu, stretch_rate);
-            self.tension_n[e] = t;
-            let rel = 0.5 * ((air[a] - vel[a]) + (air[b] - vel[b]));
-            let half_drag = 0.5 * drag(p, lu, &axis, &rel);
-            force[a] += axis * t + half_drag;
-            force[b] += -axis * t + half_drag;
-        }
-    }
-
     /// Elastic energy ½ EA (l − l_u)² / l_u of the stretched elements [J].
     pub fn elastic_energy_j(&self, pos: &[Vector3<f64>]) -> f64 {
         (0..self.elements())
@@ -306,5 +285,50 @@ mod tests {
         let expect = 0.5 * 1.225 * 1.2 * 0.0185 * 100.0 * 100.0 * 0.02008;
         assert!(d.x.abs() < 1e-12 && d.y.abs() < 1e-12);
         assert!((d.z + expect).abs() < 1e-9 * expect, "{d}");
+    }
+
+    /// The batch loop the right-hand side runs must compute what the scalar
+    /// reference functions [`tension`] and [`drag`] define (review: only the
+    /// scalar copy had hand-checked tests).
+    #[test]
+    fn batch_forces_match_the_scalar_reference_element_by_element() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut r = || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let p = props();
+        let n = 64;
+        let mut b = ElementBatch::new(n);
+        let mut cases = Vec::new();
+        for e in 0..n {
+            let lu = 50.0 + 100.0 * r().abs();
+            // Directions all round, stretched by up to ±1 % (some slack), flows up to 15 m/s.
+            let axis = Vector3::new(r(), r(), r()).normalize();
+            let l = lu * (1.0 + 0.01 * r());
+            let dx = axis * l;
+            let dv = Vector3::new(r(), r(), r()) * 0.5;
+            let rel = if e % 16 == 0 { axis * 7.0 } else { Vector3::new(r(), r(), r()) * 15.0 };
+            for k in 0..3 {
+                (b.dx[k][e], b.dv[k][e], b.rel[k][e]) = (dx[k], dv[k], rel[k]);
+            }
+            (b.lu[e], b.ea[e], b.cv[e], b.df[e]) = (lu, p.ea_n, p.damping_n_s_m, p.drag_factor_kg_m2);
+            cases.push((lu, l, axis, dv, rel));
+        }
+        for simd in [false, true] {
+            b.forces(simd);
+            for (e, (lu, l, axis, dv, rel)) in cases.iter().enumerate() {
+                let t = tension(&p, *l, *lu, dv.dot(axis));
+                let half = 0.5 * drag(&p, *lu, axis, rel);
+                let fa = axis * t + half;
+                let fb = -axis * t + half;
+                let scale = t.abs().max(half.norm()).max(1.0);
+                assert!((b.t[e] - t).abs() <= 1e-9 * scale, "element {e}: tension {} vs {t}", b.t[e]);
+                for k in 0..3 {
+                    assert!((b.fa[k][e] - fa[k]).abs() <= 1e-9 * scale, "element {e}, simd {simd}: fa {} vs {}", b.fa[k][e], fa[k]);
+                    assert!((b.fb[k][e] - fb[k]).abs() <= 1e-9 * scale, "element {e}, simd {simd}: fb {} vs {}", b.fb[k][e], fb[k]);
+                }
+            }
+        }
     }
 }

@@ -1,6 +1,6 @@
 //! Mean wind: U = U_g (h/h_g)^α below the gradient height, U_g above it.
 
-use crate::fastmath::{self, Arith, Fused, Plain};
+use crate::fastmath::{self, Arith};
 use crate::params::Wind;
 
 /// Mean wind speed at height `h` [m] for a gradient speed `speed_m_s` (paper eq. 13).
@@ -17,25 +17,7 @@ pub fn speed_at(wind: &Wind, speed_m_s: f64, h: f64) -> f64 {
 }
 
 /// [`speed_at`] for every height in `h`, into `out`, with a polynomial power
-/// (a few ulp) so the loop vectorises; `simd` asks for the AVX2+FMA build.
-pub fn speeds_at(wind: &Wind, speed_m_s: f64, h: &[f64], out: &mut [f64], simd: bool) {
-    #[cfg(target_arch = "x86_64")]
-    if simd && fastmath::avx2_fma() {
-        // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-        unsafe { speeds_avx2_fma(wind, speed_m_s, h, out) };
-        return;
-    }
-    let _ = simd;
-    speeds_with::<Plain>(wind, speed_m_s, h, out);
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn speeds_avx2_fma(wind: &Wind, speed_m_s: f64, h: &[f64], out: &mut [f64]) {
-    speeds_with::<Fused>(wind, speed_m_s, h, out);
-}
-
-/// [`speeds_at`] with the rounding of `A`, inlined into its caller.
+/// (a few ulp) so the loop vectorises; the rounding of `A`, inlined into its caller.
 #[inline(always)]
 pub fn speeds_with<A: Arith>(wind: &Wind, speed_m_s: f64, h: &[f64], out: &mut [f64]) {
     let (hg, alpha) = (wind.gradient_height_m, wind.exponent);

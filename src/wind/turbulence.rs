@@ -215,11 +215,4 @@ impl GustField {
         }
         out
     }
-
-    /// Σ a_i²/2 of component `c` at height h: the variance over U² this field carries.
-    pub fn carried_variance_over_u2(&self, c: usize, h: f64) -> f64 {
-        let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
-        let (k, f) = (hc as usize, hc - (hc as usize) as f64);
-        (0..COMPONENTS).map(|i| 0.5 * self.amplitude(c, i, k, f).powi(2)).sum()
-    }
 }
