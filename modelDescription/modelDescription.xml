@@ -117,13 +117,13 @@
       <Real unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="payload.zenith" valueReference="24" description="Desired payload zenith angle, 0 to below 90" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="deg"/>
+      <Real start="0.0" unit="deg" min="0.0" max="89.99"/>
     </ScalarVariable>
     <ScalarVariable name="payload.azimuth" valueReference="25" description="Desired payload azimuth angle" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0" unit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="wind.speed" valueReference="26" description="Mean wind speed U_g at and above the gradient height" causality="parameter" variability="tunable" initial="exact">
-      <Real start="10.0" unit="m/s"/>
+      <Real start="10.0" unit="m/s" min="0.0" max="100.0"/>
     </ScalarVariable>
     <ScalarVariable name="wind.direction" valueReference="27" description="Azimuth the wind blows toward (0: toward +X, winch 1)" causality="parameter" variability="tunable" initial="exact">
       <Real start="0.0" unit="deg"/>
@@ -132,7 +132,7 @@
       <Real start="5.0" unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="wind.exponent" valueReference="29" description="Power-law exponent alpha of the mean profile" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.19"/>
+      <Real start="0.19" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="wind.gradient_height" valueReference="30" description="Gradient height h_g of the mean profile" causality="parameter" variability="fixed" initial="exact">
       <Real start="500.0" unit="m"/>
@@ -141,10 +141,10 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="turbulence.seed" valueReference="32" description="Seed of the gust field (same seed, same gusts), 0 or more" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1"/>
+      <Integer start="1" min="0"/>
     </ScalarVariable>
     <ScalarVariable name="turbulence.sample_interval" valueReference="33" description="Interval at which the gust velocity at each node is re-sampled and held" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.01" unit="s"/>
+      <Real start="0.01" unit="s" min="0.0001" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="controller.enabled" valueReference="34" description="Internal PID on: its correction adds to the winch payout inputs" causality="parameter" variability="tunable" initial="exact">
       <Boolean start="true"/>
@@ -159,16 +159,16 @@
       <Real start="2.0" unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="tether.elements" valueReference="38" description="Lumped-mass elements per tether (n_t), 1 or more" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="10"/>
+      <Integer start="10" min="1" max="10000"/>
     </ScalarVariable>
     <ScalarVariable name="leash.elements" valueReference="39" description="Lumped-mass elements in the leash (n_l), 1 or more" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="2"/>
+      <Integer start="2" min="1" max="10000"/>
     </ScalarVariable>
     <ScalarVariable name="leash.length" valueReference="40" description="Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)" causality="parameter" variability="fixed" initial="exact">
       <Real start="100.0" unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="solver.step" valueReference="41" description="Internal fixed integration step of RK4 (solver.method = 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.001" unit="s"/>
+      <Real start="0.001" unit="s" min="1e-6" max="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="geometry.hemisphere_radius" valueReference="42" description="Hemisphere radius R (payload distance from the reflector centre)" causality="parameter" variability="fixed" initial="exact">
       <Real start="500.0" unit="m"/>
@@ -186,10 +186,10 @@
       <Real start="17000000000.0" unit="Pa"/>
     </ScalarVariable>
     <ScalarVariable name="tether.drag_coefficient" valueReference="47" description="Tether normal drag coefficient" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.2"/>
+      <Real start="1.2" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="tether.damping_ratio" valueReference="48" description="Tether internal damping as a fraction of each element&apos;s critical axial damping" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.02"/>
+      <Real start="0.02" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="leash.diameter" valueReference="49" description="Leash rope diameter" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0185" unit="m"/>
@@ -201,10 +201,10 @@
       <Real start="17000000000.0" unit="Pa"/>
     </ScalarVariable>
     <ScalarVariable name="leash.drag_coefficient" valueReference="52" description="Leash normal drag coefficient" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.2"/>
+      <Real start="1.2" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="leash.damping_ratio" valueReference="53" description="Leash internal damping as a fraction of each element&apos;s critical axial damping" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.02"/>
+      <Real start="0.02" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="payload.mass" valueReference="54" description="Payload (receiver) mass" causality="parameter" variability="fixed" initial="exact">
       <Real start="500.0" unit="kg"/>
@@ -213,7 +213,7 @@
       <Real start="6.0" unit="m"/>
     </ScalarVariable>
     <ScalarVariable name="payload.buoyancy" valueReference="56" description="Payload buoyancy (the paper: 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="N"/>
+      <Real start="0.0" unit="N" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="aerostat.mass" valueReference="57" description="Aerostat mass" causality="parameter" variability="fixed" initial="exact">
       <Real start="610.0" unit="kg"/>
@@ -225,19 +225,19 @@
       <Real start="40870.0" unit="N"/>
     </ScalarVariable>
     <ScalarVariable name="environment.gravity" valueReference="60" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
-      <Real start="9.81" unit="m/s2"/>
+      <Real start="9.81" unit="m/s2" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="environment.air_density" valueReference="61" description="Air density" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.225" unit="kg/m3"/>
+      <Real start="1.225" unit="kg/m3" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="environment.air_viscosity" valueReference="62" description="Air dynamic viscosity (sphere Reynolds number)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.8e-5" unit="Pa.s"/>
     </ScalarVariable>
     <ScalarVariable name="solver.method" valueReference="63" description="Integration scheme: 0 = RK4 at solver.step (the paper&apos;s), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit (both to solver.tolerance)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0"/>
+      <Integer start="0" min="0" max="2"/>
     </ScalarVariable>
     <ScalarVariable name="solver.tolerance" valueReference="64" description="Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state&apos;s units (m, m/s)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0001"/>
+      <Real start="0.0001" min="1e-12" max="1.0"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -1413,3 +1413,27 @@ fn unsupported_functions_return_error_and_say_why() {
         assert_eq!(f.step(H, H), Fmi2Status::Ok, "{name}: the instance must still step");
     }
 }
+
+#[test]
+fn declared_min_and_max_are_what_the_fmu_enforces() {
+    use tethered_aerostat::fmi2::variables::{VarType, table};
+    let mut checked = 0;
+    for v in table() {
+        let (lo, hi) = v.range;
+        let as_val = |x: f64| if v.var_type() == VarType::Integer { Val::I(x as i32) } else { Val::R(x) };
+        let step = |x: f64| if v.var_type() == VarType::Integer { 1.0 } else { (x.abs() * 1e-6).max(1e-15) };
+        // The zenith's true bound is 90 exclusive; the XML declares 89.99 so every
+        // declared value is accepted, and 90 itself is the first one refused.
+        let above = |x: f64| if v.name == "payload.zenith" { 90.0 } else { x + step(x) };
+        for (bound, outside) in [(lo, lo.map(|x| x - step(x))), (hi, hi.map(above))] {
+            let (Some(bound), Some(outside)) = (bound, outside) else { continue };
+            let f = Fmu::new("range");
+            assert_eq!(f.set(&[(v.name, as_val(bound))]), Fmi2Status::Ok, "{} at its declared bound {bound}", v.name);
+            let g = Fmu::new("range");
+            assert_eq!(g.set(&[(v.name, as_val(outside))]), Fmi2Status::Error, "{} = {outside} is outside its declared range", v.name);
+            g.assert_logged(Fmi2Status::Error, &[v.name]);
+            checked += 1;
+        }
+    }
+    assert!(checked >= 20, "only {checked} bounds checked");
+}

@@ -108,6 +108,13 @@ pub fn xml() -> String {
         if let Some(u) = v.unit {
             e.push_attribute(("unit", u));
         }
+        let bound = |x: f64| if v.var_type() == VarType::Integer { format!("{}", x as i64) } else { variables::fmt_real(x) };
+        if let Some(lo) = v.range.0 {
+            e.push_attribute(("min", bound(lo).as_str()));
+        }
+        if let Some(hi) = v.range.1 {
+            e.push_attribute(("max", bound(hi).as_str()));
+        }
         io(w.write_event(Event::Empty(e)));
         io(w.write_event(Event::End(BytesEnd::new("ScalarVariable"))));
     }

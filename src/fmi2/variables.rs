@@ -68,9 +68,17 @@ pub struct Variable {
     pub description: &'static str,
     /// Get/set dispatch.
     pub access: Access,
+    /// Inclusive bounds the FMU enforces, declared as min/max in the XML.
+    pub range: (Option<f64>, Option<f64>),
 }
 
 impl Variable {
+    /// The same variable with declared inclusive bounds.
+    pub const fn range(mut self, min: Option<f64>, max: Option<f64>) -> Self {
+        self.range = (min, max);
+        self
+    }
+
     /// FMI base type.
     pub fn var_type(&self) -> VarType {
         match self.access {
@@ -125,6 +133,7 @@ macro_rules! real_param {
             unit: $unit,
             description: $desc,
             access: Access::Real(|p| p.$($field).+, |p, v| p.$($field).+ = v),
+            range: (None, None),
         }
     };
 }
@@ -138,6 +147,7 @@ macro_rules! output {
             unit: Some($unit),
             description: $desc,
             access: Access::Output($f),
+            range: (None, None),
         }
     };
 }
@@ -150,6 +160,7 @@ fn input(j: usize) -> Variable {
         unit: Some("m"),
         description: "Unstretched tether length paid out by the winch since the initial equilibrium (positive lengthens)",
         access: Access::Payout(j),
+        range: (None, None),
     }
 }
 
@@ -185,12 +196,12 @@ fn build_table() -> Vec<Variable> {
         output!("leash.tension", "N", "Leash tension at the payload end", |o| o.leash_tension_n),
     ]);
     v.extend([
-        real_param!("payload.zenith", Fixed, Some("deg"), "Desired payload zenith angle, 0 to below 90", geometry.zenith_deg),
+        real_param!("payload.zenith", Fixed, Some("deg"), "Desired payload zenith angle, 0 to below 90", geometry.zenith_deg).range(Some(0.0), Some(89.99)),
         real_param!("payload.azimuth", Fixed, Some("deg"), "Desired payload azimuth angle", geometry.azimuth_deg),
-        real_param!("wind.speed", Tunable, Some("m/s"), "Mean wind speed U_g at and above the gradient height", wind.speed_m_s),
+        real_param!("wind.speed", Tunable, Some("m/s"), "Mean wind speed U_g at and above the gradient height", wind.speed_m_s).range(Some(0.0), Some(100.0)),
         real_param!("wind.direction", Tunable, Some("deg"), "Azimuth the wind blows toward (0: toward +X, winch 1)", wind.direction_deg),
         real_param!("wind.onset", Tunable, Some("s"), "Time at which the wind and gusts switch on", wind.onset_s),
-        real_param!("wind.exponent", Fixed, None, "Power-law exponent alpha of the mean profile", wind.exponent),
+        real_param!("wind.exponent", Fixed, None, "Power-law exponent alpha of the mean profile", wind.exponent).range(Some(0.0), None),
         real_param!("wind.gradient_height", Fixed, Some("m"), "Gradient height h_g of the mean profile", wind.gradient_height_m),
         Variable {
             name: "turbulence.enabled",
@@ -199,6 +210,7 @@ fn build_table() -> Vec<Variable> {
             unit: None,
             description: "Von Karman gusts on or off",
             access: Access::Boolean(|p| p.turbulence.enabled, |p, v| p.turbulence.enabled = v),
+            range: (None, None),
         },
         Variable {
             name: "turbulence.seed",
@@ -207,8 +219,9 @@ fn build_table() -> Vec<Variable> {
             unit: None,
             description: "Seed of the gust field (same seed, same gusts), 0 or more",
             access: Access::Integer(|p| p.turbulence.seed as i32, |p, v| p.turbulence.seed = v as u64),
+            range: (Some(0.0), None),
         },
-        real_param!("turbulence.sample_interval", Fixed, Some("s"), "Interval at which the gust velocity at each node is re-sampled and held", turbulence.sample_interval_s),
+        real_param!("turbulence.sample_interval", Fixed, Some("s"), "Interval at which the gust velocity at each node is re-sampled and held", turbulence.sample_interval_s).range(Some(1e-4), Some(1.0)),
         Variable {
             name: "controller.enabled",
             causality: Causality::Parameter,
@@ -216,6 +229,7 @@ fn build_table() -> Vec<Variable> {
             unit: None,
             description: "Internal PID on: its correction adds to the winch payout inputs",
             access: Access::Boolean(|p| p.controller.enabled, |p, v| p.controller.enabled = v),
+            range: (None, None),
         },
         real_param!("controller.kp", Tunable, None, "Proportional gain k_p on the payload-to-winch distance error", controller.kp),
         real_param!("controller.ki", Tunable, Some("1/s"), "Integral gain k_i", controller.ki),
@@ -227,6 +241,7 @@ fn build_table() -> Vec<Variable> {
             unit: None,
             description: "Lumped-mass elements per tether (n_t), 1 or more",
             access: Access::Integer(|p| p.geometry.tether_elements as i32, |p, v| p.geometry.tether_elements = v as usize),
+            range: (Some(1.0), Some(10000.0)),
         },
         Variable {
             name: "leash.elements",
@@ -235,29 +250,30 @@ fn build_table() -> Vec<Variable> {
             unit: None,
             description: "Lumped-mass elements in the leash (n_l), 1 or more",
             access: Access::Integer(|p| p.geometry.leash_elements as i32, |p, v| p.geometry.leash_elements = v as usize),
+            range: (Some(1.0), Some(10000.0)),
         },
         real_param!("leash.length", Fixed, Some("m"), "Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)", geometry.leash_length_m),
-        real_param!("solver.step", Fixed, Some("s"), "Internal fixed integration step of RK4 (solver.method = 0)", solver.step_s),
+        real_param!("solver.step", Fixed, Some("s"), "Internal fixed integration step of RK4 (solver.method = 0)", solver.step_s).range(Some(1e-6), Some(0.1)),
         real_param!("geometry.hemisphere_radius", Fixed, Some("m"), "Hemisphere radius R (payload distance from the reflector centre)", geometry.hemisphere_radius_m),
         real_param!("geometry.winch_radius", Fixed, Some("m"), "Radius of the winch circle", geometry.winch_radius_m),
         real_param!("tether.diameter", Fixed, Some("m"), "Tether rope diameter", tether.diameter_m),
         real_param!("tether.density", Fixed, Some("kg/m3"), "Tether rope material density", tether.density_kg_m3),
         real_param!("tether.youngs_modulus", Fixed, Some("Pa"), "Tether rope effective Young's modulus", tether.youngs_modulus_pa),
-        real_param!("tether.drag_coefficient", Fixed, None, "Tether normal drag coefficient", tether.drag_coefficient),
-        real_param!("tether.damping_ratio", Fixed, None, "Tether internal damping as a fraction of each element's critical axial damping", tether.damping_ratio),
+        real_param!("tether.drag_coefficient", Fixed, None, "Tether normal drag coefficient", tether.drag_coefficient).range(Some(0.0), None),
+        real_param!("tether.damping_ratio", Fixed, None, "Tether internal damping as a fraction of each element's critical axial damping", tether.damping_ratio).range(Some(0.0), None),
         real_param!("leash.diameter", Fixed, Some("m"), "Leash rope diameter", leash.diameter_m),
         real_param!("leash.density", Fixed, Some("kg/m3"), "Leash rope material density", leash.density_kg_m3),
         real_param!("leash.youngs_modulus", Fixed, Some("Pa"), "Leash rope effective Young's modulus", leash.youngs_modulus_pa),
-        real_param!("leash.drag_coefficient", Fixed, None, "Leash normal drag coefficient", leash.drag_coefficient),
-        real_param!("leash.damping_ratio", Fixed, None, "Leash internal damping as a fraction of each element's critical axial damping", leash.damping_ratio),
+        real_param!("leash.drag_coefficient", Fixed, None, "Leash normal drag coefficient", leash.drag_coefficient).range(Some(0.0), None),
+        real_param!("leash.damping_ratio", Fixed, None, "Leash internal damping as a fraction of each element's critical axial damping", leash.damping_ratio).range(Some(0.0), None),
         real_param!("payload.mass", Fixed, Some("kg"), "Payload (receiver) mass", payload.mass_kg),
         real_param!("payload.diameter", Fixed, Some("m"), "Payload sphere diameter", payload.diameter_m),
-        real_param!("payload.buoyancy", Fixed, Some("N"), "Payload buoyancy (the paper: 0)", payload.buoyancy_n),
+        real_param!("payload.buoyancy", Fixed, Some("N"), "Payload buoyancy (the paper: 0)", payload.buoyancy_n).range(Some(0.0), None),
         real_param!("aerostat.mass", Fixed, Some("kg"), "Aerostat mass", aerostat.mass_kg),
         real_param!("aerostat.diameter", Fixed, Some("m"), "Aerostat sphere diameter", aerostat.diameter_m),
         real_param!("aerostat.buoyancy", Fixed, Some("N"), "Aerostat gross buoyancy, net of the lifting gas", aerostat.buoyancy_n),
-        real_param!("environment.gravity", Fixed, Some("m/s2"), "Gravitational acceleration", environment.gravity_m_s2),
-        real_param!("environment.air_density", Fixed, Some("kg/m3"), "Air density", environment.air_density_kg_m3),
+        real_param!("environment.gravity", Fixed, Some("m/s2"), "Gravitational acceleration", environment.gravity_m_s2).range(Some(0.0), None),
+        real_param!("environment.air_density", Fixed, Some("kg/m3"), "Air density", environment.air_density_kg_m3).range(Some(0.0), None),
         real_param!("environment.air_viscosity", Fixed, Some("Pa.s"), "Air dynamic viscosity (sphere Reynolds number)", environment.air_viscosity_pa_s),
         Variable {
             name: "solver.method",
@@ -266,8 +282,9 @@ fn build_table() -> Vec<Variable> {
             unit: None,
             description: "Integration scheme: 0 = RK4 at solver.step (the paper's), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit (both to solver.tolerance)",
             access: Access::Integer(|p| p.solver.method.code(), |p, v| p.solver.method = crate::params::Method::from_code(v)),
+            range: (Some(0.0), Some(2.0)),
         },
-        real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state's units (m, m/s)", solver.tolerance),
+        real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state's units (m, m/s)", solver.tolerance).range(Some(1e-12), Some(1.0)),
     ]);
     v
 }
