@@ -439,8 +439,8 @@ impl System {
 
     /// Gathers every cable element's end-node data, computes all element
     /// forces in one batch, and scatters them back (in the cables' order, so
-    /// the sums are those of the element-by-element loop). The gathers run one
-    /// vector quantity at a time, so that their few pointers stay in registers.
+    /// the sums are those of the element-by-element loop). Chain runs are
+    /// handled as contiguous slices, one pass per component.
     #[inline(always)]
     fn cable_forces<A: Arith>(&mut self) {
         let el = &mut self.elements;
