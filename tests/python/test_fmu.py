@@ -27,7 +27,11 @@ def test_fmpy_validate_cli_exits_zero(fmu_path):
 
 def test_start_values_equal_the_fmus_own_defaults(fmu_path):
     """fmpy sets only the start values a user names: every other variable runs
-    on the FMU's defaults, which must be the XML start values."""
+    on the FMU's defaults, which must be the XML start values. Both come from
+    Params::default() by design; this reads them back through the built
+    binary, so it catches a getter that reads another field than its setter
+    writes, an FMU built from other sources than its XML, or a start value
+    that does not survive the text round trip."""
     sim = Aerostat(fmu_path)
     sim.slave.setupExperiment(startTime=0.0)
     sim.slave.enterInitializationMode()
