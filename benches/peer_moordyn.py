@@ -20,9 +20,15 @@ also feel the (negligible, 1.225/840) buoyancy of their own volume; its
 payload point has no added mass (a point's added mass comes with a buoyant
 volume, which the payload has not); its sphere drag is a constant C_d·A.
 """
+import os
+
+# fmpy imports numpy/scipy, whose OpenBLAS threads busy-wait after a call and
+# would take the second core from whichever run comes next: one thread only.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 import argparse
 import math
-import os
 import pathlib
 import shutil
 import subprocess
