@@ -33,3 +33,21 @@ pub trait ShiftedSolve: OdeSystem {
     /// Overwrites `b` with W⁻¹ b for the last factorisation.
     fn solve_shifted(&mut self, b: &mut [f64]);
 }
+
+/// Small systems with known solutions for the schemes' unit tests.
+#[cfg(test)]
+pub(crate) mod test_systems {
+    use super::OdeSystem;
+
+    /// Harmonic oscillator y'' = −y.
+    pub struct Oscillator;
+    impl OdeSystem for Oscillator {
+        fn dim(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+        }
+    }
+}

@@ -47,17 +47,7 @@ impl Integrator for Rk4 {
 mod tests {
     use super::*;
 
-    /// Harmonic oscillator y'' = −y.
-    struct Oscillator;
-    impl OdeSystem for Oscillator {
-        fn dim(&self) -> usize {
-            2
-        }
-        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
-            dy[0] = y[1];
-            dy[1] = -y[0];
-        }
-    }
+    use crate::integrate::test_systems::Oscillator;
 
     #[test]
     fn fourth_order_convergence_on_an_oscillator() {

@@ -106,17 +106,7 @@ impl Rk43 {
 mod tests {
     use super::*;
 
-    /// Harmonic oscillator y'' = −y.
-    struct Oscillator;
-    impl OdeSystem for Oscillator {
-        fn dim(&self) -> usize {
-            2
-        }
-        fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
-            dy[0] = y[1];
-            dy[1] = -y[0];
-        }
-    }
+    use crate::integrate::test_systems::Oscillator;
 
     #[test]
     fn meets_the_tolerance_and_finds_the_stability_limit() {
