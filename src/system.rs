@@ -252,19 +252,10 @@ impl System {
         if self.wind_active { self.wind.speed_m_s } else { 0.0 }
     }
 
-    /// Inertial mass of every node for the current cable lengths [kg].
-    fn update_masses(&mut self) {
-        for (m, b) in self.mass.iter_mut().zip(&self.bodies) {
-            *m = b.mass_kg;
-        }
-        for c in &self.cables {
-            c.add_node_masses(&mut self.mass);
-        }
-    }
-
-    /// [`update_masses`](Self::update_masses) fused with copying each
-    /// element's length and properties into the batch (one pass over the
-    /// elements; the masses are summed in the same order).
+    /// The mass of every node (bodies plus half of each adjacent element, for
+    /// the current cable lengths; added mass not yet included) [kg], fused with
+    /// copying each element's length and properties into the batch: one pass
+    /// over the elements, the one place the lumping is written.
     fn element_props_and_masses(&mut self) {
         for (m, b) in self.mass.iter_mut().zip(&self.bodies) {
             *m = b.mass_kg;
@@ -519,7 +510,7 @@ impl System {
     /// gravitational − buoyancy work, for state `y` with the cable lengths it implies.
     pub fn mechanical_energy_j(&mut self, y: &[f64]) -> f64 {
         self.apply_winches(y, None);
-        self.update_masses();
+        self.element_props_and_masses();
         let np = 3 * self.n_free;
         let g = self.env.gravity_m_s2;
         let pos = self.node_positions(y);
@@ -561,7 +552,7 @@ impl ShiftedSolve for System {
     fn factor_shifted(&mut self, y: &[f64], g: f64) -> bool {
         let nf = self.n_free;
         self.apply_winches(y, None);
-        self.update_masses();
+        self.element_props_and_masses();
         let Some(tree) = self.tree.as_mut() else { return false };
         tree.clear();
         for i in 0..nf {

@@ -110,15 +110,6 @@ impl Cable {
         self.share[e] * self.length_m
     }
 
-    /// Adds half of each element's mass to each of its end nodes [kg].
-    pub fn add_node_masses(&self, mass_kg: &mut [f64]) {
-        for e in 0..self.elements() {
-            let half = 0.5 * self.props[e].mass_per_length_kg_m * self.element_length_m(e);
-            mass_kg[self.nodes[e]] += half;
-            mass_kg[self.nodes[e + 1]] += half;
-        }
-    }
-
     /// Elastic energy ½ EA (l − l_u)² / l_u of the stretched elements [J].
     pub fn elastic_energy_j(&self, pos: &[Vector3<f64>]) -> f64 {
         (0..self.elements())
