@@ -138,6 +138,20 @@ macro_rules! real_param {
     };
 }
 
+macro_rules! bool_param {
+    ($name:expr, $var:ident, $desc:expr, $($field:ident).+) => {
+        Variable {
+            name: $name,
+            causality: Causality::Parameter,
+            variability: Variability::$var,
+            unit: None,
+            description: $desc,
+            access: Access::Boolean(|p| p.$($field).+, |p, v| p.$($field).+ = v),
+            range: (None, None),
+        }
+    };
+}
+
 macro_rules! output {
     ($name:expr, $unit:expr, $desc:expr, $f:expr) => {
         Variable {
@@ -203,15 +217,7 @@ fn build_table() -> Vec<Variable> {
         real_param!("wind.onset", Tunable, Some("s"), "Time at which the wind and gusts switch on", wind.onset_s),
         real_param!("wind.exponent", Fixed, None, "Power-law exponent alpha of the mean profile", wind.exponent).range(Some(0.0), None),
         real_param!("wind.gradient_height", Fixed, Some("m"), "Gradient height h_g of the mean profile", wind.gradient_height_m),
-        Variable {
-            name: "turbulence.enabled",
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            unit: None,
-            description: "Von Karman gusts on or off",
-            access: Access::Boolean(|p| p.turbulence.enabled, |p, v| p.turbulence.enabled = v),
-            range: (None, None),
-        },
+        bool_param!("turbulence.enabled", Fixed, "Von Karman gusts on or off", turbulence.enabled),
         Variable {
             name: "turbulence.seed",
             causality: Causality::Parameter,
@@ -222,15 +228,7 @@ fn build_table() -> Vec<Variable> {
             range: (Some(0.0), None),
         },
         real_param!("turbulence.sample_interval", Fixed, Some("s"), "Interval at which the gust velocity at each node is re-sampled and held", turbulence.sample_interval_s).range(Some(1e-4), Some(1.0)),
-        Variable {
-            name: "controller.enabled",
-            causality: Causality::Parameter,
-            variability: Variability::Tunable,
-            unit: None,
-            description: "Internal PID on: its correction adds to the winch payout inputs",
-            access: Access::Boolean(|p| p.controller.enabled, |p, v| p.controller.enabled = v),
-            range: (None, None),
-        },
+        bool_param!("controller.enabled", Tunable, "Internal PID on: its correction adds to the winch payout inputs", controller.enabled),
         real_param!("controller.kp", Tunable, None, "Proportional gain k_p on the payload-to-winch distance error", controller.kp),
         real_param!("controller.ki", Tunable, Some("1/s"), "Integral gain k_i", controller.ki),
         real_param!("controller.kd", Tunable, Some("s"), "Derivative gain k_d", controller.kd),
