@@ -42,7 +42,7 @@ fn inverse_spd(a: &M3) -> Option<M3> {
     let c01 = a[5] * a[6] - a[3] * a[8];
     let c02 = a[3] * a[7] - a[4] * a[6];
     let det = a[0] * c00 + a[1] * c01 + a[2] * c02;
-    if !(det > 0.0 && a[0] > 0.0) || !det.is_finite() {
+    if !(det > 0.0 && a[0] > 0.0 && det.is_finite()) {
         return None;
     }
     let r = 1.0 / det;

@@ -9,6 +9,8 @@
 //! functions compiled with `#[target_feature(enable = "avx2,fma")]` (or
 //! AVX-512) and called after [`Simd::detect`] said so). The two differ by
 //! rounding only.
+// The polynomial coefficients are kept as derived, digits past f64 included.
+#![allow(clippy::excessive_precision)]
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 use std::sync::OnceLock;

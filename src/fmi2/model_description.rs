@@ -27,7 +27,7 @@ pub fn xml() -> String {
         &[
             ("fmiVersion", "2.0"),
             ("modelName", MODEL_IDENTIFIER),
-            ("guid", &guid),
+            ("guid", guid),
             ("description", "Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)"),
             ("version", version),
             ("generationTool", &tool),

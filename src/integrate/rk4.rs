@@ -25,21 +25,23 @@ impl Integrator for Rk4 {
         let n = y.len();
         debug_assert_eq!(n, self.k1.len());
         sys.rhs(t, y, &mut self.k1);
-        for i in 0..n {
-            self.tmp[i] = y[i] + 0.5 * h * self.k1[i];
-        }
+        stage(&mut self.tmp, y, 0.5 * h, &self.k1);
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k2);
-        for i in 0..n {
-            self.tmp[i] = y[i] + 0.5 * h * self.k2[i];
-        }
+        stage(&mut self.tmp, y, 0.5 * h, &self.k2);
         sys.rhs(t + 0.5 * h, &self.tmp, &mut self.k3);
-        for i in 0..n {
-            self.tmp[i] = y[i] + h * self.k3[i];
-        }
+        stage(&mut self.tmp, y, h, &self.k3);
         sys.rhs(t + h, &self.tmp, &mut self.k4);
-        for i in 0..n {
-            y[i] += h / 6.0 * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        for ((((yi, a), b), c), d) in y.iter_mut().zip(&self.k1).zip(&self.k2).zip(&self.k3).zip(&self.k4) {
+            *yi += h / 6.0 * (a + 2.0 * (b + c) + d);
         }
+    }
+}
+
+/// `out = y + c·k`, element by element.
+#[inline]
+fn stage(out: &mut [f64], y: &[f64], c: f64, k: &[f64]) {
+    for ((o, yi), ki) in out.iter_mut().zip(y).zip(k) {
+        *o = yi + c * ki;
     }
 }
 
