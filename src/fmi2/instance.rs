@@ -362,34 +362,30 @@ impl Instance {
         Fmi2Status::Ok
     }
 
-    /// fmi2GetInteger.
-    pub fn get_integer(&mut self, vrs: &[Fmi2ValueReference], out: &mut [i32]) -> Fmi2Status {
+    /// Reads parameters of one non-Real type: `pick` returns the value if the
+    /// variable is of that type (`what` names it in the error otherwise).
+    fn get_params<T>(&mut self, function: &str, what: &str, vrs: &[Fmi2ValueReference], out: &mut [T], pick: impl Fn(&Access, &Params) -> Option<T>) -> Fmi2Status {
         for (k, &vr) in vrs.iter().enumerate() {
-            let v = match self.variable("fmi2GetInteger", vr) {
+            let v = match self.variable(function, vr) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            match v.access {
-                Access::Integer(get, _) => out[k] = get(&self.params),
-                _ => return self.error(&format!("fmi2GetInteger: {} is not an Integer", v.name)),
+            match pick(&v.access, &self.params) {
+                Some(x) => out[k] = x,
+                None => return self.error(&format!("{function}: {} is not {what}", v.name)),
             }
         }
         Fmi2Status::Ok
     }
 
+    /// fmi2GetInteger.
+    pub fn get_integer(&mut self, vrs: &[Fmi2ValueReference], out: &mut [i32]) -> Fmi2Status {
+        self.get_params("fmi2GetInteger", "an Integer", vrs, out, |a, p| if let Access::Integer(get, _) = a { Some(get(p)) } else { None })
+    }
+
     /// fmi2GetBoolean.
     pub fn get_boolean(&mut self, vrs: &[Fmi2ValueReference], out: &mut [bool]) -> Fmi2Status {
-        for (k, &vr) in vrs.iter().enumerate() {
-            let v = match self.variable("fmi2GetBoolean", vr) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
-            match v.access {
-                Access::Boolean(get, _) => out[k] = get(&self.params),
-                _ => return self.error(&format!("fmi2GetBoolean: {} is not a Boolean", v.name)),
-            }
-        }
-        Fmi2Status::Ok
+        self.get_params("fmi2GetBoolean", "a Boolean", vrs, out, |a, p| if let Access::Boolean(get, _) = a { Some(get(p)) } else { None })
     }
 
     /// Whether variable `v` may be set now; an error message otherwise.
