@@ -21,13 +21,13 @@ fn params(elements: usize) -> Params {
     p
 }
 
-/// The antenna with the wind on and gusts sampled at its equilibrium.
+/// The antenna with the wind on and gust pieces started at its equilibrium.
 fn windy(elements: usize) -> lar::Antenna {
     let mut a = lar::build(&params(elements)).expect("builds");
     a.system.wind_active = true;
     let y = a.y0.clone();
-    a.system.wind_run_m = 10.0 * (T - 5.0);
-    a.system.sample_gusts(&y);
+    (a.system.wind_run_m, a.system.wind_run_t_s) = (10.0 * (T - 5.0), T);
+    a.system.renew_gusts(T, &y, 1e-12);
     a
 }
 
@@ -62,7 +62,22 @@ fn bench(c: &mut Criterion) {
     for n in [10usize, 40, 160] {
         let mut a = windy(n);
         let y = a.y0.clone();
-        g.bench_with_input(BenchmarkId::new("sample", n), &n, |b, _| b.iter(|| a.system.sample_gusts(black_box(&y))));
+        // The renewal at the end of the finest piece (the coarser ones end
+        // later): only that piece changes, and only it is put back each time.
+        let finest = a.system.gust_pieces.groups.last().expect("pieces").clone();
+        let end = finest.end_s;
+        g.bench_with_input(BenchmarkId::new("renew_finest", n), &n, |b, _| {
+            b.iter(|| {
+                a.system.gust_pieces.groups.last_mut().expect("pieces").clone_from(&finest);
+                a.system.renew_gusts(black_box(end), black_box(&y), 1e-12)
+            })
+        });
+        g.bench_with_input(BenchmarkId::new("start_all", n), &n, |b, _| {
+            b.iter(|| {
+                a.system.gust_pieces.clear();
+                a.system.renew_gusts(black_box(T), black_box(&y), 1e-12)
+            })
+        });
     }
     g.finish();
 

@@ -2,7 +2,7 @@
 //! simulated second against the number of elements per tether. Writes CSVs
 //! to out/solver_study/ (plotted by benches/plot_solver_study.py).
 //!
-//!   cargo run --release --example solver_study [-- --quick]
+//!   cargo run --release --example solver_study [-- --quick] [-- --gusts-only]
 //!
 //! Accuracy: the largest payload distance over 60 s from RK4 at 1 ms, read
 //! every `COMM` = 0.1 s. Cost: thread CPU time of the advances per simulated
@@ -25,7 +25,13 @@ fn cpu_s() -> f64 {
 /// Payload track (every COMM), CPU seconds of the advances, and the adaptive
 /// scheme's evaluations.
 fn run(p: &Params, t_end: f64) -> (Vec<[f64; 3]>, f64, u64) {
+    run_gusts(p, t_end, false)
+}
+
+/// [`run`], with the gust sums evaluated at every evaluation when `exact`.
+fn run_gusts(p: &Params, t_end: f64, exact: bool) -> (Vec<[f64; 3]>, f64, u64) {
     let mut sim = Simulator::new(p.clone()).expect("builds");
+    sim.set_exact_gusts(exact);
     let n = (t_end / COMM).round() as usize;
     let mut track = Vec::with_capacity(n);
     let mut cpu = 0.0;
@@ -58,7 +64,14 @@ fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("out/solver_study");
     std::fs::create_dir_all(&dir).expect("out/solver_study");
+    if !std::env::args().any(|a| a == "--gusts-only") {
+        schemes(&dir, quick);
+    }
+    gusts(&dir, quick);
+    println!("wrote {}", dir.display());
+}
 
+fn schemes(dir: &std::path::Path, quick: bool) {
     let t_end = if quick { 20.0 } else { 60.0 };
     let mut f = std::fs::File::create(dir.join("accuracy_speed.csv")).expect("csv");
     writeln!(f, "turbulence,scheme,setting,cpu_ms_per_s,max_payload_error_m,evaluations").unwrap();
@@ -117,20 +130,28 @@ fn main() {
             println!();
         }
     }
-    // The price of holding the gusts: re-sampled every 10 ms (the default)
-    // against every 1 ms step, RK4 at 1 ms, 60 s.
+}
+
+/// The price of the gust pieces: each finest interval against the
+/// continuous field (the sums evaluated at every evaluation), RK4 at 1 ms,
+/// and the adaptive schemes at the default tolerance against that too.
+fn gusts(dir: &std::path::Path, quick: bool) {
     let t_end = if quick { 20.0 } else { 60.0 };
     let mut f = std::fs::File::create(dir.join("turbulence_sampling.csv")).expect("csv");
-    writeln!(f, "sample_interval_s,cpu_ms_per_s,max_payload_difference_m").unwrap();
-    let mut p = Params::scenario_a();
-    p.turbulence.sample_interval_s = 1e-3;
-    let (every_step, cpu_every, _) = best_of_three(&p, t_end);
-    for dt in [1e-3, 2e-3, 5e-3, 1e-2, 2e-2] {
-        p.turbulence.sample_interval_s = dt;
-        let (track, cpu, _) = if dt == 1e-3 { (every_step.clone(), cpu_every, 0) } else { best_of_three(&p, t_end) };
-        let e = gap(&track, &every_step);
-        println!("gusts re-sampled every {:>4.0} ms: {:7.3} ms/s, payload {e:.2e} m from sampling every step", dt * 1e3, cpu / t_end * 1e3);
-        writeln!(f, "{dt},{},{e}", cpu / t_end * 1e3).unwrap();
+    writeln!(f, "scheme,sample_interval_s,cpu_ms_per_s,max_payload_difference_m").unwrap();
+    let p = Params::scenario_a();
+    let (exact, cpu_exact, _) = run_gusts(&p, t_end, true);
+    println!("continuous gusts, RK4 1 ms: {:7.3} ms/s", cpu_exact / t_end * 1e3);
+    writeln!(f, "RK4,0,{},0", cpu_exact / t_end * 1e3).unwrap();
+    for method in [Method::Rk4, Method::Ros2, Method::Rk43] {
+        for dt in [5e-3, 1e-2, 2e-2, 3e-2, 5e-2, 1e-1] {
+            let mut q = p.clone();
+            q.solver.method = method;
+            q.turbulence.sample_interval_s = dt;
+            let (track, cpu, _) = best_of_three(&q, t_end);
+            let e = gap(&track, &exact);
+            println!("{:>8} gust pieces of {:>4.0} ms: {:7.3} ms/s, payload {e:.2e} m from the continuous field", method.label(), dt * 1e3, cpu / t_end * 1e3);
+            writeln!(f, "{},{dt},{},{e}", method.label(), cpu / t_end * 1e3).unwrap();
+        }
     }
-    println!("wrote {}", dir.display());
 }

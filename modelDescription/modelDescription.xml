@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TetheredAerostat" guid="{98a68de6-a433-2c25-3f2a-1b00cb197998}" description="Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)" version="0.1.0" generationTool="tethered_aerostat 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TetheredAerostat" guid="{f50aae75-95db-d5df-49b3-5f88c7e82064}" description="Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)" version="0.1.0" generationTool="tethered_aerostat 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TetheredAerostat" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -143,8 +143,8 @@
     <ScalarVariable name="turbulence.seed" valueReference="32" description="Seed of the gust field (same seed, same gusts), 0 or more" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="turbulence.sample_interval" valueReference="33" description="Interval at which the gust velocity at each node is re-sampled and held" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.01" unit="s" min="0.0001" max="1.0"/>
+    <ScalarVariable name="turbulence.sample_interval" valueReference="33" description="Longest interval between gust samples at each node, joined by cubic pieces in time (shortened for strong winds)" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.03" unit="s" min="0.0001" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="controller.enabled" valueReference="34" description="Internal PID on: its correction adds to the winch payout inputs" causality="parameter" variability="tunable" initial="exact">
       <Boolean start="true"/>

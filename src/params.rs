@@ -310,15 +310,18 @@ pub struct Turbulence {
     pub enabled: bool,
     /// Seed of the random wave numbers and phases (same seed, same gusts).
     pub seed: u64,
-    /// Interval at which the gust velocity at each node is re-sampled and then
-    /// held [s]. The highest component (Ω ≈ 4.5 rad/m at 10 m/s, ≈ 7 Hz) is
-    /// resolved at 10 ms, while the system itself responds below 1 Hz.
+    /// Longest interval between gust samples at each node [s], between which
+    /// the gusts follow cubic pieces in time (see `wind::schedule`); shortened
+    /// to whole milliseconds so that the shortest wave (Ω ≈ 4.5 rad/m) turns
+    /// by at most 1.5 rad per interval in the gradient wind. 30 ms: 1.37 rad
+    /// at 10 m/s; the payload then stays within 0.2 mm of the continuous
+    /// field over scenario A (benches/README.md).
     pub sample_interval_s: f64,
 }
 
 impl Default for Turbulence {
     fn default() -> Self {
-        Self { enabled: true, seed: 1, sample_interval_s: 0.01 }
+        Self { enabled: true, seed: 1, sample_interval_s: 0.03 }
     }
 }
 

@@ -1,11 +1,12 @@
 //! The simulator: the antenna's system, an integrator and the clock. It
-//! sub-steps to any requested time, re-samples the held gusts on their own
+//! sub-steps to any requested time, renews the gust pieces on their own
 //! schedule, guards against divergence, and computes the outputs. No FFI here.
 
 use crate::integrate::{Integrator, Rk4, Rk43, Ros2};
 use crate::lar::{self, AEROSTAT, PAYLOAD};
 use crate::params::{Controller, Method, Params, Wind};
 use crate::system::{System, node};
+use crate::wind::schedule::GustPieces;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -46,10 +47,9 @@ pub struct SimState {
     pub t: f64,
     /// ODE state (positions, velocities, controller integrals).
     pub y: Vec<f64>,
-    /// Held gust velocities over local mean speed per node.
-    pub gust_hold: Vec<[f64; 3]>,
-    /// Time of the next gust re-sample [s].
-    pub next_gust_s: f64,
+    /// The gusts' cubic pieces (none before the onset, or after the wind
+    /// changed: the next advance starts them afresh).
+    pub gusts: GustPieces,
     /// Distance the gradient wind has run since the onset, ∫ U_g dt [m]: the
     /// frozen field's travel (integrated, so a tunable change of the wind speed
     /// or onset mid-run does not shift the whole gust field).
@@ -115,13 +115,11 @@ impl Simulator {
     pub fn new(params: Params) -> Result<Self, String> {
         let antenna = lar::build(&params)?;
         let dim = antenna.y0.len();
-        let n = antenna.system.n_nodes();
         let p_d = Vector3::from(params.geometry.desired_payload_position());
         let state = SimState {
             t: 0.0,
             y: antenna.y0,
-            gust_hold: vec![[0.0; 3]; n],
-            next_gust_s: 0.0,
+            gusts: GustPieces::default(),
             wind_run_m: 0.0,
             payout_m: vec![0.0; params.geometry.tethers],
             wind: params.wind.clone(),
@@ -169,6 +167,21 @@ impl Simulator {
         crate::integrate::ros2::Ros2Stats { steps: r.steps + e.steps, rejected: r.rejected + e.rejected, evaluations: r.evaluations + e.evaluations, factorizations: r.factorizations }
     }
 
+    /// Gust velocity over the local mean speed at free node `i` now (zero
+    /// before the gusts start).
+    pub fn gust_over_u(&self, i: usize) -> [f64; 3] {
+        let [dx, dy] = crate::wind::mean::direction(&self.state.wind);
+        let r = node(&self.state.y, i);
+        self.state.gusts.at_node(i, self.state.t, r.x * dx + r.y * dy, r.z)
+    }
+
+    /// Evaluates the gust sums at every right-hand-side evaluation instead of
+    /// following the cubic pieces: the continuous field, several times slower;
+    /// for studies of the pieces' accuracy, not a model option.
+    pub fn set_exact_gusts(&mut self, exact: bool) {
+        self.system.gust_exact = exact;
+    }
+
     /// The current state.
     pub fn state(&self) -> &SimState {
         &self.state
@@ -191,6 +204,10 @@ impl Simulator {
     /// Changes the wind (tunable between steps).
     pub fn set_wind(&mut self, wind: Wind) -> Result<(), String> {
         wind.validate().map_err(|e| e.to_string())?;
+        if wind != self.state.wind {
+            // The pieces ahead were sampled for the old wind.
+            self.state.gusts.clear();
+        }
         self.state.wind = wind;
         Ok(())
     }
@@ -209,7 +226,12 @@ impl Simulator {
         }
         self.system.wind.clone_from(&self.state.wind);
         self.system.controller.clone_from(&self.state.controller);
-        self.system.gust_hold.copy_from_slice(&self.state.gust_hold);
+    }
+
+    /// Lends the state's gust pieces to the system, or takes them back: a
+    /// swap, not a copy (they are tens of kB).
+    fn swap_gust_pieces(&mut self) {
+        std::mem::swap(&mut self.system.gust_pieces, &mut self.state.gusts);
     }
 
     /// Integrates to time `t_end` [s] with fixed steps of `solver.step_s`, the last
@@ -219,6 +241,14 @@ impl Simulator {
             return Err(SimError::BadTime(format!("cannot advance from t = {} s to t = {t_end} s", self.state.t)));
         }
         self.load_inputs();
+        self.swap_gust_pieces();
+        let result = self.advance_with_pieces(t_end);
+        self.swap_gust_pieces();
+        result
+    }
+
+    /// [`advance_to`](Self::advance_to) with the gust pieces lent to the system.
+    fn advance_with_pieces(&mut self, t_end: f64) -> Result<(), SimError> {
         // The adaptive scheme starts every call afresh (new factorisation,
         // first step from the interval), so a rollback re-steps bit for bit.
         self.ros2.invalidate();
@@ -226,33 +256,28 @@ impl Simulator {
         self.rk43.h = ROS2_MAX_STEP_S;
         self.system.reset_caches();
         let dt = self.params.solver.step_s;
-        let gust_dt = self.params.turbulence.sample_interval_s;
         let eps = 1e-12 * t_end.abs().max(1.0);
         let mut t = self.state.t;
         while t_end - t > eps {
-            // Events (wind onset, gust re-sample) fall on step boundaries, so no
-            // step straddles a jump in the forcing, whatever the communication grid.
+            // Events (wind onset, ends of the gust pieces) fall on step
+            // boundaries, so no step straddles a kink in the forcing,
+            // whatever the communication grid.
             let onset = self.state.wind.onset_s;
             self.system.wind_active = t >= onset - eps;
-            let gusts = self.system.gusts.is_some();
-            if gusts && t >= self.state.next_gust_s - eps {
-                self.system.wind_run_m = self.state.wind_run_m;
-                self.system.sample_gusts(&self.state.y);
-                // From t + eps, as the trigger above: an importer's accumulated
-                // communication time (t a hair before a sample time) must not
-                // schedule the same sample again a hair later (a sliver step).
-                self.state.next_gust_s = (((t + eps) / gust_dt + 1e-9).floor() + 1.0) * gust_dt;
-                if !self.system.wind_active && onset < self.state.next_gust_s {
-                    // The gusts start with the wind, not at the next grid time.
-                    self.state.next_gust_s = onset;
-                }
+            (self.system.wind_run_m, self.system.wind_run_t_s) = (self.state.wind_run_m, t);
+            let gusts = self.system.gusts.is_some() && self.system.wind_active;
+            // From t + eps: an importer's accumulated communication time (t a
+            // hair before a piece's end) must not leave a sliver step.
+            let pieces = &self.system.gust_pieces;
+            if gusts && (!pieces.is_active() || t >= pieces.next_event_s() - eps) {
+                self.system.renew_gusts(t, &self.state.y, eps);
             }
             let mut stop = t_end;
             if !self.system.wind_active && onset < stop {
                 stop = onset;
             }
-            if gusts && self.state.next_gust_s < stop {
-                stop = self.state.next_gust_s;
+            if gusts {
+                stop = stop.min(self.system.gust_pieces.next_event_s());
             }
             let h = if stop - t < dt * (1.0 + 1e-9) { stop - t } else { dt };
             self.y_good.copy_from_slice(&self.state.y);
@@ -277,7 +302,6 @@ impl Simulator {
             if !self.state_is_sane() {
                 self.state.y.copy_from_slice(&self.y_good);
                 self.state.t = t;
-                self.state.gust_hold.copy_from_slice(&self.system.gust_hold);
                 return Err(SimError::Diverged { last_good_s: t });
             }
             if self.system.wind_active {
@@ -289,7 +313,6 @@ impl Simulator {
             }
         }
         self.state.t = t_end;
-        self.state.gust_hold.copy_from_slice(&self.system.gust_hold);
         Ok(())
     }
 
@@ -302,7 +325,7 @@ impl Simulator {
     /// Starts the clock at `t0` [s] instead of 0 (before any step).
     pub fn start_at(&mut self, t0: f64) {
         self.state.t = t0;
-        self.state.next_gust_s = t0;
+        self.state.gusts.clear();
         self.initial.clone_from(&self.state);
     }
 
@@ -335,9 +358,11 @@ impl Simulator {
 
     /// Replaces the dynamic state (a rollback); rejects a state of another shape.
     pub fn restore(&mut self, s: &SimState) -> Result<(), String> {
-        if s.y.len() != self.state.y.len() || s.gust_hold.len() != self.state.gust_hold.len() || s.payout_m.len() != self.state.payout_m.len() {
+        if s.y.len() != self.state.y.len() || s.payout_m.len() != self.state.payout_m.len() {
             return Err("the state belongs to a model of another size".into());
         }
+        let groups = self.system.gusts.as_ref().map_or(0, |g| g.groups().len());
+        s.gusts.check(groups, self.system.n_free)?;
         if !s.t.is_finite() || s.y.iter().any(|v| !v.is_finite()) {
             return Err("the state holds non-finite values".into());
         }
@@ -351,7 +376,10 @@ impl Simulator {
     pub fn outputs(&mut self) -> Outputs {
         self.load_inputs();
         self.system.wind_active = self.state.t >= self.state.wind.onset_s;
-        self.system.observe(&self.state.y, &mut self.scratch);
+        (self.system.wind_run_m, self.system.wind_run_t_s) = (self.state.wind_run_m, self.state.t);
+        self.swap_gust_pieces();
+        self.system.observe(self.state.t, &self.state.y, &mut self.scratch);
+        self.swap_gust_pieces();
         let y = &self.state.y;
         let np = 3 * self.system.n_free;
         let p = node(y, PAYLOAD);

@@ -18,8 +18,17 @@ use crate::physics::{
     cable::{Cable, ElementBatch},
     sphere,
 };
-use crate::wind::{mean, turbulence::GustField};
+use crate::wind::{
+    mean,
+    schedule::{GustPieces, Scratch},
+    turbulence::GustField,
+};
 use nalgebra::Vector3;
+
+/// Largest phase [rad] the shortest gust wave turns through over one of the
+/// finest gust pieces: the cubic's error is then below (1.5)⁴/384 ≈ 1.3 % of
+/// that wave's amplitude.
+pub const GUST_TURN_RAD: f64 = 1.5;
 
 /// Lumped properties of a node beyond the cable mass it receives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -59,11 +68,18 @@ pub struct System {
     pub wind_active: bool,
     /// Gust field, when turbulence is on.
     pub gusts: Option<GustField>,
-    /// Held gust velocity over local mean speed, (u, v, w) per node.
-    pub gust_hold: Vec<[f64; 3]>,
-    /// The gradient wind's run ∫ U_g dt since the onset [m], set by the
-    /// simulator before each gust re-sample.
+    /// The gusts in time: cubic pieces per node (see `wind::schedule`).
+    pub gust_pieces: GustPieces,
+    /// Finest interval of the gust pieces [s].
+    pub gust_interval_s: f64,
+    /// Evaluate the gust sums at every evaluation instead (the continuous
+    /// field: slow, for studies of the pieces' accuracy).
+    pub gust_exact: bool,
+    /// The gradient wind's run ∫ U_g dt since the onset [m] at time
+    /// `wind_run_t_s`, set by the simulator before each step.
     pub wind_run_m: f64,
+    /// Time at which `wind_run_m` holds [s].
+    pub wind_run_t_s: f64,
     /// Lower bound of a cable's unstretched length as a fraction of its initial length.
     pub min_length_fraction: f64,
     /// Highest instruction-set level the hot loops may use (the best the CPU
@@ -85,9 +101,14 @@ pub struct System {
     u_inv_z0: Vec<f64>,
     u_r0: Vec<f64>,
     direction_cache: (Option<u64>, [f64; 2]),
-    // Heights and mean speeds of the free nodes at a gust re-sample.
+    // Gust over U per node at the evaluation's time; heights, mean speeds and
+    // starting samples of the free nodes at a renewal of the pieces.
+    gust_now: [Vec<f64>; 3],
     gust_z: Vec<f64>,
     gust_u: Vec<f64>,
+    gust_scratch: Scratch,
+    gust_ref: Vec<f64>,
+    gust_xi: Vec<f64>,
     // End nodes (A, B) of every element of every cable, in order, and scratch per element.
     el_nodes: Vec<(usize, usize)>,
     // (first element, count, first A node) of each run of elements along a
@@ -130,8 +151,11 @@ impl System {
             wind: Wind { speed_m_s: 0.0, ..Wind::default() },
             wind_active: false,
             gusts: None,
-            gust_hold: vec![[0.0; 3]; n],
+            gust_pieces: GustPieces::default(),
+            gust_interval_s: 0.02,
+            gust_exact: false,
             wind_run_m: 0.0,
+            wind_run_t_s: 0.0,
             min_length_fraction: 0.05,
             simd: Simd::detect(),
             pos,
@@ -145,8 +169,12 @@ impl System {
             u_inv_z0: vec![0.0; n],
             u_r0: vec![0.0; n],
             direction_cache: (None, [1.0, 0.0]),
+            gust_now: zeros3(),
             gust_z: vec![0.0; n_free],
             gust_u: vec![0.0; n_free],
+            gust_scratch: Scratch::new(n_free),
+            gust_ref: vec![0.0; 2 * n_free],
+            gust_xi: vec![0.0; n_free],
             jac_k: vec![[0.0; 9]; el_nodes.len()],
             el_runs: chain_runs(&el_nodes),
             el_nodes,
@@ -193,49 +221,132 @@ impl System {
         }
     }
 
-    /// Re-samples the held gusts at every node for state `y` at time `t`.
-    pub fn sample_gusts(&mut self, y: &[f64]) {
+    /// Renews the gust pieces that end at time `t` (all, when there are
+    /// none) from state `y`; the simulator calls it at the pieces' ends, which
+    /// it makes step boundaries. `eps` [s] is its tolerance on times.
+    pub fn renew_gusts(&mut self, t: f64, y: &[f64], eps: f64) {
         match self.simd.usable() {
             // SAFETY: `usable` keeps only levels the CPU supports.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { self.sample_gusts_avx512(y) },
+            Simd::Avx512 => unsafe { self.renew_gusts_avx512(t, y, eps) },
             // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2Fma => unsafe { self.sample_gusts_avx2_fma(y) },
-            _ => self.sample_gusts_with::<Plain>(y),
+            Simd::Avx2Fma => unsafe { self.renew_gusts_avx2_fma(t, y, eps) },
+            _ => self.renew_gusts_with::<Plain>(t, y, eps),
         }
     }
 
     /// The same arithmetic as the AVX2+FMA build (FMA, same order), 8 lanes wide.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2,fma")]
-    unsafe fn sample_gusts_avx512(&mut self, y: &[f64]) {
-        self.sample_gusts_with::<Fused>(y);
+    unsafe fn renew_gusts_avx512(&mut self, t: f64, y: &[f64], eps: f64) {
+        self.renew_gusts_with::<Fused>(t, y, eps);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn sample_gusts_avx2_fma(&mut self, y: &[f64]) {
-        self.sample_gusts_with::<Fused>(y);
+    unsafe fn renew_gusts_avx2_fma(&mut self, t: f64, y: &[f64], eps: f64) {
+        self.renew_gusts_with::<Fused>(t, y, eps);
     }
 
     #[inline(always)]
-    fn sample_gusts_with<A: Arith>(&mut self, y: &[f64]) {
-        let Some(g) = &self.gusts else { return };
-        let [dx, dy] = mean::direction(&self.wind);
-        let ug = self.gradient_speed();
+    fn renew_gusts_with<A: Arith>(&mut self, t: f64, y: &[f64], eps: f64) {
+        let Some(field) = self.gusts.take() else { return };
+        let (mut pieces, mut scratch) = (std::mem::take(&mut self.gust_pieces), std::mem::take(&mut self.gust_scratch));
         let nf = self.n_free;
-        for (h, r) in self.gust_z[..nf].iter_mut().zip(y.chunks_exact(3)) {
-            *h = r[2];
+        let finest = self.finest_gust_interval_s(&field);
+        let first = pieces.first_due(t, eps, field.groups().len(), nf);
+        if first < field.groups().len() {
+            // The nodes' positions now are the new pieces' references.
+            let [dx, dy] = self.wind_direction();
+            for i in 0..nf {
+                (self.gust_ref[i], self.gust_ref[nf + i]) = (y[3 * i] * dx + y[3 * i + 1] * dy, y[3 * i + 2]);
+                self.gust_z[i] = y[3 * i + 2];
+            }
+            let ug = self.gradient_speed();
+            mean::speeds_with::<A>(&self.wind, ug, &self.gust_z[..nf], &mut self.gust_u[..nf]);
+            let run = self.wind_run_m + ug * (t - self.wind_run_t_s);
+            for (g, group) in field.groups().iter().enumerate().skip(first) {
+                let (end, continues) = pieces.open(g, t, finest * group.multiple as f64, eps, &self.gust_ref, &mut scratch);
+                if !continues {
+                    self.sample_gusts_with::<A>(&field, g, run, &mut scratch.start);
+                }
+                self.sample_gusts_with::<A>(&field, g, run + ug * (end - t), &mut pieces.groups[g].end);
+                pieces.join(g, &mut scratch);
+            }
         }
-        mean::speeds_with::<A>(&self.wind, ug, &self.gust_z[..nf], &mut self.gust_u[..nf]);
-        for i in 0..nf {
-            let r = node(y, i);
-            let u = self.gust_u[i];
-            // Frozen-field travel of the local wind: U(h)/U_g times the gradient wind's run.
-            self.gust_hold[i] = if u > 0.0 { g.sums_with::<A>(r.x * dx + r.y * dy, r.z, u / ug * self.wind_run_m) } else { [0.0; 3] };
+        (self.gust_pieces, self.gust_scratch, self.gusts) = (pieces, scratch, Some(field));
+    }
+
+    /// The finest pieces' interval [s]: `gust_interval_s`, shortened to
+    /// whole milliseconds so that the shortest wave turns by at most
+    /// `GUST_TURN_RAD` per piece in the gradient wind (the wind speed is fixed
+    /// while pieces last: changing it starts them afresh).
+    pub fn finest_gust_interval_s(&self, field: &GustField) -> f64 {
+        let ug = self.gradient_speed();
+        if ug <= 0.0 {
+            return self.gust_interval_s;
+        }
+        let limit = GUST_TURN_RAD / (field.max_wave_number() * ug);
+        self.gust_interval_s.min((limit * 1e3).floor().max(1.0) * 1e-3)
+    }
+
+    /// Samples band group `g` of `field` at every free node's reference
+    /// (`gust_ref`, mean speed `gust_u`) when the gradient wind has run `run_m`.
+    #[inline(always)]
+    fn sample_gusts_with<A: Arith>(&self, field: &GustField, g: usize, run_m: f64, out: &mut [f64]) {
+        let ug = self.gradient_speed();
+        let (hg, alpha) = (self.wind.gradient_height_m, self.wind.exponent);
+        let chunks = field.groups()[g].chunks.clone();
+        let nf = self.n_free;
+        for (i, ((&xi, &h), &u)) in self.gust_ref[..nf].iter().zip(&self.gust_ref[nf..]).zip(&self.gust_u).enumerate() {
+            let quantities = if u > 0.0 {
+                let r = u / ug;
+                // Frozen-field travel U(h)/U_g times the gradient wind's run; at a
+                // fixed point s moves at −U(h), and ∂s/∂h = −(dr/dh)·run.
+                let dr_dh = if h < hg { alpha * r / h.max(1.0) } else { 0.0 };
+                let [val, d_s, d_a] = field.sample_with::<A>(chunks.clone(), xi - r * run_m, h);
+                [val, d_s.map(|v| -u * v), d_s, std::array::from_fn(|c| d_a[c] - dr_dh * run_m * d_s[c])]
+            } else {
+                [[0.0; 3]; 4]
+            };
+            for (kind, q) in quantities.iter().enumerate() {
+                for (c, v) in q.iter().enumerate() {
+                    out[(3 * kind + c) * nf + i] = *v;
+                }
+            }
         }
     }
+
+    /// The gust over U at every node at time `t` into `gust_now`: from the
+    /// pieces, or from the sums themselves when `gust_exact`. Needs the mean
+    /// speeds of this evaluation in `wind_u`.
+    #[inline(always)]
+    fn gusts_now<A: Arith>(&mut self, t: f64) {
+        let nf = self.n_free;
+        let (ug, [dx, dy]) = (self.gradient_speed(), self.wind_direction());
+        match &self.gusts {
+            Some(field) if self.wind_active && self.gust_exact => {
+                let run = self.wind_run_m + ug * (t - self.wind_run_t_s);
+                for i in 0..nf {
+                    let (u, x) = (self.wind_u[i], self.pos[0][i] * dx + self.pos[1][i] * dy);
+                    let g = if u > 0.0 { field.sums_with::<A>(x, self.pos[2][i], u / ug * run) } else { [0.0; 3] };
+                    for (now, g) in self.gust_now.iter_mut().zip(g) {
+                        now[i] = g;
+                    }
+                }
+            }
+            Some(_) if self.wind_active => {
+                let (px, py, pz) = (&self.pos[0][..nf], &self.pos[1][..nf], &self.pos[2][..nf]);
+                for (xi, (x, y)) in self.gust_xi[..nf].iter_mut().zip(px.iter().zip(py)) {
+                    *xi = x * dx + y * dy;
+                }
+                self.gust_pieces.eval(self.simd.usable(), t, &self.gust_xi[..nf], pz, &mut self.gust_now);
+            }
+            _ => self.gust_now.iter_mut().for_each(|g| g[..nf].fill(0.0)),
+        }
+    }
+
 
     /// [`mean::direction`], recomputed only when the direction changes (it is
     /// a sine and a cosine per evaluation otherwise).
@@ -325,18 +436,18 @@ impl System {
         self.u_cache_key = None;
     }
 
-    /// Evaluates every force for state `y`, writing dy/dt. The system is
-    /// autonomous between steps: time-dependent forcing (wind onset, gusts) is
-    /// held and updated by the simulator at step boundaries.
-    fn evaluate(&mut self, y: &[f64], dy: &mut [f64]) {
+    /// Evaluates every force for state `y` at time `t`, writing dy/dt. The
+    /// wind onset and the gust pieces' ends are step boundaries (the simulator
+    /// sees to it); within a step the gusts follow their cubic pieces in `t`.
+    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         match self.simd.usable() {
             // SAFETY: `usable` keeps only levels the CPU supports.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { self.evaluate_avx512(y, dy) },
+            Simd::Avx512 => unsafe { self.evaluate_avx512(t, y, dy) },
             // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2Fma => unsafe { self.evaluate_avx2_fma(y, dy) },
-            _ => self.evaluate_with::<Plain>(y, dy),
+            Simd::Avx2Fma => unsafe { self.evaluate_avx2_fma(t, y, dy) },
+            _ => self.evaluate_with::<Plain>(t, y, dy),
         }
     }
 
@@ -344,19 +455,19 @@ impl System {
     /// (gathers, element and node maps) gets 4-wide vectors.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn evaluate_avx2_fma(&mut self, y: &[f64], dy: &mut [f64]) {
-        self.evaluate_with::<Fused>(y, dy);
+    unsafe fn evaluate_avx2_fma(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.evaluate_with::<Fused>(t, y, dy);
     }
 
     /// The same, 8 lanes wide where AVX-512F is there (same arithmetic as AVX2+FMA).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx2,fma")]
-    unsafe fn evaluate_avx512(&mut self, y: &[f64], dy: &mut [f64]) {
-        self.evaluate_with::<Fused>(y, dy);
+    unsafe fn evaluate_avx512(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.evaluate_with::<Fused>(t, y, dy);
     }
 
     #[inline(always)]
-    fn evaluate_with<A: Arith>(&mut self, y: &[f64], dy: &mut [f64]) {
+    fn evaluate_with<A: Arith>(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         let (nf, n) = (self.n_free, self.n_nodes());
         let (np, n_i) = (3 * nf, 6 * nf);
         {
@@ -378,6 +489,7 @@ impl System {
         let [dx, dyw] = self.wind_direction();
         let ug = self.gradient_speed();
         self.mean_speeds::<A>(ug);
+        self.gusts_now::<A>(t);
         {
             let [fx, fy, fz] = &mut self.force;
             let (fx, fy, fz, mass, bodies) = (&mut fx[..n], &mut fy[..n], &mut fz[..n], &mut self.mass[..n], &self.bodies[..n]);
@@ -391,9 +503,11 @@ impl System {
             }
             let [wx, wy, wz] = &mut self.rel_air;
             let [vx, vy, vz] = &self.vel;
-            let (wx, wy, wz, vx, vy, vz, u, gust) = (&mut wx[..n], &mut wy[..n], &mut wz[..n], &vx[..n], &vy[..n], &vz[..n], &self.wind_u[..n], &self.gust_hold[..n]);
+            let [gu, gv, gw] = &self.gust_now;
+            let (wx, wy, wz, vx, vy, vz, u) = (&mut wx[..n], &mut wy[..n], &mut wz[..n], &vx[..n], &vy[..n], &vz[..n], &self.wind_u[..n]);
+            let (gu, gv, gw) = (&gu[..n], &gv[..n], &gw[..n]);
             for i in 0..n {
-                let (u, gh) = (u[i], gust[i]);
+                let (u, gh) = (u[i], [gu[i], gv[i], gw[i]]);
                 // Along-wind (1 + u'), cross-wind v' and vertical w', times the local mean speed.
                 let air = if u > 0.0 { [(dx * (1.0 + gh[0]) + -dyw * gh[1]) * u, (dyw * (1.0 + gh[0]) + dx * gh[1]) * u, gh[2] * u] } else { [0.0; 3] };
                 wx[i] = air[0] - vx[i];
@@ -488,8 +602,8 @@ impl System {
     }
 
     /// Refreshes the cable tensions and lengths for state `y` (for outputs).
-    pub fn observe(&mut self, y: &[f64], scratch: &mut [f64]) {
-        self.evaluate(y, scratch);
+    pub fn observe(&mut self, t: f64, y: &[f64], scratch: &mut [f64]) {
+        self.evaluate(t, y, scratch);
     }
 
     /// Net force on each free node at rest in still air for state `y` [N]: the
@@ -500,7 +614,7 @@ impl System {
         y0[3 * self.n_free..6 * self.n_free].fill(0.0);
         let saved = self.wind_active;
         self.wind_active = false;
-        self.evaluate(&y0, &mut dy);
+        self.evaluate(0.0, &y0, &mut dy);
         self.wind_active = saved;
         let np = 3 * self.n_free;
         (0..self.n_free).map(|i| Vector3::new(dy[np + 3 * i], dy[np + 3 * i + 1], dy[np + 3 * i + 2]) * self.mass[i]).collect()
@@ -531,8 +645,8 @@ impl OdeSystem for System {
     fn dim(&self) -> usize {
         6 * self.n_free + self.winches.len()
     }
-    fn rhs(&mut self, _t: f64, y: &[f64], dy: &mut [f64]) {
-        self.evaluate(y, dy);
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        self.evaluate(t, y, dy);
     }
 }
 

@@ -1015,7 +1015,7 @@ fn a_corrupted_or_foreign_fmu_state_is_rejected() {
         ("garbage", vec![0xff, 0x00, 0x13, 0x37, b'{', 0x80], "not a TetheredAerostat state"),
         ("other JSON", br#"{"model": "Other", "answer": 42}"#.to_vec(), "not a TetheredAerostat state"),
         ("another GUID", edit(|j| j["guid"] = "{00000000-0000-0000-0000-000000000000}".into()), "another model or version"),
-        ("another format", edit(|j| j["format"] = 2.into()), "another model or version"),
+        ("an older format", edit(|j| j["format"] = 1.into()), "another model or version"),
         ("another model", edit(|j| j["model"] = "BouncingBall".into()), "another model or version"),
     ];
     for (what, data, needle) in &header {

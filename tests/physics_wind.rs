@@ -114,10 +114,112 @@ fn regression_a_wind_speed_change_mid_run_does_not_shift_the_gust_field() {
     gusty.set_wind(w).unwrap();
     steady.advance_to(40.02).unwrap();
     gusty.advance_to(40.02).unwrap();
-    let (a, b) = (steady.system().gust_hold[PAYLOAD], gusty.system().gust_hold[PAYLOAD]);
+    let (a, b) = (steady.gust_over_u(PAYLOAD), gusty.gust_over_u(PAYLOAD));
     let jump = (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max);
     // 20 ms at +0.5 m/s moves the field by 1 cm: a change of gust/U well below
     // 1e-3; the old shift of 0.5 m/s × 35 s = 17.5 m changed it by ~0.05.
     assert!(jump < 1e-3, "gust/U at the payload jumped by {jump}: {a:?} vs {b:?}");
     assert!(a.iter().any(|v| v.abs() > 0.01), "the gusts must be on for this test to mean anything");
+}
+
+/// Largest payload distance [m] between two runs of `p` from 5 s to `t_end`,
+/// one following the gust pieces and one evaluating the gust sums at every
+/// right-hand-side evaluation (the continuous field), read every 0.1 s.
+fn pieces_against_continuous(p: tethered_aerostat::Params, t_end: f64) -> f64 {
+    use tethered_aerostat::Simulator;
+    let mut pieces = Simulator::new(p.clone()).unwrap();
+    let mut exact = Simulator::new(p).unwrap();
+    exact.set_exact_gusts(true);
+    let mut worst: f64 = 0.0;
+    for k in 1..=(t_end * 10.0).round() as usize {
+        let t = k as f64 * 0.1;
+        pieces.advance_to(t).unwrap();
+        exact.advance_to(t).unwrap();
+        worst = worst.max((pieces.outputs().payload_m - exact.outputs().payload_m).norm());
+    }
+    worst
+}
+
+/// The cubic gust pieces (30 ms, the default) follow the continuous frozen
+/// field: over 20 s of scenario A the payload stays within 0.5 mm of the run
+/// that sums the 150 sinusoids at every evaluation, while the gusts move it
+/// by centimetres. Holding samples for 10 ms, the old scheme, was off by
+/// more than 0.5 mm against re-sampling every millisecond.
+#[test]
+fn gust_pieces_follow_the_continuous_field() {
+    use tethered_aerostat::Params;
+    let p = Params::scenario_a();
+    let gap = pieces_against_continuous(p.clone(), 20.0);
+    assert!(gap < 5e-4, "payload {gap:e} m from the continuous field");
+    let mut calm = p.clone();
+    calm.turbulence.enabled = false;
+    let (mut a, mut b) = (tethered_aerostat::Simulator::new(p).unwrap(), tethered_aerostat::Simulator::new(calm).unwrap());
+    a.advance_to(20.0).unwrap();
+    b.advance_to(20.0).unwrap();
+    let effect = (a.outputs().payload_m - b.outputs().payload_m).norm();
+    assert!(effect > 20.0 * gap, "the gusts move the payload by {effect:e} m only: the comparison means nothing");
+}
+
+/// In a strong wind the finest pieces shorten (the shortest wave may turn by
+/// 1.5 rad per piece at most), and the pieces still follow the field: at
+/// 25 m/s within 1 % of what the gusts do to the payload (0.6 % measured).
+#[test]
+fn gust_pieces_shorten_in_a_strong_wind() {
+    use tethered_aerostat::{Params, Simulator};
+    let mut p = Params::scenario_a();
+    p.wind.speed_m_s = 25.0;
+    let mut sim = Simulator::new(p.clone()).unwrap();
+    sim.advance_to(6.0).unwrap();
+    let finest = sim.state().gusts.groups.last().expect("gusts on after the onset");
+    let limit = 1.5 / (GustField::new(1, H_G).max_wave_number() * 25.0);
+    assert!(finest.end_s - finest.start_s <= limit + 1e-12 && finest.end_s - finest.start_s > 0.5 * limit, "{finest:?}");
+    let gap = pieces_against_continuous(p.clone(), 8.0);
+    let mut calm = p.clone();
+    calm.turbulence.enabled = false;
+    let (mut a, mut b) = (Simulator::new(p).unwrap(), Simulator::new(calm).unwrap());
+    a.advance_to(8.0).unwrap();
+    b.advance_to(8.0).unwrap();
+    let effect = (a.outputs().payload_m - b.outputs().payload_m).norm();
+    assert!(gap < 0.01 * effect, "payload {gap:e} m from the continuous field at 25 m/s, gust effect {effect:e} m");
+}
+
+/// Regression: an importer that sets every tunable at every step (the same
+/// wind) must not restart the gust pieces, which would re-sample them and
+/// change the run; a real change of the wind does restart them.
+#[test]
+fn regression_setting_the_same_wind_every_step_changes_nothing() {
+    use tethered_aerostat::{Params, Simulator};
+    let mut quiet = Simulator::new(Params::scenario_a()).unwrap();
+    let mut busy = quiet.clone();
+    for k in 1..=700 {
+        let t = k as f64 * 0.01;
+        let w = busy.state().wind.clone();
+        busy.set_wind(w).unwrap();
+        quiet.advance_to(t).unwrap();
+        busy.advance_to(t).unwrap();
+    }
+    assert_eq!(quiet.state(), busy.state());
+    let mut w = busy.state().wind.clone();
+    w.direction_deg += 10.0;
+    busy.set_wind(w).unwrap();
+    assert!(busy.state().gusts.groups.is_empty(), "a new wind starts the pieces afresh");
+}
+
+/// A state whose gust pieces do not fit the model, or hold NaN, is refused.
+#[test]
+fn a_state_with_broken_gust_pieces_is_refused() {
+    use tethered_aerostat::{Params, Simulator};
+    let mut sim = Simulator::new(Params::scenario_a()).unwrap();
+    sim.advance_to(6.0).unwrap();
+    let good = sim.state().clone();
+    let mut short = good.clone();
+    short.gusts.groups[0].sum.pop();
+    assert!(sim.restore(&short).is_err());
+    let mut nan = good.clone();
+    nan.gusts.groups[2].end[5] = f64::NAN;
+    assert!(sim.restore(&nan).is_err());
+    let mut backwards = good.clone();
+    backwards.gusts.groups[1].end_s = backwards.gusts.groups[1].start_s;
+    assert!(sim.restore(&backwards).is_err());
+    assert!(sim.restore(&good).is_ok());
 }

@@ -20,8 +20,8 @@ fn windy(simd: Simd) -> (lar::Antenna, Vec<f64>) {
     for (i, v) in y[..2 * np].iter_mut().enumerate() {
         *v += 0.05 * ((i as f64) * 0.37).sin();
     }
-    a.system.wind_run_m = 70.0;
-    a.system.sample_gusts(&y);
+    (a.system.wind_run_m, a.system.wind_run_t_s) = (70.0, 12.0);
+    a.system.renew_gusts(12.0, &y, 1e-12);
     (a, y)
 }
 
@@ -66,9 +66,9 @@ fn trajectories_of_both_paths_agree() {
         let mut rk = Rk4::new(a.system.dim());
         for k in 0..2000 {
             let t = 12.0 + k as f64 * 1e-3;
-            if k % 10 == 0 {
-                a.system.wind_run_m = 10.0 * (t - 5.0);
-                a.system.sample_gusts(&y);
+            if t >= a.system.gust_pieces.next_event_s() - 1e-12 {
+                (a.system.wind_run_m, a.system.wind_run_t_s) = (70.0 + 10.0 * (t - 12.0), t);
+                a.system.renew_gusts(t, &y, 1e-12);
             }
             rk.step(&mut a.system, t, 1e-3, &mut y);
         }

@@ -97,7 +97,7 @@ pub enum Category {
 }
 
 /// Version of the serialised FMU-state format.
-pub const STATE_FORMAT: u32 = 1;
+pub const STATE_FORMAT: u32 = 2;
 
 /// Where in its life an instance was when its state was saved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

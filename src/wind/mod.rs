@@ -2,4 +2,5 @@
 //! (sum of sinusoids, frozen field).
 
 pub mod mean;
+pub mod schedule;
 pub mod turbulence;

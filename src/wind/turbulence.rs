@@ -20,6 +20,20 @@ use rand_chacha::ChaCha8Rng;
 pub const COMPONENTS: usize = 50;
 /// Sinusoids per component padded to whole 4-lane vectors (the pad has zero amplitude).
 const PADDED: usize = COMPONENTS.div_ceil(4) * 4;
+/// Vectors of 4 bands.
+const CHUNKS: usize = PADDED / 4;
+/// The padding goes before the first band, among the longest waves, which
+/// are sampled most rarely.
+const OFFSET: usize = PADDED - COMPONENTS;
+/// Per-band data laid out chunk by chunk: `[chunk][4·component + lane]`, so a
+/// run of bands of all three components is one contiguous, fixed-size map.
+type Lanes = [[f64; 12]; CHUNKS];
+
+/// Where band `i` of component `c` sits in [`Lanes`].
+#[inline(always)]
+fn lane(c: usize, i: usize) -> (usize, usize) {
+    ((i + OFFSET) / 4, 4 * c + (i + OFFSET) % 4)
+}
 /// von Kármán constant a.
 pub const A_VK: f64 = 1.339;
 const TABLE_DH_M: f64 = 5.0;
@@ -75,13 +89,60 @@ pub struct GustField {
     pub omega: [[f64; COMPONENTS]; 3],
     /// Phases φ_i [rad], per component.
     pub phase: [[f64; COMPONENTS]; 3],
-    /// a_i(h) on the height grid: `table[k][c][i]` at h = k·5 m (zero past COMPONENTS).
-    table: Vec<[[f64; PADDED]; 3]>,
+    /// a_i(h) on the height grid at h = k·5 m (zero past COMPONENTS).
+    table: Vec<Lanes>,
     /// `table[k + 1] − table[k]`, for the interpolation.
-    slope: Vec<[[f64; PADDED]; 3]>,
+    slope: Vec<Lanes>,
     /// `omega` and `phase` padded to PADDED.
-    omega_p: [[f64; PADDED]; 3],
-    phase_p: [[f64; PADDED]; 3],
+    omega_p: Lanes,
+    phase_p: Lanes,
+    /// `phase_p − π/2`: cos of it is the sine of the same angle.
+    phase_sin_p: Lanes,
+    /// Bands (of 4) sampled together, each with its interval as a multiple
+    /// of the finest, from the longest waves to the shortest.
+    groups: Vec<BandGroup>,
+}
+
+/// A run of bands sampled on a common time grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BandGroup {
+    /// Its vectors of 4 bands (indices into the chunk layout).
+    pub chunks: std::ops::Range<usize>,
+    /// Sampling interval as a multiple of the finest one: a power of 2 such
+    /// that the group's highest wave number times it is at most the field's
+    /// highest, so every band turns by at most as much phase per interval
+    /// as the shortest wave does over the finest one.
+    pub multiple: u32,
+}
+
+/// Upper edge of every band [rad/m] (they do not depend on the seed).
+fn band_edges() -> [f64; COMPONENTS] {
+    let (mut lo, mut dw) = (1e-4, 1e-4);
+    std::array::from_fn(|_| {
+        lo += dw;
+        dw *= 1.2;
+        lo
+    })
+}
+
+/// Groups of whole vectors of bands; see [`BandGroup::multiple`].
+fn band_groups() -> Vec<BandGroup> {
+    let edges = band_edges();
+    let top = edges[COMPONENTS - 1];
+    let mut groups = Vec::new();
+    let mut start = 0;
+    // Coarsest first: a band goes to the largest multiple it allows, rounded
+    // down to a whole vector (a finer grid than needed is always safe).
+    for multiple in [64u32, 32, 16, 8, 4, 2] {
+        let fits = edges.iter().take_while(|&&e| e * multiple as f64 <= top).count();
+        let end = ((fits + OFFSET) / 4).max(start);
+        if end > start {
+            groups.push(BandGroup { chunks: start..end, multiple });
+            start = end;
+        }
+    }
+    groups.push(BandGroup { chunks: start..CHUNKS, multiple: 1 });
+    groups
 }
 
 impl GustField {
@@ -102,43 +163,39 @@ impl GustField {
             }
         }
         let rows = (TABLE_TOP_M / TABLE_DH_M) as usize + 1;
-        let table: Vec<[[f64; PADDED]; 3]> = (0..rows)
+        let laid_out = |value: &dyn Fn(usize, usize) -> f64| -> Lanes {
+            let mut l = [[0.0; 12]; CHUNKS];
+            for c in 0..3 {
+                for i in 0..COMPONENTS {
+                    let (j, m) = lane(c, i);
+                    l[j][m] = value(c, i);
+                }
+            }
+            l
+        };
+        let table: Vec<Lanes> = (0..rows)
             .map(|k| {
                 let h = (k as f64 * TABLE_DH_M).max(MIN_HEIGHT_M);
-                let mut row = [[0.0; PADDED]; 3];
-                for c in 0..3 {
-                    for i in 0..COMPONENTS {
-                        row[c][i] = (2.0 * spectrum_over_u2(c, omega[c][i], h, gradient_height_m) * width[i]).sqrt();
-                    }
-                }
-                row
+                laid_out(&|c, i| (2.0 * spectrum_over_u2(c, omega[c][i], h, gradient_height_m) * width[i]).sqrt())
             })
             .collect();
-        let (mut omega_p, mut phase_p) = ([[0.0; PADDED]; 3], [[0.0; PADDED]; 3]);
-        for c in 0..3 {
-            omega_p[c][..COMPONENTS].copy_from_slice(&omega[c]);
-            phase_p[c][..COMPONENTS].copy_from_slice(&phase[c]);
-        }
+        let omega_p = laid_out(&|c, i| omega[c][i]);
+        let phase_p = laid_out(&|c, i| phase[c][i]);
+        let phase_sin_p = laid_out(&|c, i| phase[c][i] - std::f64::consts::FRAC_PI_2);
         let slope = (0..table.len())
             .map(|k| {
                 let next = table.get(k + 1).unwrap_or(&table[k]);
-                let mut d = [[0.0; PADDED]; 3];
-                for c in 0..3 {
-                    for i in 0..PADDED {
-                        d[c][i] = next[c][i] - table[k][c][i];
-                    }
-                }
-                d
+                std::array::from_fn(|j| std::array::from_fn(|m| next[j][m] - table[k][j][m]))
             })
             .collect();
-        Self { omega, phase, table, slope, omega_p, phase_p }
+        Self { omega, phase, table, slope, omega_p, phase_p, phase_sin_p, groups: band_groups() }
     }
 
     /// Dimensionless amplitudes a_i of component `c` at height `h`, interpolated.
     #[inline]
     fn amplitude(&self, c: usize, i: usize, k: usize, f: f64) -> f64 {
-        let a0 = self.table[k][c][i];
-        let a1 = self.table[k + 1][c][i];
+        let (j, m) = lane(c, i);
+        let (a0, a1) = (self.table[k][j][m], self.table[k + 1][j][m]);
         a0 + f * (a1 - a0)
     }
 
@@ -177,7 +234,7 @@ impl GustField {
         let f = hc - k as f64;
         let s = x - travel;
         // One plain map over all 3 × PADDED terms (vectorised, with many
-        // independent chains in flight), then a fixed four-lane sum per component.
+        // independent chains in flight), then fixed four-lane sums per component.
         let (om, ph) = (self.omega_p.as_flattened(), self.phase_p.as_flattened());
         let (a0, da) = (self.table[k].as_flattened(), self.slope[k].as_flattened());
         let mut term = [0.0; 3 * PADDED];
@@ -185,17 +242,61 @@ impl GustField {
             let a = a0[i] + f * da[i];
             term[i] = a * fastmath::cos::<A>(A::fma(om[i], s, ph[i]));
         }
-        let mut out = [0.0; 3];
-        for (o, comp) in out.iter_mut().zip(term.chunks_exact(PADDED)) {
-            let mut acc = [0.0; 4];
-            for chunk in comp.chunks_exact(4) {
-                for j in 0..4 {
-                    acc[j] += chunk[j];
-                }
+        let mut acc = [0.0; 12];
+        for chunk in term.as_chunks::<12>().0 {
+            for m in 0..12 {
+                acc[m] += chunk[m];
             }
-            *o = (acc[0] + acc[1]) + (acc[2] + acc[3]);
         }
-        out
+        std::array::from_fn(|c| (acc[4 * c] + acc[4 * c + 1]) + (acc[4 * c + 2] + acc[4 * c + 3]))
+    }
+
+    /// Bands sampled together and their interval multiples.
+    pub fn groups(&self) -> &[BandGroup] {
+        &self.groups
+    }
+
+    /// Highest wave number of the field [rad/m] (the top band's upper edge).
+    pub fn max_wave_number(&self) -> f64 {
+        band_edges()[COMPONENTS - 1]
+    }
+
+    /// The part of the gust over U carried by the bands of `chunks` (see
+    /// [`BandGroup::chunks`]) at `s = x − travel` [m] and height `h` [m], with
+    /// its derivatives: `[g; ∂g/∂s; ∂a/∂h·cos]` per component (u, v, w), i.e.
+    /// Σ a cos θ, −Σ a Ω sin θ and Σ a′(h) cos θ for θ = Ω s + φ (the last is
+    /// ∂g/∂h at fixed s).
+    #[inline(always)]
+    pub fn sample_with<A: Arith>(&self, chunks: std::ops::Range<usize>, s: f64, h: f64) -> [[f64; 3]; 3] {
+        let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
+        let k = hc as usize;
+        let f = hc - k as f64;
+        let (om, ph, ps) = (&self.omega_p[chunks.clone()], &self.phase_p[chunks.clone()], &self.phase_sin_p[chunks.clone()]);
+        let (a0, da) = (&self.table[k][chunks.clone()], &self.slope[k][chunks]);
+        // A fixed map of 12 lanes (4 bands × 3 components) per chunk, so it
+        // vectorises, into lane-wise partial sums.
+        let (mut val, mut d_s, mut d_a) = ([0.0; 12], [0.0; 12], [0.0; 12]);
+        let mut chunk = |om: &[f64; 12], ph: &[f64; 12], ps: &[f64; 12], a0: &[f64; 12], da: &[f64; 12]| {
+            for m in 0..12 {
+                let a = A::fma(f, da[m], a0[m]);
+                let cs = fastmath::cos::<A>(A::fma(om[m], s, ph[m]));
+                let sn = fastmath::cos::<A>(A::fma(om[m], s, ps[m]));
+                val[m] = A::fma(a, cs, val[m]);
+                d_s[m] = A::fma(-a * om[m], sn, d_s[m]);
+                d_a[m] = A::fma(da[m], cs, d_a[m]);
+            }
+        };
+        if om.len() == 1 {
+            // Most groups are one chunk: straight-line code, which vectorises better.
+            chunk(&om[0], &ph[0], &ps[0], &a0[0], &da[0]);
+        } else {
+            for ((((om, ph), ps), a0), da) in om.iter().zip(ph).zip(ps).zip(a0).zip(da) {
+                chunk(om, ph, ps, a0, da);
+            }
+        }
+        let sum = |v: &[f64; 12]| std::array::from_fn(|c| (v[4 * c] + v[4 * c + 1]) + (v[4 * c + 2] + v[4 * c + 3]));
+        let per_m = 1.0 / TABLE_DH_M;
+        [sum(&val), sum(&d_s), sum(&d_a).map(|v: f64| v * per_m)]
     }
 
     /// The plain definition (libm cos, one running sum): the reference the

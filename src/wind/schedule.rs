@@ -1,0 +1,478 @@
+//! The gusts in time. The frozen field is sampled at every node on a grid of
+//! times, each sample holding the gust, its time rate and its gradients along
+//! the wind and up, all at the node's position when its piece began. Between
+//! samples the gust at that reference position is the cubic Hermite
+//! interpolant in time (C¹: no jump for a step to straddle, and far closer to
+//! the continuous field than a held sample, which lags by half an interval),
+//! and the node's displacement from the reference enters through the
+//! gradients, interpolated linearly. Nothing is extrapolated.
+//!
+//! Long waves change slowly, so their bands are sampled on coarser grids
+//! (power-of-two multiples of the finest, see
+//! [`BandGroup`](super::turbulence::BandGroup)). The grids nest, and each
+//! group keeps the sum of itself and of every coarser group over its own
+//! piece, so the right-hand side evaluates one small polynomial per node and
+//! component, and a coarse group costs only when its piece ends. Pure data
+//! and arithmetic: the system supplies the samples.
+
+#[cfg(target_arch = "x86_64")]
+use crate::fastmath::Fused;
+use crate::fastmath::{Arith, Plain, Simd};
+use serde::{Deserialize, Serialize};
+
+/// Samples of every node, structure of arrays: quantity `3·kind + c` of
+/// node `i` at `(3·kind + c)·n + i`, for the components c = u, v, w of the
+/// gust over the local mean speed and the kinds g, ∂g/∂t (at a fixed
+/// position, 1/s), ∂g/∂ξ and ∂g/∂h (1/m), ξ the coordinate along the wind
+/// and h the height. [`SAMPLE`] values per node.
+pub const SAMPLE: usize = 12;
+/// Coefficients per node of a piece, per component, in the piece's own time
+/// σ ∈ [0, 1]: the gust at the reference position as a cubic (k = 0..4), and
+/// the gradients along the wind (4..6) and up (6..8) as straight lines.
+/// Coefficient `k` of component `c` of node `i` sits at `(3k + c)·n + i`, so
+/// that each coefficient of all components is one run of 3n values.
+pub const PIECE: usize = 24;
+
+/// One band group's current piece.
+#[derive(Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroupPiece {
+    /// Start of the piece [s].
+    pub start_s: f64,
+    /// End of the piece [s].
+    pub end_s: f64,
+    /// Reference position of every free node, where it was at the start:
+    /// all ξ, then all h [m].
+    pub reference: Vec<f64>,
+    /// Samples at the end of the piece, at the references (see [`SAMPLE`]).
+    pub end: Vec<f64>,
+    /// This group plus every coarser one over this piece (see [`PIECE`]):
+    /// laid out so that every step below is a plain map over the nodes.
+    pub sum: Vec<f64>,
+}
+
+impl GroupPiece {
+    fn nodes(&self) -> usize {
+        self.reference.len() / 2
+    }
+}
+
+impl Clone for GroupPiece {
+    fn clone(&self) -> Self {
+        Self { start_s: self.start_s, end_s: self.end_s, reference: self.reference.clone(), end: self.end.clone(), sum: self.sum.clone() }
+    }
+    /// In place, without allocating when the sizes agree.
+    fn clone_from(&mut self, src: &Self) {
+        (self.start_s, self.end_s) = (src.start_s, src.end_s);
+        self.reference.clone_from(&src.reference);
+        self.end.clone_from(&src.end);
+        self.sum.clone_from(&src.sum);
+    }
+}
+
+/// Work space of a renewal: the starting samples (see [`SAMPLE`]) and the
+/// references' shifts (6 per node).
+#[derive(Debug, Clone, Default)]
+pub struct Scratch {
+    /// Samples at the start of the piece being made.
+    pub start: Vec<f64>,
+    shift: Vec<f64>,
+}
+
+impl Scratch {
+    /// Space for `nodes` nodes.
+    pub fn new(nodes: usize) -> Self {
+        Self { start: vec![0.0; SAMPLE * nodes], shift: vec![0.0; 6 * nodes] }
+    }
+}
+
+/// The pieces of every band group, coarsest first; none while there are no
+/// gusts (before the onset, or after the wind was changed: the next advance
+/// starts afresh from the state).
+#[derive(Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GustPieces {
+    /// Per band group, coarsest first.
+    pub groups: Vec<GroupPiece>,
+}
+
+impl Clone for GustPieces {
+    fn clone(&self) -> Self {
+        Self { groups: self.groups.clone() }
+    }
+    fn clone_from(&mut self, src: &Self) {
+        self.groups.clone_from(&src.groups);
+    }
+}
+
+/// Run `k` of `len` values of `v`.
+#[inline(always)]
+fn run(v: &[f64], k: usize, len: usize) -> &[f64] {
+    &v[k * len..][..len]
+}
+
+#[inline(always)]
+fn run_mut(v: &mut [f64], k: usize, len: usize) -> &mut [f64] {
+    &mut v[k * len..][..len]
+}
+
+/// Writes into `sum` the pieces on σ ∈ [0, 1] between samples `a` and `b`,
+/// `len_s` apart, for `n3` = 3 × nodes values per run: Hermite cubics for the
+/// gusts, straight lines for the gradients.
+fn hermite(a: &[f64], b: &[f64], len_s: f64, n3: usize, sum: &mut [f64]) {
+    let (ga, gb, da, db) = (run(a, 0, n3), run(b, 0, n3), run(a, 1, n3), run(b, 1, n3));
+    run_mut(sum, 0, n3).copy_from_slice(ga);
+    for (o, d) in run_mut(sum, 1, n3).iter_mut().zip(da) {
+        *o = len_s * d;
+    }
+    for ((((o, ga), gb), da), db) in run_mut(sum, 2, n3).iter_mut().zip(ga).zip(gb).zip(da).zip(db) {
+        *o = 3.0 * (gb - ga) - len_s * (2.0 * da + db);
+    }
+    for ((((o, ga), gb), da), db) in run_mut(sum, 3, n3).iter_mut().zip(ga).zip(gb).zip(da).zip(db) {
+        *o = 2.0 * (ga - gb) + len_s * (da + db);
+    }
+    for (kind, k) in [(2, 4), (3, 6)] {
+        let (xa, xb) = (run(a, kind, n3), run(b, kind, n3));
+        run_mut(sum, k, n3).copy_from_slice(xa);
+        for ((o, xa), xb) in run_mut(sum, k + 1, n3).iter_mut().zip(xa).zip(xb) {
+            *o = xb - xa;
+        }
+    }
+}
+
+/// Adds to `sum` the pieces `p` at σ = α + βτ, as pieces in τ, carried to
+/// references farther on by `d` (dξ, then dh, each repeated for the three
+/// components): first order, the gradients carry the gust there.
+fn add_rescaled(p: &[f64], alpha: f64, beta: f64, d: &[f64], n3: usize, sum: &mut [f64]) {
+    let k = |k: usize| run(p, k, n3);
+    let (p0, p1, p2, p3) = (k(0), k(1), k(2), k(3));
+    for ((((o, p0), p1), p2), p3) in run_mut(sum, 0, n3).iter_mut().zip(p0).zip(p1).zip(p2).zip(p3) {
+        *o += p0 + alpha * (p1 + alpha * (p2 + alpha * p3));
+    }
+    for (((o, p1), p2), p3) in run_mut(sum, 1, n3).iter_mut().zip(p1).zip(p2).zip(p3) {
+        *o += beta * (p1 + alpha * (2.0 * p2 + 3.0 * alpha * p3));
+    }
+    for ((o, p2), p3) in run_mut(sum, 2, n3).iter_mut().zip(p2).zip(p3) {
+        *o += beta * beta * (p2 + 3.0 * alpha * p3);
+    }
+    for (o, p3) in run_mut(sum, 3, n3).iter_mut().zip(p3) {
+        *o += beta * beta * beta * p3;
+    }
+    for (k0, dd) in [(4, run(d, 0, n3)), (6, run(d, 1, n3))] {
+        let (g0, g1) = (k(k0), k(k0 + 1));
+        // The gradient at the new time, and the gust it adds at the new reference.
+        for (((o, g0), g1), dd) in run_mut(sum, 0, n3).iter_mut().zip(g0).zip(g1).zip(dd) {
+            *o += dd * (g0 + alpha * g1);
+        }
+        for ((o, g1), dd) in run_mut(sum, 1, n3).iter_mut().zip(g1).zip(dd) {
+            *o += dd * beta * g1;
+        }
+        for ((o, g0), g1) in run_mut(sum, k0, n3).iter_mut().zip(g0).zip(g1) {
+            *o += g0 + alpha * g1;
+        }
+        for (o, g1) in run_mut(sum, k0 + 1, n3).iter_mut().zip(g1) {
+            *o += beta * g1;
+        }
+    }
+}
+
+/// `d` = (new − old) references, dξ then dh, each repeated for the three
+/// components (6 per node).
+fn shifts(new: &[f64], old: &[f64], n: usize, d: &mut [f64]) {
+    for (q, (new, old)) in [(&new[..n], &old[..n]), (&new[n..2 * n], &old[n..2 * n])].into_iter().enumerate() {
+        for c in 0..3 {
+            for ((d, a), b) in d[(3 * q + c) * n..][..n].iter_mut().zip(new).zip(old) {
+                *d = a - b;
+            }
+        }
+    }
+}
+
+/// The pieces' evaluation at σ = `s` (see [`GustPieces::eval`]). Its own
+/// function, so that its slices are known not to overlap and the loop
+/// vectorises; one build per instruction-set level.
+#[inline(always)]
+fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], out: [&mut [f64]; 3]) {
+    let n = xi.len();
+    let (rx, rh, h) = (&reference[..n], &reference[n..2 * n], &h[..n]);
+    for (c, o) in out.into_iter().enumerate() {
+        let k = |k: usize| &sum[(3 * k + c) * n..][..n];
+        let (c0, c1, c2, c3, x0, x1, h0, h1) = (k(0), k(1), k(2), k(3), k(4), k(5), k(6), k(7));
+        let o = &mut o[..n];
+        for i in 0..n {
+            let at_reference = A::fma(A::fma(A::fma(c3[i], s, c2[i]), s, c1[i]), s, c0[i]);
+            o[i] = A::fma(A::fma(h1[i], s, h0[i]), h[i] - rh[i], A::fma(A::fma(x1[i], s, x0[i]), xi[i] - rx[i], at_reference));
+        }
+    }
+}
+
+#[inline(never)]
+fn eval_baseline(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], out: [&mut [f64]; 3]) {
+    eval_kernel::<Plain>(s, sum, reference, xi, h, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+unsafe fn eval_avx2_fma(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], out: [&mut [f64]; 3]) {
+    eval_kernel::<Fused>(s, sum, reference, xi, h, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+#[inline(never)]
+unsafe fn eval_avx512(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], out: [&mut [f64]; 3]) {
+    eval_kernel::<Fused>(s, sum, reference, xi, h, out);
+}
+
+/// First point of the grid of spacing `dt_s` after `t` (from `t + eps`, so a
+/// time a hair before a grid point does not schedule a sliver piece).
+pub fn next_grid_point(t: f64, dt_s: f64, eps: f64) -> f64 {
+    (((t + eps) / dt_s + 1e-9).floor() + 1.0) * dt_s
+}
+
+impl GustPieces {
+    /// Whether pieces are in place.
+    pub fn is_active(&self) -> bool {
+        !self.groups.is_empty()
+    }
+
+    /// Drops the pieces: the next renewal starts afresh.
+    pub fn clear(&mut self) {
+        self.groups.clear();
+    }
+
+    /// End of the finest piece [s]: the next time the forcing needs renewing
+    /// (infinite when there are no pieces).
+    pub fn next_event_s(&self) -> f64 {
+        self.groups.last().map_or(f64::INFINITY, |p| p.end_s)
+    }
+
+    /// Gets ready to renew at time `t` for `groups` band groups and `nodes`
+    /// nodes: returns the coarsest group to renew (every finer one follows:
+    /// the grids nest), `groups` when none is due; all of them when there are
+    /// no pieces yet.
+    pub fn first_due(&mut self, t: f64, eps: f64, groups: usize, nodes: usize) -> usize {
+        if self.groups.len() != groups {
+            self.groups.clear();
+            self.groups.resize_with(groups, || GroupPiece {
+                reference: vec![0.0; 2 * nodes],
+                end: vec![0.0; SAMPLE * nodes],
+                sum: vec![0.0; PIECE * nodes],
+                ..GroupPiece::default()
+            });
+            return 0;
+        }
+        self.groups.iter().position(|p| t >= p.end_s - eps).unwrap_or(groups)
+    }
+
+    /// Starts group `g`'s next piece at `t` from nodes at `reference` (all ξ,
+    /// then all h), ending on its grid of spacing `interval_s`; returns the
+    /// end [s]. If the piece continues the last one (it ended at `t`),
+    /// `scratch.start` receives the last end samples carried to the new
+    /// references and `true` is returned; otherwise the caller samples the
+    /// start itself. Then write the end samples into `groups[g].end` and call
+    /// [`join`](Self::join).
+    pub fn open(&mut self, g: usize, t: f64, interval_s: f64, eps: f64, reference: &[f64], scratch: &mut Scratch) -> (f64, bool) {
+        let Scratch { start, shift } = scratch;
+        let p = &mut self.groups[g];
+        let (n, n3) = (p.nodes(), 3 * p.nodes());
+        let continues = p.end_s > p.start_s && t >= p.end_s - eps;
+        if continues {
+            shifts(reference, &p.reference, n, shift);
+            start[..SAMPLE * n].copy_from_slice(&p.end);
+            for (kind, q) in [(2, 0), (3, 1)] {
+                let (grad, dd) = (run(&p.end, kind, n3), run(shift, q, n3));
+                for ((g, grad), dd) in run_mut(start, 0, n3).iter_mut().zip(grad).zip(dd) {
+                    *g += dd * grad;
+                }
+            }
+        }
+        p.reference.copy_from_slice(&reference[..2 * n]);
+        p.start_s = t;
+        p.end_s = next_grid_point(t, interval_s, eps);
+        (p.end_s, continues)
+    }
+
+    /// Completes group `g`'s open piece from the samples `start` at its start
+    /// and its end samples: the Hermite piece plus the next coarser group's
+    /// sum, rescaled to this piece and carried to its references.
+    pub fn join(&mut self, g: usize, scratch: &mut Scratch) {
+        let Scratch { start, shift } = scratch;
+        let (coarser, rest) = self.groups.split_at_mut(g);
+        let piece = &mut rest[0];
+        let n = piece.nodes();
+        let (t, len) = (piece.start_s, piece.end_s - piece.start_s);
+        hermite(start, &piece.end, len, 3 * n, &mut piece.sum);
+        if let Some(o) = coarser.last() {
+            let span = o.end_s - o.start_s;
+            shifts(&piece.reference, &o.reference, n, shift);
+            add_rescaled(&o.sum, (t - o.start_s) / span, len / span, shift, 3 * n, &mut piece.sum);
+        }
+    }
+
+    /// Gust over U at time `t` of every node at `xi` along the wind and
+    /// height `h` [m] into `out[c]` per component (zero without pieces), in
+    /// the arithmetic of `simd` (a level the CPU runs).
+    pub fn eval(&self, simd: Simd, t: f64, xi: &[f64], h: &[f64], out: &mut [Vec<f64>; 3]) {
+        let n = xi.len();
+        let [o0, o1, o2] = out;
+        let out = [&mut o0[..n], &mut o1[..n], &mut o2[..n]];
+        let Some(p) = self.groups.last() else {
+            out.into_iter().for_each(|o| o.fill(0.0));
+            return;
+        };
+        let s = (t - p.start_s) / (p.end_s - p.start_s);
+        let (r, sum) = (&p.reference[..2 * n], &p.sum[..PIECE * n]);
+        match simd {
+            // SAFETY: the caller passes a level the CPU supports.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { eval_avx512(s, sum, r, xi, h, out) },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2Fma => unsafe { eval_avx2_fma(s, sum, r, xi, h, out) },
+            _ => eval_baseline(s, sum, r, xi, h, out),
+        }
+    }
+
+    /// Gust over U of node `i` alone at time `t`, position (`xi`, `h`).
+    pub fn at_node(&self, i: usize, t: f64, xi: f64, h: f64) -> [f64; 3] {
+        let Some(p) = self.groups.last() else { return [0.0; 3] };
+        let n = p.nodes();
+        let pick = |v: &[f64], rows: usize| (0..rows).map(|k| v[k * n + i]).collect::<Vec<f64>>();
+        let one = GroupPiece { start_s: p.start_s, end_s: p.end_s, reference: pick(&p.reference, 2), end: pick(&p.end, SAMPLE), sum: pick(&p.sum, PIECE) };
+        let mut out = [vec![0.0], vec![0.0], vec![0.0]];
+        GustPieces { groups: vec![one] }.eval(Simd::Baseline, t, &[xi], &[h], &mut out);
+        [out[0][0], out[1][0], out[2][0]]
+    }
+
+    /// Checks a restored set of pieces: none, or one per group with `nodes`
+    /// finite entries and increasing times.
+    pub fn check(&self, groups: usize, nodes: usize) -> Result<(), String> {
+        if self.groups.is_empty() {
+            return Ok(());
+        }
+        let ok = self.groups.len() == groups
+            && self.groups.iter().all(|p| {
+                p.end.len() == SAMPLE * nodes
+                    && p.sum.len() == PIECE * nodes
+                    && p.reference.len() == 2 * nodes
+                    && p.start_s.is_finite()
+                    && p.end_s.is_finite()
+                    && p.end_s > p.start_s
+                    && p.reference.iter().chain(&p.sum).chain(&p.end).all(|v| v.is_finite())
+            });
+        if ok { Ok(()) } else { Err("the state's gust pieces do not fit this model".into()) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wind::turbulence::BandGroup;
+
+    /// A frozen two-wave field g = cos(k₁(ξ − Ut)) + cos(k₂(ξ − Ut)) + 0.01 h,
+    /// one wave per group, seen by a node moving along ξ and h: the sample
+    /// of group `g` for one node (u only).
+    fn field(g: usize, xi: f64, h: f64, t: f64) -> [f64; SAMPLE] {
+        let (k, u) = (if g == 0 { 0.05 } else { 4.0 }, 10.0);
+        let th = k * (xi - u * t);
+        let w = if g == 0 { 0.01 } else { 0.0 };
+        let mut s = [0.0; SAMPLE];
+        (s[0], s[3], s[6], s[9]) = (th.cos() + w * h, k * u * th.sin(), -k * th.sin(), w);
+        s
+    }
+
+    fn path(t: f64) -> [f64; 2] {
+        [0.5 * (1.3 * t).sin(), 300.0 + 0.4 * (0.7 * t).cos()]
+    }
+
+    /// The renewal as the system does it.
+    fn renew(pieces: &mut GustPieces, t: f64, dt: f64, groups: &[BandGroup]) {
+        let eps = 1e-12;
+        let r = path(t);
+        let mut scratch = Scratch::new(1);
+        for (g, group) in groups.iter().enumerate().skip(pieces.first_due(t, eps, groups.len(), 1)) {
+            let (end, continues) = pieces.open(g, t, dt * group.multiple as f64, eps, &r, &mut scratch);
+            if !continues {
+                scratch.start.copy_from_slice(&field(g, r[0], r[1], t));
+            }
+            pieces.groups[g].end.copy_from_slice(&field(g, r[0], r[1], end));
+            pieces.join(g, &mut scratch);
+        }
+    }
+
+    /// The pieces follow the field along the moving node to the Hermite
+    /// error (ωΔ)⁴/384 plus the second-order displacement terms, stay
+    /// continuous across the ends of pieces, and end coarse pieces on their grid.
+    #[test]
+    fn pieces_follow_a_two_rate_field_along_a_moving_node() {
+        let groups = [BandGroup { chunks: 0..1, multiple: 16 }, BandGroup { chunks: 1..2, multiple: 1 }];
+        let dt = 0.02;
+        let mut pieces = GustPieces::default();
+        let (mut t, mut worst, mut jump) = (0.013, 0.0f64, 0.0f64);
+        let mut out = [vec![0.0], vec![0.0], vec![0.0]];
+        let mut before: Option<f64> = None;
+        let at = |pieces: &GustPieces, t: f64, out: &mut [Vec<f64>; 3]| {
+            let p = path(t);
+            pieces.eval(Simd::Baseline, t, &[p[0]], &[p[1]], out);
+            out[0][0]
+        };
+        while t < 4.0 {
+            renew(&mut pieces, t, dt, &groups);
+            if let Some(b) = before {
+                jump = jump.max((at(&pieces, t, &mut out) - b).abs());
+            }
+            let end = pieces.next_event_s();
+            for k in 0..=10 {
+                let tk = t + (end - t) * k as f64 / 10.0;
+                let p = path(tk);
+                let want = field(0, p[0], p[1], tk)[0] + field(1, p[0], p[1], tk)[0];
+                worst = worst.max((at(&pieces, tk, &mut out) - want).abs());
+            }
+            before = Some(at(&pieces, end, &mut out));
+            t = end;
+        }
+        // Hermite in time for the fast wave (ω = 40 rad/s), plus k²δξ²/2 with
+        // δξ ≤ 0.65 m/s · 0.02 s (fast) and ≤ 0.65 · 0.32 s (slow), plus the
+        // gradient's straight line in time, off by (ωΔ)²/8 of k, times δξ;
+        // and what carrying the last end to the new reference leaves out at
+        // second order: k²δξ in the gradient and k²Uδξ in the rate (times
+        // Δ·4/27, the largest Hermite weight of a rate), and k²δξ²/2 again.
+        let (k, fast, slow) = (4.0, 0.65 * dt, 0.65 * 16.0 * dt);
+        let bound = (40.0 * dt).powi(4) / 384.0
+            + (0.5 * 16.0 * dt).powi(4) / 384.0
+            + (k * fast).powi(2)
+            + 0.5 * (0.05 * slow).powi(2)
+            + (40.0 * dt).powi(2) / 8.0 * k * fast
+            + k * k * fast * fast
+            + k * k * 10.0 * fast * dt * 4.0 / 27.0;
+        assert!(worst < bound, "worst {worst:e} against {bound:e}");
+        assert!(worst > 1e-3 * bound, "suspiciously exact: {worst:e}");
+        assert!(jump < 1e-12, "a jump of {jump:e} at a piece boundary");
+        let r = pieces.groups[0].end_s / (16.0 * dt);
+        assert!((r - r.round()).abs() < 1e-9, "coarse piece ends off its grid: {r}");
+    }
+
+    #[test]
+    fn rescale_is_a_change_of_variable() {
+        // One node: coefficient k of component c at 3k + c.
+        let p = [0.3, -1.2, 0.7, 2.1, 0.5, 0.25, -1.0, 2.0];
+        let mut all = [0.0; PIECE];
+        for (k, v) in p.iter().enumerate() {
+            all[3 * k] = *v;
+        }
+        all[2] = 1.0;
+        let d = [0.1, 0.1, 0.1, -0.2, -0.2, -0.2];
+        let mut q = [0.0; PIECE];
+        add_rescaled(&all, 0.25, 0.5, &d, 3, &mut q);
+        let comp = |v: &[f64; PIECE], c: usize| -> [f64; 8] { std::array::from_fn(|k| v[3 * k + c]) };
+        let at = |c: [f64; 8], s: f64, d: [f64; 2]| c[0] + s * (c[1] + s * (c[2] + s * c[3])) + (c[4] + s * c[5]) * d[0] + (c[6] + s * c[7]) * d[1];
+        for s in [0.0, 0.3, 1.0] {
+            // The same gust at the same place and time, from either reference.
+            let (here, there) = ([0.05, 0.07], [0.05 + d[0], 0.07 + d[3]]);
+            assert!((at(comp(&q, 0), s, here) - at(p, 0.25 + 0.5 * s, there)).abs() < 1e-15);
+        }
+        assert_eq!(comp(&q, 2), [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    }
+}
