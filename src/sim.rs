@@ -54,6 +54,12 @@ pub struct SimState {
     /// frozen field's travel (integrated, so a tunable change of the wind speed
     /// or onset mid-run does not shift the whole gust field).
     pub wind_run_m: f64,
+    /// Step the adaptive scheme tries next [s] (0: not yet chosen) and the
+    /// error of its last step, kept so that an advance goes on where the
+    /// last one ended instead of searching for the step again.
+    pub adaptive_step_s: f64,
+    /// See `adaptive_step_s`.
+    pub adaptive_error: f64,
     /// Winch payout inputs [m].
     pub payout_m: Vec<f64>,
     /// Tunable wind.
@@ -120,6 +126,8 @@ impl Simulator {
             t: 0.0,
             y: antenna.y0,
             gusts: GustPieces::default(),
+            adaptive_step_s: 0.0,
+            adaptive_error: 1.0,
             wind_run_m: 0.0,
             payout_m: vec![0.0; params.geometry.tethers],
             wind: params.wind.clone(),
@@ -244,16 +252,22 @@ impl Simulator {
         self.swap_gust_pieces();
         let result = self.advance_with_pieces(t_end);
         self.swap_gust_pieces();
+        (self.state.adaptive_step_s, self.state.adaptive_error) = match self.params.solver.method {
+            Method::Ros2 => (self.ros2.h, 1.0),
+            Method::Rk43 => (self.rk43.h, self.rk43.err_prev),
+            _ => (0.0, 1.0),
+        };
         result
     }
 
     /// [`advance_to`](Self::advance_to) with the gust pieces lent to the system.
     fn advance_with_pieces(&mut self, t_end: f64) -> Result<(), SimError> {
-        // The adaptive scheme starts every call afresh (new factorisation,
-        // first step from the interval), so a rollback re-steps bit for bit.
+        // The adaptive scheme starts every call from the state (a fresh
+        // factorisation, the step and error the state carries), so a rollback
+        // re-steps bit for bit.
         self.ros2.invalidate();
-        self.ros2.h = ROS2_MAX_STEP_S;
-        self.rk43.h = ROS2_MAX_STEP_S;
+        let h0 = if self.state.adaptive_step_s > 0.0 { self.state.adaptive_step_s } else { ROS2_MAX_STEP_S };
+        (self.ros2.h, self.rk43.h, self.rk43.err_prev) = (h0, h0, self.state.adaptive_error);
         self.system.reset_caches();
         let dt = self.params.solver.step_s;
         let eps = 1e-12 * t_end.abs().max(1.0);
@@ -365,6 +379,9 @@ impl Simulator {
         s.gusts.check(groups, self.system.n_free)?;
         if !s.t.is_finite() || s.y.iter().any(|v| !v.is_finite()) {
             return Err("the state holds non-finite values".into());
+        }
+        if !(s.adaptive_step_s.is_finite() && s.adaptive_step_s >= 0.0 && s.adaptive_error.is_finite() && s.adaptive_error > 0.0) {
+            return Err("the state's adaptive step is not a finite positive number".into());
         }
         s.wind.validate().map_err(|e| e.to_string())?;
         s.controller.validate().map_err(|e| e.to_string())?;

@@ -83,3 +83,21 @@ fn adaptive_schemes_roll_back_and_restep_bit_for_bit() {
         assert!(first.iter().zip(&sim.state().y).all(|(a, b)| a.to_bits() == b.to_bits()), "{method:?}");
     }
 }
+
+/// Regression: RK4(3)'s plain step control overshot the stability limit of
+/// the leash mode and had one step in five rejected over scenario A (and
+/// restarted from 50 ms at every advance); PI control with the step kept in
+/// the state holds it just below the limit.
+#[test]
+fn regression_rk43_is_rarely_rejected_at_its_stability_limit() {
+    let mut p = Params::scenario_a();
+    p.solver.method = Method::Rk43;
+    let mut sim = Simulator::new(p).expect("builds");
+    for k in 1..=200 {
+        sim.advance_to(k as f64 * 0.1).expect("runs");
+    }
+    let s = sim.solver_stats();
+    assert!(s.rejected * 20 < s.steps, "{s:?}");
+    // The steps are the stability limit's (~10 ms), not the accuracy's.
+    assert!(s.steps < 3000, "{s:?}");
+}

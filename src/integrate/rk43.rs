@@ -33,6 +33,10 @@ pub struct Rk43 {
     pub max_step: f64,
     /// Step the next interval starts with [s].
     pub h: f64,
+    /// Error norm of the last accepted step: the memory of the PI step
+    /// control, which keeps the step steady at the stability limit instead
+    /// of overshooting it and being rejected again and again.
+    pub err_prev: f64,
     /// Work done so far.
     pub stats: Rk43Stats,
     k: [Vec<f64>; 5],
@@ -42,7 +46,7 @@ pub struct Rk43 {
 impl Rk43 {
     /// Buffers for a state of length `dim`.
     pub fn new(dim: usize, atol: f64, first_step: f64, max_step: f64) -> Self {
-        Self { atol, max_step, h: first_step.min(max_step), stats: Rk43Stats::default(), k: std::array::from_fn(|_| vec![0.0; dim]), tmp: vec![0.0; dim] }
+        Self { atol, max_step, h: first_step.min(max_step), err_prev: 1.0, stats: Rk43Stats::default(), k: std::array::from_fn(|_| vec![0.0; dim]), tmp: vec![0.0; dim] }
     }
 
     /// Integrates `y` from `t0` to exactly `t1`; on failure (the step fell
@@ -54,6 +58,7 @@ impl Rk43 {
         // The system may have changed since the last call: a fresh first stage.
         sys.rhs(t, y, &mut self.k[0]);
         self.stats.evaluations += 1;
+        let mut rejected_last = false;
         while t1 - t > 1e-12 * t1.abs().max(1.0) {
             let left = t1 - t;
             let h_try = self.h.min(self.max_step);
@@ -82,17 +87,25 @@ impl Rk43 {
                 sum += e * e;
             }
             let err = (sum / n as f64).sqrt();
-            // Fourth-order step, third-order estimate: h ∝ err^(−1/4).
-            let raw = if err > 0.0 { 0.9 * err.powf(-0.25) } else { 4.0 };
             if err <= 1.0 && err.is_finite() {
                 y.copy_from_slice(&self.tmp);
                 std::mem::swap(k1, k5);
                 t += h;
                 self.stats.steps += 1;
-                self.h = (h * raw).min(2.0 * h_try).max(0.2 * h).min(self.max_step);
+                // PI control (Gustafsson) for a third-order estimate, k = 4:
+                // h·err^(−0.7/k)·err_prev^(0.4/k); no growth right after a rejection.
+                let err = err.max(1e-4);
+                let fac = 0.9 * err.powf(-0.7 / 4.0) * self.err_prev.powf(0.4 / 4.0);
+                let fac = fac.min(if rejected_last { 1.0 } else { 2.0 });
+                self.err_prev = err;
+                rejected_last = false;
+                // From a shortened landing step h·fac is still the estimate for the next.
+                self.h = (h * fac).min(2.0 * h_try).max(0.2 * h).min(self.max_step);
             } else {
                 self.stats.rejected += 1;
-                self.h = h * if err.is_finite() { raw.clamp(0.2, 0.8) } else { 0.25 };
+                rejected_last = true;
+                // Fourth-order step, third-order estimate: h ∝ err^(−1/4).
+                self.h = h * if err.is_finite() { (0.9 * err.powf(-0.25)).clamp(0.2, 0.8) } else { 0.25 };
                 if self.h < floor {
                     return Err(t);
                 }
