@@ -73,8 +73,10 @@ fn main() {
             max_payload_m = max_payload_m.max(d);
             for c in 1..8 {
                 identical &= r[c].to_bits() == q[c].to_bits();
-                // Relative to the column's scale, so that a coordinate passing through zero is fair.
-                let scale = reference.iter().map(|row| row[c].abs()).fold(0.0, f64::max).max(1e-300);
+                // Relative to the column's scale, so that a coordinate passing
+                // through zero is fair; at least 1 mm (or 1 mN), so that a
+                // coordinate that stays at zero (payload y in still air) is too.
+                let scale = reference.iter().map(|row| row[c].abs()).fold(0.0, f64::max).max(1e-3);
                 max_rel[c] = max_rel[c].max((r[c] - q[c]).abs() / scale);
             }
         }

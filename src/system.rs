@@ -50,8 +50,8 @@ pub struct System {
     pub n_free: usize,
     /// Lumped bodies per global node.
     pub bodies: Vec<NodeBody>,
-    /// Cables. Their node lists are read once, at construction (their lengths
-    /// and properties are read at every evaluation).
+    /// Cables. Their node lists and properties are read once, at
+    /// construction; their lengths at every evaluation.
     pub cables: Vec<Cable>,
     /// Winches (each drives one cable's length).
     pub winches: Vec<Winch>,
@@ -115,6 +115,11 @@ pub struct System {
     // chain of consecutive nodes (A = B of the previous, B = A + 1), in order.
     el_runs: Vec<(usize, usize, usize)>,
     elements: ElementBatch,
+    // Per element its share of its cable's length; per cable its first element
+    // and the mass per metre of cable length it lumps at every node [kg/m].
+    el_share: Vec<f64>,
+    cable_first_element: Vec<usize>,
+    cable_mass_per_m: Vec<Vec<f64>>,
     // Linearly implicit solves: the block pattern (None if the cables close a
     // loop), each element's axial stiffness block, each free node's mass.
     tree: Option<BlockTree>,
@@ -140,6 +145,24 @@ impl System {
         let n_elements = cables.iter().map(Cable::elements).sum();
         let el_nodes: Vec<(usize, usize)> = cables.iter().flat_map(|c| c.nodes.windows(2).map(|w| (w[0], w[1]))).collect();
         let tree = BlockTree::new(n_free, el_nodes.iter().copied().filter(|&(a, b)| a < n_free && b < n_free));
+        // The element properties do not change: set once. Half of each
+        // element's mass goes to either end, in proportion to the length.
+        let mut elements = ElementBatch::new(n_elements);
+        let (mut el_share, mut cable_first_element, mut cable_mass_per_m) = (Vec::new(), Vec::new(), Vec::new());
+        for c in &cables {
+            cable_first_element.push(el_share.len());
+            let mut per_m = vec![0.0; n];
+            for ((p, &share), w) in c.props.iter().zip(&c.share).zip(c.nodes.windows(2)) {
+                let e = el_share.len();
+                (elements.ea[e], elements.cv[e], elements.df[e]) = (p.ea_n, p.damping_n_s_m, p.drag_factor_kg_m2);
+                el_share.push(share);
+                let half = 0.5 * p.mass_per_length_kg_m * share;
+                per_m[w[0]] += half;
+                per_m[w[1]] += half;
+            }
+            cable_mass_per_m.push(per_m);
+        }
+        cable_first_element.push(el_share.len());
         Self {
             n_free,
             bodies,
@@ -178,7 +201,10 @@ impl System {
             jac_k: vec![[0.0; 9]; el_nodes.len()],
             el_runs: chain_runs(&el_nodes),
             el_nodes,
-            elements: ElementBatch::new(n_elements),
+            elements,
+            el_share,
+            cable_first_element,
+            cable_mass_per_m,
             tree,
             jac_mass: vec![0.0; n_free],
             jac_g: 0.0,
@@ -364,25 +390,21 @@ impl System {
     }
 
     /// The mass of every node (bodies plus half of each adjacent element, for
-    /// the current cable lengths; added mass not yet included) [kg], fused with
-    /// copying each element's length and properties into the batch: one pass
-    /// over the elements, the one place the lumping is written.
+    /// the current cable lengths; added mass not yet included) [kg], and each
+    /// element's unstretched length into the batch. The lumping per metre of
+    /// cable is made once, in `new`; here it is scaled by the lengths.
     fn element_props_and_masses(&mut self) {
         for (m, b) in self.mass.iter_mut().zip(&self.bodies) {
             *m = b.mass_kg;
         }
-        let el = &mut self.elements;
-        let ne = self.el_nodes.len();
-        let (lu, ea, cv, df) = (&mut el.lu[..ne], &mut el.ea[..ne], &mut el.cv[..ne], &mut el.df[..ne]);
-        let mut e = 0;
-        for c in &self.cables {
-            for ((p, &share), w) in c.props.iter().zip(&c.share).zip(c.nodes.windows(2)) {
-                let l = share * c.length_m;
-                (lu[e], ea[e], cv[e], df[e]) = (l, p.ea_n, p.damping_n_s_m, p.drag_factor_kg_m2);
-                let half = 0.5 * p.mass_per_length_kg_m * l;
-                self.mass[w[0]] += half;
-                self.mass[w[1]] += half;
-                e += 1;
+        let lu = &mut self.elements.lu;
+        for (ci, c) in self.cables.iter().enumerate() {
+            let (e0, e1, l) = (self.cable_first_element[ci], self.cable_first_element[ci + 1], c.length_m);
+            for (lu, share) in lu[e0..e1].iter_mut().zip(&self.el_share[e0..e1]) {
+                *lu = share * l;
+            }
+            for (m, per_m) in self.mass.iter_mut().zip(&self.cable_mass_per_m[ci]) {
+                *m += per_m * l;
             }
         }
     }
