@@ -272,6 +272,7 @@ impl Simulator {
         let dt = self.params.solver.step_s;
         let eps = 1e-12 * t_end.abs().max(1.0);
         let mut t = self.state.t;
+        let mut last_active = None;
         while t_end - t > eps {
             // Events (wind onset, ends of the gust pieces) fall on step
             // boundaries, so no step straddles a kink in the forcing,
@@ -294,10 +295,16 @@ impl Simulator {
                 stop = stop.min(self.system.gust_pieces.next_event_s());
             }
             let h = if stop - t < dt * (1.0 + 1e-9) { stop - t } else { dt };
+            // Across the end of a gust piece the forcing is continuous (the
+            // next piece starts where the last ended, at the node), so RK4(3)
+            // goes on with its last derivative; the onset is a jump, and each
+            // advance starts afresh (inputs may have changed).
+            let continuing = last_active == Some(self.system.wind_active);
+            last_active = Some(self.system.wind_active);
             self.y_good.copy_from_slice(&self.state.y);
             let adaptive = match self.params.solver.method {
                 Method::Ros2 => Some(self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y).is_ok()),
-                Method::Rk43 => Some(self.rk43.integrate(&mut self.system, t, stop, &mut self.state.y).is_ok()),
+                Method::Rk43 => Some(self.rk43.integrate_from(&mut self.system, t, stop, &mut self.state.y, continuing).is_ok()),
                 _ => None,
             };
             let h = match adaptive {

@@ -51,13 +51,24 @@ impl Rk43 {
 
     /// Integrates `y` from `t0` to exactly `t1`; on failure (the step fell
     /// below its floor) `y` is the last accepted state and its time is returned.
+    /// The first stage is evaluated afresh, since the system may have changed
+    /// since the last call.
     pub fn integrate<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
+        self.integrate_from(sys, t0, t1, y, false)
+    }
+
+    /// [`integrate`](Self::integrate), going on from the last call's final
+    /// derivative when `continuing`: for a caller whose last call ended at
+    /// `t0` with this `y` and whose system's right-hand side is continuous
+    /// there (first same as last across the call).
+    pub fn integrate_from<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64], continuing: bool) -> Result<(), f64> {
         let n = y.len();
         let mut t = t0;
         let floor = 1e-10 * (t1 - t0).abs().max(1e-3);
-        // The system may have changed since the last call: a fresh first stage.
-        sys.rhs(t, y, &mut self.k[0]);
-        self.stats.evaluations += 1;
+        if !continuing {
+            sys.rhs(t, y, &mut self.k[0]);
+            self.stats.evaluations += 1;
+        }
         let mut rejected_last = false;
         while t1 - t > 1e-12 * t1.abs().max(1.0) {
             let left = t1 - t;
