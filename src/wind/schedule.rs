@@ -8,7 +8,7 @@
 //! gradients, interpolated linearly. Nothing is extrapolated.
 //!
 //! Long waves change slowly, so their bands are sampled on coarser grids
-//! (power-of-two multiples of the finest, see
+//! (4, 16 and 64 times the finest, see
 //! [`BandGroup`](super::turbulence::BandGroup)). The grids nest, and each
 //! group keeps the sum of itself and of every coarser group over its own
 //! piece, so the right-hand side evaluates one small polynomial per node and
@@ -188,14 +188,16 @@ fn shifts(new: &[f64], old: &[f64], n: usize, d: &mut [f64]) {
     }
 }
 
-/// The pieces' evaluation at σ = `s` (see [`GustPieces::eval`]). Its own
-/// function, so that its slices are known not to overlap and the loop
-/// vectorises; one build per instruction-set level.
+/// The pieces' evaluation at σ = `s` (see [`GustPieces::eval`]) into `u`,
+/// `v`, `w`. Its own function with every slice a parameter of its own, so
+/// that the compiler knows they do not overlap and vectorises the loops; one
+/// build per instruction-set level.
 #[inline(always)]
-fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], out: [&mut [f64]; 3]) {
+#[allow(clippy::too_many_arguments)]
+fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], u: &mut [f64], v: &mut [f64], w: &mut [f64]) {
     let n = xi.len();
     let (rx, rh, h) = (&reference[..n], &reference[n..2 * n], &h[..n]);
-    for (c, o) in out.into_iter().enumerate() {
+    for (c, o) in [u, v, w].into_iter().enumerate() {
         let k = |k: usize| &sum[(3 * k + c) * n..][..n];
         let (c0, c1, c2, c3, x0, x1, h0, h1) = (k(0), k(1), k(2), k(3), k(4), k(5), k(6), k(7));
         let o = &mut o[..n];
@@ -206,24 +208,22 @@ fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: 
     }
 }
 
-#[inline(never)]
-fn eval_baseline(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], out: [&mut [f64]; 3]) {
-    eval_kernel::<Plain>(s, sum, reference, xi, h, out);
+macro_rules! eval_build {
+    ($(#[$attr:meta])* $name:ident, $arith:ty) => {
+        $(#[$attr])*
+        #[inline(never)]
+        #[allow(clippy::too_many_arguments)]
+        fn $name(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], u: &mut [f64], v: &mut [f64], w: &mut [f64]) {
+            eval_kernel::<$arith>(s, sum, reference, xi, h, u, v, w);
+        }
+    };
 }
 
+eval_build!(eval_baseline, Plain);
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[inline(never)]
-unsafe fn eval_avx2_fma(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], out: [&mut [f64]; 3]) {
-    eval_kernel::<Fused>(s, sum, reference, xi, h, out);
-}
-
+eval_build!(#[target_feature(enable = "avx2,fma")] eval_avx2_fma, Fused);
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx2,fma")]
-#[inline(never)]
-unsafe fn eval_avx512(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], out: [&mut [f64]; 3]) {
-    eval_kernel::<Fused>(s, sum, reference, xi, h, out);
-}
+eval_build!(#[target_feature(enable = "avx512f,avx2,fma")] eval_avx512, Fused);
 
 /// First point of the grid of spacing `dt_s` after `t` (from `t + eps`, so a
 /// time a hair before a grid point does not schedule a sliver piece).
@@ -317,9 +317,11 @@ impl GustPieces {
     pub fn eval(&self, simd: Simd, t: f64, xi: &[f64], h: &[f64], out: &mut [Vec<f64>; 3]) {
         let n = xi.len();
         let [o0, o1, o2] = out;
-        let out = [&mut o0[..n], &mut o1[..n], &mut o2[..n]];
+        let (u, v, w) = (&mut o0[..n], &mut o1[..n], &mut o2[..n]);
         let Some(p) = self.groups.last() else {
-            out.into_iter().for_each(|o| o.fill(0.0));
+            for o in [u, v, w] {
+                o.fill(0.0);
+            }
             return;
         };
         let s = (t - p.start_s) / (p.end_s - p.start_s);
@@ -327,11 +329,11 @@ impl GustPieces {
         match simd {
             // SAFETY: the caller passes a level the CPU supports.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { eval_avx512(s, sum, r, xi, h, out) },
+            Simd::Avx512 => unsafe { eval_avx512(s, sum, r, xi, h, u, v, w) },
             // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2Fma => unsafe { eval_avx2_fma(s, sum, r, xi, h, out) },
-            _ => eval_baseline(s, sum, r, xi, h, out),
+            Simd::Avx2Fma => unsafe { eval_avx2_fma(s, sum, r, xi, h, u, v, w) },
+            _ => eval_baseline(s, sum, r, xi, h, u, v, w),
         }
     }
 

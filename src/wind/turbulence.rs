@@ -108,7 +108,7 @@ pub struct GustField {
 pub struct BandGroup {
     /// Its vectors of 4 bands (indices into the chunk layout).
     pub chunks: std::ops::Range<usize>,
-    /// Sampling interval as a multiple of the finest one: a power of 2 such
+    /// Sampling interval as a multiple of the finest one: a power of 4 such
     /// that the group's highest wave number times it is at most the field's
     /// highest, so every band turns by at most as much phase per interval
     /// as the shortest wave does over the finest one.
@@ -133,7 +133,7 @@ fn band_groups() -> Vec<BandGroup> {
     let mut start = 0;
     // Coarsest first: a band goes to the largest multiple it allows, rounded
     // down to a whole vector (a finer grid than needed is always safe).
-    for multiple in [64u32, 32, 16, 8, 4, 2] {
+    for multiple in [64u32, 16, 4] {
         let fits = edges.iter().take_while(|&&e| e * multiple as f64 <= top).count();
         let end = ((fits + OFFSET) / 4).max(start);
         if end > start {
