@@ -75,28 +75,38 @@ impl Rk43 {
             let h_try = self.h.min(self.max_step);
             let h = if left <= 1.05 * h_try { left } else if left < 2.0 * h_try { 0.5 * left } else { h_try };
             let [k1, k2, k3, k4, k5] = &mut self.k;
-            for i in 0..n {
-                self.tmp[i] = y[i] + 0.5 * h * k1[i];
-            }
+            // Zipped slices, so that the stage sums vectorise without bounds checks.
+            let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
+                for ((t, y), k) in tmp.iter_mut().zip(&*y).zip(k) {
+                    *t = y + c * k;
+                }
+            };
+            stage(&mut self.tmp, k1, 0.5 * h);
             sys.rhs(t + 0.5 * h, &self.tmp, k2);
-            for i in 0..n {
-                self.tmp[i] = y[i] + 0.5 * h * k2[i];
-            }
+            stage(&mut self.tmp, k2, 0.5 * h);
             sys.rhs(t + 0.5 * h, &self.tmp, k3);
-            for i in 0..n {
-                self.tmp[i] = y[i] + h * k3[i];
-            }
+            stage(&mut self.tmp, k3, h);
             sys.rhs(t + h, &self.tmp, k4);
-            for i in 0..n {
-                self.tmp[i] = y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+            for ((((t, y), k1), (k2, k3)), k4) in self.tmp.iter_mut().zip(&*y).zip(&*k1).zip(k2.iter().zip(&*k3)).zip(&*k4) {
+                *t = y + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);
             }
             sys.rhs(t + h, &self.tmp, k5);
             self.stats.evaluations += 4;
-            let mut sum = 0.0;
-            for i in 0..n {
-                let e = h / 6.0 * (k4[i] - k5[i]) / self.atol;
-                sum += e * e;
+            // Four partial sums of squares, so that the norm vectorises too.
+            let scale = h / 6.0 / self.atol;
+            let mut acc = [0.0; 4];
+            let (a4, b4) = (k4.as_chunks::<4>(), k5.as_chunks::<4>());
+            for (a, b) in a4.0.iter().zip(b4.0) {
+                for j in 0..4 {
+                    let e = scale * (a[j] - b[j]);
+                    acc[j] += e * e;
+                }
             }
+            for (a, b) in a4.1.iter().zip(b4.1) {
+                let e = scale * (a - b);
+                acc[0] += e * e;
+            }
+            let sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
             let err = (sum / n as f64).sqrt();
             if err <= 1.0 && err.is_finite() {
                 y.copy_from_slice(&self.tmp);

@@ -121,23 +121,36 @@ impl Ros2 {
             // step's W with J scaled by h_f/h, which a W-method allows.
             sys.rhs(t, y, &mut self.k1);
             sys.solve_shifted(&mut self.k1);
-            for i in 0..n {
-                self.tmp[i] = y[i] + h * self.k1[i];
+            // Zipped slices, so that these loops vectorise without bounds checks.
+            for ((t, y), k1) in self.tmp.iter_mut().zip(&*y).zip(&self.k1) {
+                *t = y + h * k1;
             }
             sys.rhs(t + h, &self.tmp, &mut self.k2);
-            for i in 0..n {
-                self.k2[i] -= 2.0 * self.k1[i];
+            for (k2, k1) in self.k2.iter_mut().zip(&self.k1) {
+                *k2 -= 2.0 * k1;
             }
             sys.solve_shifted(&mut self.k2);
             self.stats.evaluations += 2;
-            let mut sum = 0.0;
-            for i in 0..n {
-                let ynew = y[i] + h * (1.5 * self.k1[i] + 0.5 * self.k2[i]);
-                let err = 0.5 * h * (self.k1[i] + self.k2[i]);
-                let sc = self.atol + self.rtol * y[i].abs().max(ynew.abs());
-                sum += (err / sc) * (err / sc);
-                self.tmp[i] = ynew;
+            // Four partial sums of the scaled squares, so that the norm vectorises too.
+            let (atol, rtol) = (self.atol, self.rtol);
+            let scaled = |t: &mut f64, y: f64, k1: f64, k2: f64| {
+                let ynew = y + h * (1.5 * k1 + 0.5 * k2);
+                let err = 0.5 * h * (k1 + k2);
+                let sc = atol + rtol * y.abs().max(ynew.abs());
+                *t = ynew;
+                (err / sc) * (err / sc)
+            };
+            let mut acc = [0.0; 4];
+            let (t4, y4, a4, b4) = (self.tmp.as_chunks_mut::<4>(), y.as_chunks::<4>(), self.k1.as_chunks::<4>(), self.k2.as_chunks::<4>());
+            for (((t, y), a), b) in t4.0.iter_mut().zip(y4.0).zip(a4.0).zip(b4.0) {
+                for j in 0..4 {
+                    acc[j] += scaled(&mut t[j], y[j], a[j], b[j]);
+                }
             }
+            for (((t, y), a), b) in t4.1.iter_mut().zip(y4.1).zip(a4.1).zip(b4.1) {
+                acc[0] += scaled(t, *y, *a, *b);
+            }
+            let sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
             let err = (sum / n as f64).sqrt();
             // Second-order step, first-order estimate: h ∝ err^(−1/2). From a
             // shortened landing step h·raw is still the estimate for the next.
