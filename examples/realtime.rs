@@ -3,6 +3,11 @@
 //! importer: `advance_to` every 10 ms and the outputs read after each step.
 //!
 //!   cargo run --release --example realtime
+//!
+//! `--only N [--tolerance X] [--seconds S] [--comm H]` runs scenario A once with
+//! `solver.method = N` and prints nothing but the payload: for counting the
+//! work, free of the machine's noise, with
+//! `valgrind --tool=callgrind target/release/examples/realtime --only N`.
 
 use std::time::Instant;
 use tethered_aerostat::params::Method;
@@ -34,6 +39,24 @@ fn run(p: Params) -> (f64, f64) {
 }
 
 fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
+    if let Some(m) = arg("--only") {
+        let mut p = Params::scenario_a();
+        p.solver.method = Method::from_code(m.parse().expect("--only N"));
+        if let Some(t) = arg("--tolerance") {
+            p.solver.tolerance = t.parse().expect("--tolerance X");
+        }
+        let seconds: f64 = arg("--seconds").map_or(T_END, |s| s.parse().expect("--seconds S"));
+        let comm: f64 = arg("--comm").map_or(COMM_STEP, |s| s.parse().expect("--comm H"));
+        let mut sim = Simulator::new(p).expect("scenario builds");
+        for k in 1..=(seconds / comm).round() as usize {
+            sim.advance_to(k as f64 * comm).expect("no divergence");
+            std::hint::black_box(sim.outputs());
+        }
+        println!("payload at {seconds} s: {:?}", sim.outputs().payload_m);
+        return;
+    }
     println!("scenario A, {T_END} s, communication step {} ms, one thread", COMM_STEP * 1e3);
     println!("{:<28} {:>11} {:>14} {:>8} {:>13}", "integrator", "turbulence", "ms wall/sim s", "RTF", "ms CPU/sim s");
     for method in Method::ALL {

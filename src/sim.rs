@@ -183,6 +183,12 @@ impl Simulator {
         self.state.gusts.at_node(i, self.state.t, r.x * dx + r.y * dy, r.z)
     }
 
+    /// Caps the instruction-set level of the hot loops (for comparing the
+    /// paths; the default is the best the CPU has).
+    pub fn set_simd(&mut self, simd: crate::fastmath::Simd) {
+        self.system.simd = simd;
+    }
+
     /// Evaluates the gust sums at every right-hand-side evaluation instead of
     /// following the cubic pieces: the continuous field, several times slower;
     /// for studies of the pieces' accuracy, not a model option.
