@@ -531,7 +531,8 @@ impl System {
             for i in 0..n {
                 let (u, gh) = (u[i], [gu[i], gv[i], gw[i]]);
                 // Along-wind (1 + u'), cross-wind v' and vertical w', times the local mean speed.
-                let air = if u > 0.0 { [(dx * (1.0 + gh[0]) + -dyw * gh[1]) * u, (dyw * (1.0 + gh[0]) + dx * gh[1]) * u, gh[2] * u] } else { [0.0; 3] };
+                // No branch: u is 0 below ground and in calm air, and the gusts are finite.
+                let air = [(dx * (1.0 + gh[0]) + -dyw * gh[1]) * u, (dyw * (1.0 + gh[0]) + dx * gh[1]) * u, gh[2] * u];
                 wx[i] = air[0] - vx[i];
                 wy[i] = air[1] - vy[i];
                 wz[i] = air[2] - vz[i];
