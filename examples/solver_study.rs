@@ -144,7 +144,8 @@ fn gusts(dir: &std::path::Path, quick: bool) {
     println!("continuous gusts, RK4 1 ms: {:7.3} ms/s", cpu_exact / t_end * 1e3);
     writeln!(f, "RK4,0,{},0", cpu_exact / t_end * 1e3).unwrap();
     for method in [Method::Rk4, Method::Ros2, Method::Rk43] {
-        for dt in [5e-3, 1e-2, 2e-2, 3e-2, 5e-2, 1e-1] {
+        // (Longer intervals are shortened to 32 ms at 10 m/s: see Turbulence.)
+        for dt in [5e-3, 1e-2, 2e-2, 3e-2] {
             let mut q = p.clone();
             q.solver.method = method;
             q.turbulence.sample_interval_s = dt;
