@@ -389,7 +389,7 @@ impl Simulator {
             return Err("the state belongs to a model of another size".into());
         }
         let groups = self.system.gusts.as_ref().map_or(0, |g| g.groups().len());
-        s.gusts.check(groups, self.system.n_free)?;
+        s.gusts.check(groups, self.system.n_free, s.t)?;
         if !s.t.is_finite() || s.y.iter().any(|v| !v.is_finite()) {
             return Err("the state holds non-finite values".into());
         }

@@ -30,6 +30,11 @@ use nalgebra::Vector3;
 /// that wave's amplitude.
 pub const GUST_TURN_RAD: f64 = 1.5;
 
+/// Largest phase [rad] by which the shortest gust wave may move past a node
+/// over one of the finest pieces (the node's displacement from the piece's
+/// reference is carried to first order: the neglected term is ~2 % of it).
+pub const GUST_SHIFT_RAD: f64 = 0.2;
+
 /// Lumped properties of a node beyond the cable mass it receives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NodeBody {
@@ -280,7 +285,6 @@ impl System {
         let Some(field) = self.gusts.take() else { return };
         let (mut pieces, mut scratch) = (std::mem::take(&mut self.gust_pieces), std::mem::take(&mut self.gust_scratch));
         let nf = self.n_free;
-        let finest = self.finest_gust_interval_s(&field);
         let first = pieces.first_due(t, eps, field.groups().len(), nf);
         if first < field.groups().len() {
             // The nodes' positions now are the new pieces' references.
@@ -292,6 +296,7 @@ impl System {
             let ug = self.gradient_speed();
             mean::speeds_with::<A>(&self.wind, ug, &self.gust_z[..nf], &mut self.gust_u[..nf]);
             let run = self.wind_run_m + ug * (t - self.wind_run_t_s);
+            let finest = self.finest_gust_interval_s(&field, y, run);
             for (g, group) in field.groups().iter().enumerate().skip(first) {
                 let (end, continues) = pieces.open(g, t, finest * group.multiple as f64, eps, &self.gust_ref, &mut scratch);
                 if !continues {
@@ -304,16 +309,36 @@ impl System {
         (self.gust_pieces, self.gust_scratch, self.gusts) = (pieces, scratch, Some(field));
     }
 
-    /// The finest pieces' interval [s]: `gust_interval_s`, shortened to
-    /// whole milliseconds so that the shortest wave turns by at most
-    /// `GUST_TURN_RAD` per piece in the gradient wind (the wind speed is fixed
-    /// while pieces last: changing it starts them afresh).
-    pub fn finest_gust_interval_s(&self, field: &GustField) -> f64 {
+    /// The finest pieces' interval [s] for state `y` when the gradient wind
+    /// has run `run_m` (`gust_u` holding the mean speeds at the nodes):
+    /// `gust_interval_s`, shortened to whole milliseconds so that over one
+    /// piece the shortest wave turns by at most `GUST_TURN_RAD` in the
+    /// gradient wind, and moves by at most `GUST_SHIFT_RAD` past a node. The
+    /// second bound matters in long runs: the travel U(h)/U_g·run shears the
+    /// frozen field, so that a node moving up or down sweeps through it at
+    /// (dr/dh)·run·ḣ, which grows with the run (after an hour at 10 m/s, 100
+    /// m of travel per metre of height at a 43 m node), and the pieces carry
+    /// a node's displacement to first order only. (Coarser groups have longer
+    /// pieces but proportionally longer waves: the same bound holds for them.)
+    fn finest_gust_interval_s(&self, field: &GustField, y: &[f64], run_m: f64) -> f64 {
         let ug = self.gradient_speed();
         if ug <= 0.0 {
             return self.gust_interval_s;
         }
-        let limit = GUST_TURN_RAD / (field.max_wave_number() * ug);
+        let omega = field.max_wave_number();
+        let [dx, dy] = mean::direction(&self.wind);
+        let (nf, np) = (self.n_free, 3 * self.n_free);
+        let (hg, alpha) = (self.wind.gradient_height_m, self.wind.exponent);
+        let mut sweep: f64 = 0.0;
+        for i in 0..nf {
+            let (h, u) = (y[3 * i + 2], self.gust_u[i]);
+            if u > 0.0 {
+                let v = [y[np + 3 * i], y[np + 3 * i + 1], y[np + 3 * i + 2]];
+                let dr_dh = if h < hg { alpha * u / ug / h.max(1.0) } else { 0.0 };
+                sweep = sweep.max((v[0] * dx + v[1] * dy - dr_dh * run_m * v[2]).abs());
+            }
+        }
+        let limit = (GUST_TURN_RAD / (omega * ug)).min(GUST_SHIFT_RAD / (omega * sweep));
         self.gust_interval_s.min((limit * 1e3).floor().max(1.0) * 1e-3)
     }
 

@@ -172,7 +172,7 @@ fn gust_pieces_shorten_in_a_strong_wind() {
     sim.advance_to(6.0).unwrap();
     let finest = sim.state().gusts.groups.last().expect("gusts on after the onset");
     let limit = 1.5 / (GustField::new(1, H_G).max_wave_number() * 25.0);
-    assert!(finest.end_s - finest.start_s <= limit + 1e-12 && finest.end_s - finest.start_s > 0.5 * limit, "{finest:?}");
+    assert!(finest.end_s - finest.start_s <= limit + 1e-12, "a piece of {} s, longer than {limit} s", finest.end_s - finest.start_s);
     let gap = pieces_against_continuous(p.clone(), 8.0);
     let mut calm = p.clone();
     calm.turbulence.enabled = false;
@@ -221,5 +221,47 @@ fn a_state_with_broken_gust_pieces_is_refused() {
     let mut backwards = good.clone();
     backwards.gusts.groups[1].end_s = backwards.gusts.groups[1].start_s;
     assert!(sim.restore(&backwards).is_err());
+    // Pieces of another time (a state edited by hand, or spliced).
+    let mut stale = good.clone();
+    stale.t += 10.0;
+    assert!(sim.restore(&stale).is_err());
+    let mut loose = good.clone();
+    let last = loose.gusts.groups.len() - 1;
+    loose.gusts.groups[last].end_s = loose.gusts.groups[0].end_s + 1.0;
+    assert!(sim.restore(&loose).is_err(), "a finer piece reaching past its coarser one");
     assert!(sim.restore(&good).is_ok());
+}
+
+/// Regression (review): the travel U(h)/U_g·run shears the frozen field
+/// without bound, so after an hour of wind a node moving up by a centimetre
+/// sweeps through metres of it, and pieces carrying the displacement to first
+/// order drifted from the field (4.6 mm on the payload, 44 N on a winch over
+/// 20 s at 36 km of run). The pieces now shorten with the sweep.
+#[test]
+fn regression_gust_pieces_follow_the_field_after_an_hour_of_wind() {
+    use tethered_aerostat::{Params, Simulator};
+    let mut pieces = Simulator::new(Params::scenario_a()).unwrap();
+    pieces.advance_to(10.0).unwrap();
+    // An hour at 10 m/s: the same state, the wind having run 36 km.
+    let mut s = pieces.state().clone();
+    s.wind_run_m = 36_000.0;
+    s.gusts.clear();
+    pieces.restore(&s).unwrap();
+    let mut exact = pieces.clone();
+    exact.set_exact_gusts(true);
+    let (mut payload, mut tension, mut swing) = (0.0f64, 0.0f64, (f64::INFINITY, f64::NEG_INFINITY));
+    for k in 1..=100 {
+        let t = 10.0 + k as f64 * 0.1;
+        pieces.advance_to(t).unwrap();
+        exact.advance_to(t).unwrap();
+        let (a, b) = (pieces.outputs(), exact.outputs());
+        payload = payload.max((a.payload_m - b.payload_m).norm());
+        tension = tension.max((a.winch_tension_n[0] - b.winch_tension_n[0]).abs());
+        swing = (swing.0.min(b.winch_tension_n[0]), swing.1.max(b.winch_tension_n[0]));
+    }
+    let swing = swing.1 - swing.0;
+    // Measured: 1.3e-5 m and 0.08 N of a 1.2 kN swing (3.2e-3 m and 35 N
+    // with pieces that ignore the sweep).
+    assert!(payload < 3e-4, "payload {payload:e} m from the continuous field");
+    assert!(tension < 0.002 * swing, "winch tension {tension} N from the continuous field (swing {swing} N)");
 }

@@ -225,12 +225,6 @@ eval_build!(#[target_feature(enable = "avx2,fma")] eval_avx2_fma, Fused);
 #[cfg(target_arch = "x86_64")]
 eval_build!(#[target_feature(enable = "avx512f,avx2,fma")] eval_avx512, Fused);
 
-/// First point of the grid of spacing `dt_s` after `t` (from `t + eps`, so a
-/// time a hair before a grid point does not schedule a sliver piece).
-pub fn next_grid_point(t: f64, dt_s: f64, eps: f64) -> f64 {
-    (((t + eps) / dt_s + 1e-9).floor() + 1.0) * dt_s
-}
-
 impl GustPieces {
     /// Whether pieces are in place.
     pub fn is_active(&self) -> bool {
@@ -267,8 +261,9 @@ impl GustPieces {
     }
 
     /// Starts group `g`'s next piece at `t` from nodes at `reference` (all ξ,
-    /// then all h), ending on its grid of spacing `interval_s`; returns the
-    /// end [s]. If the piece continues the last one (it ended at `t`),
+    /// then all h), `interval_s` long but ending no later than the next
+    /// coarser group's piece (so the pieces nest whatever the intervals);
+    /// returns the end [s]. If the piece continues the last one (it ended at `t`),
     /// `scratch.start` receives the last end samples carried to the new
     /// references and `true` is returned; otherwise the caller samples the
     /// start itself. Then write the end samples into `groups[g].end` and call
@@ -288,9 +283,11 @@ impl GustPieces {
                 }
             }
         }
+        let coarser_end = if g > 0 { self.groups[g - 1].end_s } else { f64::INFINITY };
+        let p = &mut self.groups[g];
         p.reference.copy_from_slice(&reference[..2 * n]);
         p.start_s = t;
-        p.end_s = next_grid_point(t, interval_s, eps);
+        p.end_s = (t + interval_s).min(coarser_end);
         (p.end_s, continues)
     }
 
@@ -313,7 +310,7 @@ impl GustPieces {
 
     /// Gust over U at time `t` of every node at `xi` along the wind and
     /// height `h` [m] into `out[c]` per component (zero without pieces), in
-    /// the arithmetic of `simd` (a level the CPU runs).
+    /// the arithmetic of `simd` (lowered to what the CPU runs).
     pub fn eval(&self, simd: Simd, t: f64, xi: &[f64], h: &[f64], out: &mut [Vec<f64>; 3]) {
         let n = xi.len();
         let [o0, o1, o2] = out;
@@ -326,8 +323,8 @@ impl GustPieces {
         };
         let s = (t - p.start_s) / (p.end_s - p.start_s);
         let (r, sum) = (&p.reference[..2 * n], &p.sum[..PIECE * n]);
-        match simd {
-            // SAFETY: the caller passes a level the CPU supports.
+        match simd.usable() {
+            // SAFETY: `usable` keeps only levels the CPU supports.
             #[cfg(target_arch = "x86_64")]
             Simd::Avx512 => unsafe { eval_avx512(s, sum, r, xi, h, u, v, w) },
             // SAFETY: as above.
@@ -348,23 +345,27 @@ impl GustPieces {
         [out[0][0], out[1][0], out[2][0]]
     }
 
-    /// Checks a restored set of pieces: none, or one per group with `nodes`
-    /// finite entries and increasing times.
-    pub fn check(&self, groups: usize, nodes: usize) -> Result<(), String> {
+    /// Checks a restored set of pieces for time `t`: none, or one per group
+    /// with `nodes` finite entries, each containing `t`, each inside the next
+    /// coarser one (what the renewals rely on).
+    pub fn check(&self, groups: usize, nodes: usize, t: f64) -> Result<(), String> {
         if self.groups.is_empty() {
             return Ok(());
         }
-        let ok = self.groups.len() == groups
+        let eps = 1e-9 * t.abs().max(1.0);
+        let fits = self.groups.len() == groups
             && self.groups.iter().all(|p| {
                 p.end.len() == SAMPLE * nodes
                     && p.sum.len() == PIECE * nodes
                     && p.reference.len() == 2 * nodes
-                    && p.start_s.is_finite()
-                    && p.end_s.is_finite()
-                    && p.end_s > p.start_s
                     && p.reference.iter().chain(&p.sum).chain(&p.end).all(|v| v.is_finite())
             });
-        if ok { Ok(()) } else { Err("the state's gust pieces do not fit this model".into()) }
+        if !fits {
+            return Err("the state's gust pieces do not fit this model".into());
+        }
+        let timed = self.groups.iter().all(|p| p.start_s.is_finite() && p.end_s.is_finite() && p.start_s - eps <= t && t <= p.end_s + eps && p.end_s > p.start_s)
+            && self.groups.windows(2).all(|w| w[1].start_s >= w[0].start_s - eps && w[1].end_s <= w[0].end_s + eps);
+        if timed { Ok(()) } else { Err(format!("the state's gust pieces do not cover its time t = {t} s, or do not nest")) }
     }
 }
 
@@ -406,7 +407,7 @@ mod tests {
 
     /// The pieces follow the field along the moving node to the Hermite
     /// error (ωΔ)⁴/384 plus the second-order displacement terms, stay
-    /// continuous across the ends of pieces, and end coarse pieces on their grid.
+    /// continuous across the ends of pieces, and nest.
     #[test]
     fn pieces_follow_a_two_rate_field_along_a_moving_node() {
         let groups = [BandGroup { chunks: 0..1, multiple: 16 }, BandGroup { chunks: 1..2, multiple: 1 }];
@@ -452,8 +453,9 @@ mod tests {
         assert!(worst < bound, "worst {worst:e} against {bound:e}");
         assert!(worst > 1e-3 * bound, "suspiciously exact: {worst:e}");
         assert!(jump < 1e-12, "a jump of {jump:e} at a piece boundary");
-        let r = pieces.groups[0].end_s / (16.0 * dt);
-        assert!((r - r.round()).abs() < 1e-9, "coarse piece ends off its grid: {r}");
+        let (coarse, fine) = (&pieces.groups[0], &pieces.groups[1]);
+        assert!((coarse.end_s - coarse.start_s - 16.0 * dt).abs() < 1e-12, "{coarse:?}");
+        assert!(fine.end_s <= coarse.end_s && fine.start_s >= coarse.start_s, "the pieces do not nest");
     }
 
     #[test]
