@@ -41,7 +41,7 @@ impl std::error::Error for SimError {}
 
 /// Everything that changes during a run: enough to roll back and re-step bit
 /// for bit, and small enough to copy at every communication step.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct SimState {
     /// Simulation time [s].
     pub t: f64,
@@ -66,6 +66,25 @@ pub struct SimState {
     pub wind: Wind,
     /// Tunable controller.
     pub controller: Controller,
+}
+
+impl Clone for SimState {
+    fn clone(&self) -> Self {
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, wind, controller } = self;
+        Self { t: *t, y: y.clone(), gusts: gusts.clone(), wind_run_m: *wind_run_m, adaptive_step_s: *adaptive_step_s, adaptive_error: *adaptive_error, payout_m: payout_m.clone(), wind: wind.clone(), controller: controller.clone() }
+    }
+    /// Field by field, reusing the buffers: rollbacks (`restore`, `reset`)
+    /// copy a state at every step in some importers. (The destructuring
+    /// makes a new field a compile error here, not a field left behind.)
+    fn clone_from(&mut self, s: &Self) {
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, wind, controller } = s;
+        (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error);
+        self.y.clone_from(y);
+        self.gusts.clone_from(gusts);
+        self.payout_m.clone_from(payout_m);
+        self.wind.clone_from(wind);
+        self.controller.clone_from(controller);
+    }
 }
 
 /// The quantities a user reads after a step.

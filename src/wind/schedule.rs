@@ -59,14 +59,17 @@ impl GroupPiece {
 
 impl Clone for GroupPiece {
     fn clone(&self) -> Self {
-        Self { start_s: self.start_s, end_s: self.end_s, reference: self.reference.clone(), end: self.end.clone(), sum: self.sum.clone() }
+        let Self { start_s, end_s, reference, end, sum } = self;
+        Self { start_s: *start_s, end_s: *end_s, reference: reference.clone(), end: end.clone(), sum: sum.clone() }
     }
-    /// In place, without allocating when the sizes agree.
+    /// In place, without allocating when the sizes agree (the destructuring
+    /// makes a new field a compile error here, not a field left behind).
     fn clone_from(&mut self, src: &Self) {
-        (self.start_s, self.end_s) = (src.start_s, src.end_s);
-        self.reference.clone_from(&src.reference);
-        self.end.clone_from(&src.end);
-        self.sum.clone_from(&src.sum);
+        let Self { start_s, end_s, reference, end, sum } = src;
+        (self.start_s, self.end_s) = (*start_s, *end_s);
+        self.reference.clone_from(reference);
+        self.end.clone_from(end);
+        self.sum.clone_from(sum);
     }
 }
 
