@@ -1,8 +1,8 @@
 //! Cost of one right-hand-side evaluation, of one RK4 step, and of one 10 ms
 //! communication interval (`Simulator::advance_to`) for the default system
 //! (3 × 10 tether elements, 2 leash elements, turbulence and control on) and
-//! for 20, 40, 80, 160 elements per tether; plus the cost of one gust
-//! re-sample. The wind is on (t = 10 s, after the 5 s onset) so every drag term
+//! for 20, 40, 80, 160 elements per tether; plus the cost of renewing the
+//! finest gust pieces, and of starting all of them. The wind is on (t = 10 s, after the 5 s onset) so every drag term
 //! is live.
 //!
 //!   cargo bench --bench rhs

@@ -329,7 +329,7 @@ impl Default for Turbulence {
 impl Turbulence {
     fn validate(&self) -> Result<(), ParamError> {
         positive("turbulence.sample_interval_s", self.sample_interval_s)?;
-        // Finer sampling resolves nothing more and would cost a re-sample per sliver step.
+        // Finer sampling resolves nothing more and would cost a renewal per sliver step.
         if !(1e-4..=1.0).contains(&self.sample_interval_s) {
             return Err(err("turbulence.sample_interval_s", format!("must be in [1e-4, 1] s, got {}", self.sample_interval_s)));
         }

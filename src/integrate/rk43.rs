@@ -5,11 +5,11 @@
 //! RK4's by h (k₄ − k₅)/6, which is the error estimate.
 //!
 //! It is explicit: its step stays below the stability limit of the stiffest
-//! element mode (the controller finds that limit by itself), so on fine meshes
-//! its cost grows faster than linearly; on the default mesh it is limited by
-//! the 10 ms gust schedule or by the leash's ~180 rad/s mode, at errors far
-//! below the tolerance. Steps never cross the end of an interval (the caller
-//! puts events of the forcing there). It knows no physics.
+//! element mode (the PI controller finds that limit by itself and stays just
+//! under it), so on fine meshes its cost grows faster than linearly; on the
+//! default mesh the leash's mode holds it at ~10 ms, at errors far below the
+//! tolerance. Steps never cross the end of an interval (the caller puts events
+//! of the forcing there). It knows no physics.
 
 use super::OdeSystem;
 

@@ -118,12 +118,12 @@ def _variable_grid(t_end):
 
 @pytest.mark.parametrize("turbulence", [False, True])
 def test_variable_communication_step_matches_fixed(fmu_path, turbulence):
-    """The FMU puts its events (wind onset, 10 ms gust re-samples) on step
+    """The FMU puts its events (wind onset, ends of the gust pieces) on step
     boundaries whatever the communication grid, so off-grid communication
     points only split a 1 ms RK4 sub-step in two. RK4's local error at 1 ms is
     O(h^5) ~ 1e-12 m on this motion; 1e-9 m leaves room for its accumulation
     over 12 s while still catching a mis-timed event (an onset or gust sample
-    off by 1 ms moves the payload by ~1e-4 m, as measured before events were
+    off by 1 ms moved the payload by ~1e-4 m, as measured before events were
     aligned)."""
     t_end = 12.0
     fixed_times = [k * 0.01 for k in range(int(t_end / 0.01) + 1)]
