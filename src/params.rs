@@ -314,7 +314,7 @@ pub struct Turbulence {
     /// the gusts follow cubic pieces in time (see `wind::schedule`); shortened
     /// to whole milliseconds so that the shortest wave (Ω ≈ 4.5 rad/m) turns
     /// by at most 1.5 rad per interval in the gradient wind and moves by at
-    /// most 0.2 rad past a node (`System::finest_gust_interval_s`). 30 ms:
+    /// most 0.4 rad past a node (`System::finest_gust_interval_s`). 30 ms:
     /// 1.37 rad at 10 m/s; the payload then stays within 0.1 mm of the
     /// continuous field over scenario A (benches/README.md).
     pub sample_interval_s: f64,

@@ -32,8 +32,10 @@ pub const GUST_TURN_RAD: f64 = 1.5;
 
 /// Largest phase [rad] by which the shortest gust wave may move past a node
 /// over one of the finest pieces (the node's displacement from the piece's
-/// reference is carried to first order: the neglected term is ~2 % of it).
-pub const GUST_SHIFT_RAD: f64 = 0.2;
+/// reference is carried to first order: the neglected term is below
+/// 0.4²/2 = 8 % of that wave's amplitude). It binds in long runs, and for a
+/// few seconds after the onset while the tethers swing fastest.
+pub const GUST_SHIFT_RAD: f64 = 0.4;
 
 /// Lumped properties of a node beyond the cable mass it receives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -260,7 +260,7 @@ fn regression_gust_pieces_follow_the_field_after_an_hour_of_wind() {
         swing = (swing.0.min(b.winch_tension_n[0]), swing.1.max(b.winch_tension_n[0]));
     }
     let swing = swing.1 - swing.0;
-    // Measured: 1.3e-5 m and 0.08 N of a 1.2 kN swing (3.2e-3 m and 35 N
+    // Measured: 6e-5 m and 0.5 N of a 1.2 kN swing (3.2e-3 m and 35 N
     // with pieces that ignore the sweep).
     assert!(payload < 3e-4, "payload {payload:e} m from the continuous field");
     assert!(tension < 0.002 * swing, "winch tension {tension} N from the continuous field (swing {swing} N)");
