@@ -10,8 +10,8 @@ use crate::wind::schedule::GustPieces;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// Largest step of the adaptive schemes [s]: their error control decides below it.
-const ROS2_MAX_STEP_S: f64 = 0.05;
+/// Largest step of the adaptive schemes (ROS2, RK4(3)) [s]: their error control decides below it.
+const ADAPTIVE_MAX_STEP_S: f64 = 0.05;
 
 /// Why an advance stopped early.
 #[derive(Debug, Clone, PartialEq)]
@@ -156,8 +156,8 @@ impl Simulator {
             system: antenna.system,
             leash: antenna.leash,
             integrator: Rk4::new(dim),
-            ros2: Ros2::new(dim, params.solver.tolerance, 0.0, ROS2_MAX_STEP_S, ROS2_MAX_STEP_S),
-            rk43: Rk43::new(dim, params.solver.tolerance, ROS2_MAX_STEP_S, ROS2_MAX_STEP_S),
+            ros2: Ros2::new(dim, params.solver.tolerance, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MAX_STEP_S),
+            rk43: Rk43::new(dim, params.solver.tolerance, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MAX_STEP_S),
             initial: state.clone(),
             y_good: vec![0.0; dim],
             scratch: vec![0.0; dim],
@@ -200,12 +200,6 @@ impl Simulator {
         let [dx, dy] = crate::wind::mean::direction(&self.state.wind);
         let r = node(&self.state.y, i);
         self.state.gusts.at_node(i, self.state.t, r.x * dx + r.y * dy, r.z)
-    }
-
-    /// Caps the instruction-set level of the hot loops (for comparing the
-    /// paths; the default is the best the CPU has).
-    pub fn set_simd(&mut self, simd: crate::fastmath::Simd) {
-        self.system.simd = simd;
     }
 
     /// Evaluates the gust sums at every right-hand-side evaluation instead of
@@ -261,14 +255,22 @@ impl Simulator {
         self.system.controller.clone_from(&self.state.controller);
     }
 
+    /// Tells the system whether the wind blows at time `t` (from `eps` before
+    /// the onset, as the events are taken) and how far it has run by then.
+    fn set_wind_clock(&mut self, t: f64, eps: f64) {
+        self.system.wind_active = t >= self.state.wind.onset_s - eps;
+        (self.system.wind_run_m, self.system.wind_run_t_s) = (self.state.wind_run_m, t);
+    }
+
     /// Lends the state's gust pieces to the system, or takes them back: a
     /// swap, not a copy (they are tens of kB).
     fn swap_gust_pieces(&mut self) {
         std::mem::swap(&mut self.system.gust_pieces, &mut self.state.gusts);
     }
 
-    /// Integrates to time `t_end` [s] with fixed steps of `solver.step_s`, the last
-    /// one shortened so the run ends exactly at `t_end`.
+    /// Integrates to time `t_end` [s] with `solver.method`: fixed steps of
+    /// `solver.step_s`, or the adaptive scheme's own; both stop at the wind
+    /// onset and at the ends of the gust pieces, and land exactly on `t_end`.
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), SimError> {
         if !t_end.is_finite() || t_end < self.state.t {
             return Err(SimError::BadTime(format!("cannot advance from t = {} s to t = {t_end} s", self.state.t)));
@@ -291,7 +293,7 @@ impl Simulator {
         // factorisation, the step and error the state carries), so a rollback
         // re-steps bit for bit.
         self.ros2.invalidate();
-        let h0 = if self.state.adaptive_step_s > 0.0 { self.state.adaptive_step_s } else { ROS2_MAX_STEP_S };
+        let h0 = if self.state.adaptive_step_s > 0.0 { self.state.adaptive_step_s } else { ADAPTIVE_MAX_STEP_S };
         (self.ros2.h, self.rk43.h, self.rk43.err_prev) = (h0, h0, self.state.adaptive_error);
         self.system.reset_caches();
         let dt = self.params.solver.step_s;
@@ -303,8 +305,7 @@ impl Simulator {
             // boundaries, so no step straddles a kink in the forcing,
             // whatever the communication grid.
             let onset = self.state.wind.onset_s;
-            self.system.wind_active = t >= onset - eps;
-            (self.system.wind_run_m, self.system.wind_run_t_s) = (self.state.wind_run_m, t);
+            self.set_wind_clock(t, eps);
             let gusts = self.system.gusts.is_some() && self.system.wind_active;
             // From t + eps: an importer's accumulated communication time (t a
             // hair before a piece's end) must not leave a sliver step.
@@ -327,25 +328,17 @@ impl Simulator {
             let continuing = last_active == Some(self.system.wind_active);
             last_active = Some(self.system.wind_active);
             self.y_good.copy_from_slice(&self.state.y);
-            let adaptive = match self.params.solver.method {
-                Method::Ros2 => Some(self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y).is_ok()),
-                Method::Rk43 => Some(self.rk43.integrate_from(&mut self.system, t, stop, &mut self.state.y, continuing).is_ok()),
-                _ => None,
-            };
-            let h = match adaptive {
-                // Adaptive steps up to the next event; a failure is a divergence.
-                Some(ok) => {
-                    if !ok {
-                        self.state.y.fill(f64::NAN);
-                    }
-                    stop - t
-                }
-                None => {
+            // Adaptive steps go up to the next event; their failure (the step
+            // fell below its floor) is a divergence.
+            let (h, failed) = match self.params.solver.method {
+                Method::Ros2 => (stop - t, self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y).is_err()),
+                Method::Rk43 => (stop - t, self.rk43.integrate_from(&mut self.system, t, stop, &mut self.state.y, continuing).is_err()),
+                _ => {
                     self.integrator.step(&mut self.system, t, h, &mut self.state.y);
-                    h
+                    (h, false)
                 }
             };
-            if !self.state_is_sane() {
+            if failed || !self.state_is_sane() {
                 self.state.y.copy_from_slice(&self.y_good);
                 self.state.t = t;
                 return Err(SimError::Diverged { last_good_s: t });
@@ -424,8 +417,7 @@ impl Simulator {
     /// The outputs at the current state.
     pub fn outputs(&mut self) -> Outputs {
         self.load_inputs();
-        self.system.wind_active = self.state.t >= self.state.wind.onset_s;
-        (self.system.wind_run_m, self.system.wind_run_t_s) = (self.state.wind_run_m, self.state.t);
+        self.set_wind_clock(self.state.t, 1e-12 * self.state.t.abs().max(1.0));
         self.swap_gust_pieces();
         self.system.observe(self.state.t, &self.state.y, &mut self.scratch);
         self.swap_gust_pieces();

@@ -13,7 +13,7 @@ use crate::fastmath::{self, Arith, Plain, Simd};
 use crate::fastmath::Fused;
 use crate::blocktree::{BlockTree, M3};
 use crate::integrate::{OdeSystem, ShiftedSolve};
-use crate::params::{Controller, Environment, Wind};
+use crate::params::{Controller, Environment, Turbulence, Wind};
 use crate::physics::{
     cable::{Cable, ElementBatch},
     sphere,
@@ -111,7 +111,6 @@ pub struct System {
     // Gust over U per node at the evaluation's time; heights, mean speeds and
     // starting samples of the free nodes at a renewal of the pieces.
     gust_now: [Vec<f64>; 3],
-    gust_z: Vec<f64>,
     gust_u: Vec<f64>,
     gust_scratch: Scratch,
     gust_ref: Vec<f64>,
@@ -182,7 +181,7 @@ impl System {
             wind_active: false,
             gusts: None,
             gust_pieces: GustPieces::default(),
-            gust_interval_s: 0.02,
+            gust_interval_s: Turbulence::default().sample_interval_s,
             gust_exact: false,
             wind_run_m: 0.0,
             wind_run_t_s: 0.0,
@@ -200,7 +199,6 @@ impl System {
             u_r0: vec![0.0; n],
             direction_cache: (None, [1.0, 0.0]),
             gust_now: zeros3(),
-            gust_z: vec![0.0; n_free],
             gust_u: vec![0.0; n_free],
             gust_scratch: Scratch::new(n_free),
             gust_ref: vec![0.0; 2 * n_free],
@@ -293,12 +291,11 @@ impl System {
             let [dx, dy] = self.wind_direction();
             for i in 0..nf {
                 (self.gust_ref[i], self.gust_ref[nf + i]) = (y[3 * i] * dx + y[3 * i + 1] * dy, y[3 * i + 2]);
-                self.gust_z[i] = y[3 * i + 2];
             }
             let ug = self.gradient_speed();
-            mean::speeds_with::<A>(&self.wind, ug, &self.gust_z[..nf], &mut self.gust_u[..nf]);
+            mean::speeds_with::<A>(&self.wind, ug, &self.gust_ref[nf..2 * nf], &mut self.gust_u[..nf]);
             let run = self.wind_run_m + ug * (t - self.wind_run_t_s);
-            let finest = self.finest_gust_interval_s(&field, y, run);
+            let finest = self.finest_gust_interval_s(&field, y, run, ug, [dx, dy]);
             for (g, group) in field.groups().iter().enumerate().skip(first) {
                 let (end, continues) = pieces.open(g, t, finest * group.multiple as f64, eps, &self.gust_ref, &mut scratch);
                 if !continues {
@@ -312,7 +309,8 @@ impl System {
     }
 
     /// The finest pieces' interval [s] for state `y` when the gradient wind
-    /// has run `run_m` (`gust_u` holding the mean speeds at the nodes):
+    /// `ug` along `dir` has run `run_m` (`gust_u` holding the mean speeds at
+    /// the nodes):
     /// `gust_interval_s`, shortened to whole milliseconds so that over one
     /// piece the shortest wave turns by at most `GUST_TURN_RAD` in the
     /// gradient wind, and moves by at most `GUST_SHIFT_RAD` past a node. The
@@ -322,22 +320,18 @@ impl System {
     /// m of travel per metre of height at a 43 m node), and the pieces carry
     /// a node's displacement to first order only. (Coarser groups have longer
     /// pieces but proportionally longer waves: the same bound holds for them.)
-    fn finest_gust_interval_s(&self, field: &GustField, y: &[f64], run_m: f64) -> f64 {
-        let ug = self.gradient_speed();
+    fn finest_gust_interval_s(&self, field: &GustField, y: &[f64], run_m: f64, ug: f64, [dx, dy]: [f64; 2]) -> f64 {
         if ug <= 0.0 {
             return self.gust_interval_s;
         }
         let omega = field.max_wave_number();
-        let [dx, dy] = mean::direction(&self.wind);
         let (nf, np) = (self.n_free, 3 * self.n_free);
-        let (hg, alpha) = (self.wind.gradient_height_m, self.wind.exponent);
         let mut sweep: f64 = 0.0;
         for i in 0..nf {
             let (h, u) = (y[3 * i + 2], self.gust_u[i]);
             if u > 0.0 {
                 let v = [y[np + 3 * i], y[np + 3 * i + 1], y[np + 3 * i + 2]];
-                let dr_dh = if h < hg { alpha * u / ug / h.max(1.0) } else { 0.0 };
-                sweep = sweep.max((v[0] * dx + v[1] * dy - dr_dh * run_m * v[2]).abs());
+                sweep = sweep.max((v[0] * dx + v[1] * dy - self.travel_shear(h, u / ug) * run_m * v[2]).abs());
             }
         }
         let limit = (GUST_TURN_RAD / (omega * ug)).min(GUST_SHIFT_RAD / (omega * sweep));
@@ -349,7 +343,6 @@ impl System {
     #[inline(always)]
     fn sample_gusts_with<A: Arith>(&self, field: &GustField, g: usize, run_m: f64, out: &mut [f64]) {
         let ug = self.gradient_speed();
-        let (hg, alpha) = (self.wind.gradient_height_m, self.wind.exponent);
         let chunks = field.groups()[g].chunks.clone();
         let nf = self.n_free;
         for (i, ((&xi, &h), &u)) in self.gust_ref[..nf].iter().zip(&self.gust_ref[nf..]).zip(&self.gust_u).enumerate() {
@@ -357,7 +350,7 @@ impl System {
                 let r = u / ug;
                 // Frozen-field travel U(h)/U_g times the gradient wind's run; at a
                 // fixed point s moves at −U(h), and ∂s/∂h = −(dr/dh)·run.
-                let dr_dh = if h < hg { alpha * r / h.max(1.0) } else { 0.0 };
+                let dr_dh = self.travel_shear(h, r);
                 let [val, d_s, d_a] = field.sample_with::<A>(chunks.clone(), xi - r * run_m, h);
                 [val, d_s.map(|v| -u * v), d_s, std::array::from_fn(|c| d_a[c] - dr_dh * run_m * d_s[c])]
             } else {
@@ -369,6 +362,13 @@ impl System {
                 }
             }
         }
+    }
+
+    /// d(U/U_g)/dh of the power law at height `h` where U/U_g = `r` [1/m]:
+    /// how fast the frozen field's travel shears with height (zero above the
+    /// gradient height; near the ground as at 1 m).
+    fn travel_shear(&self, h: f64, r: f64) -> f64 {
+        if h < self.wind.gradient_height_m { self.wind.exponent * r / h.max(1.0) } else { 0.0 }
     }
 
     /// The gust over U at every node at time `t` into `gust_now`: from the
@@ -643,17 +643,18 @@ impl System {
                 f[len] += fb[len - 1];
             }
         }
+    }
+
+    /// Refreshes the cable tensions and lengths for state `y` (for outputs;
+    /// the evaluations of a step leave the tensions in the batch only).
+    pub fn observe(&mut self, t: f64, y: &[f64], scratch: &mut [f64]) {
+        self.evaluate(t, y, scratch);
         let mut e = 0;
         for c in &mut self.cables {
             let n = c.tension_n.len();
-            c.tension_n.copy_from_slice(&el.t[e..e + n]);
+            c.tension_n.copy_from_slice(&self.elements.t[e..e + n]);
             e += n;
         }
-    }
-
-    /// Refreshes the cable tensions and lengths for state `y` (for outputs).
-    pub fn observe(&mut self, t: f64, y: &[f64], scratch: &mut [f64]) {
-        self.evaluate(t, y, scratch);
     }
 
     /// Net force on each free node at rest in still air for state `y` [N]: the

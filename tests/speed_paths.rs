@@ -3,7 +3,7 @@
 //! for bit), and with the plain libm definitions. (Levels the CPU lacks fall
 //! back to the ones it has, so on an old CPU these compare a path with itself.)
 
-use tethered_aerostat::fastmath::Simd;
+use tethered_aerostat::fastmath::{Fused, Plain, Simd};
 use tethered_aerostat::integrate::{Integrator, OdeSystem, Rk4};
 use tethered_aerostat::lar;
 use tethered_aerostat::params::Params;
@@ -31,8 +31,8 @@ fn rhs_fast_and_baseline_agree_to_rounding() {
     let (mut base, _) = windy(Simd::Baseline);
     let mut d1 = vec![0.0; fast.system.dim()];
     let mut d2 = d1.clone();
-    fast.system.rhs(12.0, &y, &mut d1);
-    base.system.rhs(12.0, &y, &mut d2);
+    fast.system.observe(12.0, &y, &mut d1);
+    base.system.observe(12.0, &y, &mut d2);
     let scale = d2.iter().map(|v| v.abs()).fold(0.0, f64::max);
     let worst = d1.iter().zip(&d2).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(worst <= 1e-13 * scale, "paths differ by {worst:e} (scale {scale:e})");
@@ -49,7 +49,8 @@ fn gusts_fast_baseline_and_libm_agree() {
     let mut worst: f64 = 0.0;
     for k in 0..2000 {
         let (x, h, travel) = (-300.0 + 0.61 * k as f64, 2.0 + (k % 600) as f64, 0.1 * k as f64 * 10.0);
-        let (a, b, c) = (f.gust_over_u_simd(x, h, travel, true), f.gust_over_u_simd(x, h, travel, false), f.gust_over_u_libm(x, h, travel));
+        // Fused outside an FMA build rounds as the FMA build does (slowly).
+        let (a, b, c) = (f.sums_with::<Fused>(x, h, travel), f.sums_with::<Plain>(x, h, travel), f.gust_over_u_libm(x, h, travel));
         for i in 0..3 {
             worst = worst.max((a[i] - b[i]).abs()).max((b[i] - c[i]).abs());
         }

@@ -46,8 +46,6 @@ const MAX_AGE: u32 = 20;
 pub struct Ros2 {
     /// Absolute error tolerance per step on every state component (units of the component).
     pub atol: f64,
-    /// Relative error tolerance per step.
-    pub rtol: f64,
     /// Largest step [s].
     pub max_step: f64,
     /// Step the next interval starts with [s].
@@ -64,10 +62,9 @@ pub struct Ros2 {
 
 impl Ros2 {
     /// Buffers for a state of length `dim`; tolerances per step.
-    pub fn new(dim: usize, atol: f64, rtol: f64, first_step: f64, max_step: f64) -> Self {
+    pub fn new(dim: usize, atol: f64, first_step: f64, max_step: f64) -> Self {
         Self {
             atol,
-            rtol,
             max_step,
             h: first_step.min(max_step),
             stats: Ros2Stats::default(),
@@ -132,13 +129,11 @@ impl Ros2 {
             sys.solve_shifted(&mut self.k2);
             self.stats.evaluations += 2;
             // Four partial sums of the scaled squares, so that the norm vectorises too.
-            let (atol, rtol) = (self.atol, self.rtol);
+            let atol = self.atol;
             let scaled = |t: &mut f64, y: f64, k1: f64, k2: f64| {
-                let ynew = y + h * (1.5 * k1 + 0.5 * k2);
-                let err = 0.5 * h * (k1 + k2);
-                let sc = atol + rtol * y.abs().max(ynew.abs());
-                *t = ynew;
-                (err / sc) * (err / sc)
+                *t = y + h * (1.5 * k1 + 0.5 * k2);
+                let err = 0.5 * h * (k1 + k2) / atol;
+                err * err
             };
             let mut acc = [0.0; 4];
             let (t4, y4, a4, b4) = (self.tmp.as_chunks_mut::<4>(), y.as_chunks::<4>(), self.k1.as_chunks::<4>(), self.k2.as_chunks::<4>());
@@ -211,7 +206,7 @@ mod tests {
         // Reference: the same problem with a tight tolerance.
         let solve = |atol: f64| {
             let mut y = [1.0, 1.0];
-            let mut r = Ros2::new(2, atol, 0.0, 1e-4, 0.5);
+            let mut r = Ros2::new(2, atol, 1e-4, 0.5);
             r.integrate(&mut Stiff { g: 0.0 }, 0.0, 5.0, &mut y).unwrap();
             (y, r.stats)
         };

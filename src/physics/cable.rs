@@ -9,7 +9,7 @@
 //! it is spread over the elements in fixed proportions, so a payout of tens of
 //! metres never drives one element to zero length.
 
-use crate::fastmath::{self, Arith, Fused, Plain};
+use crate::fastmath::{self, Arith};
 use crate::params::Rope;
 use crate::physics::loading;
 use nalgebra::Vector3;
@@ -168,30 +168,12 @@ impl ElementBatch {
         self.lu.is_empty()
     }
 
+
     /// Tension and end forces of every element: the arithmetic of [`tension`]
     /// and [`drag`] on each, with a polynomial atan2 (a few ulp) and
     /// reciprocals of the length and the speed in place of three divisions
-    /// each (a rounding's difference). `simd` asks
-    /// for the AVX2+FMA build of the loop, taken only when the CPU has it.
-    pub fn forces(&mut self, simd: bool) {
-        #[cfg(target_arch = "x86_64")]
-        if simd && fastmath::avx2_fma() {
-            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-            unsafe { self.forces_avx2_fma() };
-            return;
-        }
-        let _ = simd;
-        self.forces_with::<Plain>();
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn forces_avx2_fma(&mut self) {
-        self.forces_with::<Fused>();
-    }
-
-    /// [`forces`](Self::forces) with the rounding of `A`, inlined into its
-    /// caller (so it takes the caller's target features).
+    /// each (a rounding's difference), with the rounding of `A`; inlined into
+    /// its caller (so it takes the caller's target features).
     #[inline(always)]
     pub fn forces_with<A: Arith>(&mut self) {
         let n = self.len();
@@ -241,6 +223,7 @@ impl ElementBatch {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fastmath::{Fused, Plain};
 
     fn props() -> ElementProps {
         ElementProps::from_rope(&Rope::default(), 1.225)
@@ -307,7 +290,8 @@ mod tests {
             cases.push((lu, l, axis, dv, rel));
         }
         for simd in [false, true] {
-            b.forces(simd);
+            // Fused outside an FMA build rounds as the FMA build does (slowly).
+            if simd { b.forces_with::<Fused>() } else { b.forces_with::<Plain>() }
             for (e, (lu, l, axis, dv, rel)) in cases.iter().enumerate() {
                 let t = tension(&p, *l, *lu, dv.dot(axis));
                 let half = 0.5 * drag(&p, *lu, axis, rel);

@@ -341,11 +341,13 @@ impl GustPieces {
     pub fn at_node(&self, i: usize, t: f64, xi: f64, h: f64) -> [f64; 3] {
         let Some(p) = self.groups.last() else { return [0.0; 3] };
         let n = p.nodes();
-        let pick = |v: &[f64], rows: usize| (0..rows).map(|k| v[k * n + i]).collect::<Vec<f64>>();
-        let one = GroupPiece { start_s: p.start_s, end_s: p.end_s, reference: pick(&p.reference, 2), end: pick(&p.end, SAMPLE), sum: pick(&p.sum, PIECE) };
-        let mut out = [vec![0.0], vec![0.0], vec![0.0]];
-        GustPieces { groups: vec![one] }.eval(Simd::Baseline, t, &[xi], &[h], &mut out);
-        [out[0][0], out[1][0], out[2][0]]
+        let s = (t - p.start_s) / (p.end_s - p.start_s);
+        let (dx, dh) = (xi - p.reference[i], h - p.reference[n + i]);
+        std::array::from_fn(|c| {
+            let k = |k: usize| p.sum[(3 * k + c) * n + i];
+            let at_reference = ((k(3) * s + k(2)) * s + k(1)) * s + k(0);
+            at_reference + (k(4) + k(5) * s) * dx + (k(6) + k(7) * s) * dh
+        })
     }
 
     /// Checks a restored set of pieces for time `t`: none, or one per group
@@ -456,6 +458,9 @@ mod tests {
         assert!(worst < bound, "worst {worst:e} against {bound:e}");
         assert!(worst > 1e-3 * bound, "suspiciously exact: {worst:e}");
         assert!(jump < 1e-12, "a jump of {jump:e} at a piece boundary");
+        // One node alone, as `Simulator::gust_over_u` reads it, agrees with the batch.
+        let (tq, p) = (t - 0.004, path(t - 0.004));
+        assert!((pieces.at_node(0, tq, p[0], p[1])[0] - at(&pieces, tq, &mut out)).abs() < 1e-15);
         let (coarse, fine) = (&pieces.groups[0], &pieces.groups[1]);
         assert!((coarse.end_s - coarse.start_s - 16.0 * dt).abs() < 1e-12, "{coarse:?}");
         assert!(fine.end_s <= coarse.end_s && fine.start_s >= coarse.start_s, "the pieces do not nest");

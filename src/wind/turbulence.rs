@@ -12,7 +12,7 @@
 //! tabulated once on a 5 m grid (kinks of the intensity and scale laws at 300 m
 //! and 400 m lie on grid points) and interpolated linearly.
 
-use crate::fastmath::{self, Arith, Fused, Plain};
+use crate::fastmath::{self, Arith, Plain};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -203,29 +203,11 @@ impl GustField {
     /// `x` [m] along the mean wind, height `h` [m], and frozen-field travel
     /// `travel = U·t` [m].
     pub fn gust_over_u(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
-        self.gust_over_u_simd(x, h, travel, true)
-    }
-
-    /// [`gust_over_u`](Self::gust_over_u) with a polynomial cos (a few ulp) in
-    /// four interleaved partial sums, so it vectorises; `simd` asks for the
-    /// AVX2+FMA build, taken only when the CPU has it.
-    pub fn gust_over_u_simd(&self, x: f64, h: f64, travel: f64, simd: bool) -> [f64; 3] {
-        #[cfg(target_arch = "x86_64")]
-        if simd && fastmath::avx2_fma() {
-            // SAFETY: the CPU supports AVX2 and FMA (checked just above).
-            return unsafe { self.sums_avx2_fma(x, h, travel) };
-        }
-        let _ = simd;
         self.sums_with::<Plain>(x, h, travel)
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn sums_avx2_fma(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
-        self.sums_with::<Fused>(x, h, travel)
-    }
-
-    /// [`gust_over_u_simd`](Self::gust_over_u_simd) with the rounding of `A`,
+    /// [`gust_over_u`](Self::gust_over_u) with a polynomial cos (a few ulp) in
+    /// interleaved partial sums, so it vectorises, and the rounding of `A`;
     /// inlined into its caller (so it takes the caller's target features).
     #[inline(always)]
     pub fn sums_with<A: Arith>(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
