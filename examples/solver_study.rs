@@ -56,6 +56,15 @@ fn best_of_three(p: &Params, t_end: f64) -> (Vec<[f64; 3]>, f64, u64) {
     best
 }
 
+/// The scheme's name in the CSVs and in benches/plot_solver_study.py.
+fn short(m: Method) -> &'static str {
+    match m {
+        Method::Ros2 => "ROS2",
+        Method::Rk43 => "RK4(3)",
+        _ => "RK4",
+    }
+}
+
 fn gap(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
     a.iter().zip(b).map(|(p, q)| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()).fold(0.0, f64::max)
 }
@@ -88,23 +97,17 @@ fn schemes(dir: &std::path::Path, quick: bool) {
             println!("  RK4  h = {:>5.1} ms: {:7.3} ms/s  error {e:.2e} m", h * 1e3, cpu / t_end * 1e3);
             writeln!(f, "{turbulence},RK4,{h},{},{e},{}", cpu / t_end * 1e3, (4.0 * t_end / h).round()).unwrap();
         }
-        for tol in [1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6] {
-            let mut p = base.clone();
-            p.solver.method = Method::Ros2;
-            p.solver.tolerance = tol;
-            let (track, cpu, evals) = best_of_three(&p, t_end);
-            let e = gap(&track, &reference);
-            println!("  ROS2 tol = {tol:.0e}: {:7.3} ms/s  error {e:.2e} m  speed-up {:5.1}x", cpu / t_end * 1e3, ref_cpu / cpu);
-            writeln!(f, "{turbulence},ROS2,{tol},{},{e},{evals}", cpu / t_end * 1e3).unwrap();
-        }
-        for tol in [1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7] {
-            let mut p = base.clone();
-            p.solver.method = Method::Rk43;
-            p.solver.tolerance = tol;
-            let (track, cpu, evals) = best_of_three(&p, t_end);
-            let e = gap(&track, &reference);
-            println!("  RK4(3) tol = {tol:.0e}: {:7.3} ms/s  error {e:.2e} m  speed-up {:5.1}x", cpu / t_end * 1e3, ref_cpu / cpu);
-            writeln!(f, "{turbulence},RK4(3),{tol},{},{e},{evals}", cpu / t_end * 1e3).unwrap();
+        let tolerances: [(Method, &[f64]); 2] = [(Method::Ros2, &[1e-3, 3e-4, 1e-4, 3e-5, 1e-5, 3e-6, 1e-6]), (Method::Rk43, &[1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7])];
+        for (method, tols) in tolerances {
+            for &tol in tols {
+                let mut p = base.clone();
+                p.solver.method = method;
+                p.solver.tolerance = tol;
+                let (track, cpu, evals) = best_of_three(&p, t_end);
+                let e = gap(&track, &reference);
+                println!("  {} tol = {tol:.0e}: {:7.3} ms/s  error {e:.2e} m  speed-up {:5.1}x", short(method), cpu / t_end * 1e3, ref_cpu / cpu);
+                writeln!(f, "{turbulence},{},{tol},{},{e},{evals}", short(method), cpu / t_end * 1e3).unwrap();
+            }
         }
     }
 
@@ -124,8 +127,8 @@ fn schemes(dir: &std::path::Path, quick: bool) {
                 p.solver.method = method;
                 let (track, cpu, evals) = run(&p, t_end);
                 let e = gap(&track, &reference);
-                print!(" | {} {:7.3} ms/s ({:.0} evaluations/s, error {e:.1e} m)", if method == Method::Ros2 { "ROS2" } else { "RK4(3)" }, cpu / t_end * 1e3, evals as f64 / t_end);
-                writeln!(f, "{turbulence},{n},{},{},{e},{evals}", if method == Method::Ros2 { "ROS2" } else { "RK4(3)" }, cpu / t_end * 1e3).unwrap();
+                print!(" | {} {:7.3} ms/s ({:.0} evaluations/s, error {e:.1e} m)", short(method), cpu / t_end * 1e3, evals as f64 / t_end);
+                writeln!(f, "{turbulence},{n},{},{},{e},{evals}", short(method), cpu / t_end * 1e3).unwrap();
             }
             println!();
         }
@@ -151,8 +154,9 @@ fn gusts(dir: &std::path::Path, quick: bool) {
             q.turbulence.sample_interval_s = dt;
             let (track, cpu, _) = best_of_three(&q, t_end);
             let e = gap(&track, &exact);
-            println!("{:>8} gust pieces of {:>4.0} ms: {:7.3} ms/s, payload {e:.2e} m from the continuous field", method.label(), dt * 1e3, cpu / t_end * 1e3);
-            writeln!(f, "{},{dt},{},{e}", method.label(), cpu / t_end * 1e3).unwrap();
+            println!("{:>8} gust pieces of {:>4.0} ms: {:7.3} ms/s, payload {e:.2e} m from the continuous field", short(method), dt * 1e3, cpu / t_end * 1e3);
+            // The short names: the labels hold commas, which split a CSV field.
+            writeln!(f, "{},{dt},{},{e}", short(method), cpu / t_end * 1e3).unwrap();
         }
     }
 }
