@@ -69,23 +69,19 @@ fn write_fmu(path: &Path, xml: &str, so: &Path) -> Result<(), String> {
     Ok(())
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
-
 /// `documentation/index.html`: the model, its variables, the paper's scenarios.
 fn documentation() -> String {
     let mut rows = String::new();
     for (vr, v) in variables::table().iter().enumerate() {
         rows += &format!(
             "<tr><td><code>{}</code></td><td>{vr}</td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
-            escape(v.name),
+            quick_xml::escape::escape(v.name),
             v.causality,
             v.variability,
             v.var_type(),
             v.unit.unwrap_or(""),
             v.start_text().unwrap_or_default(),
-            escape(v.description)
+            quick_xml::escape::escape(v.description)
         );
     }
     format!(
@@ -102,8 +98,10 @@ Reynolds-dependent drag, buoyancy, gravity and added mass. The wind is a power-l
 von K&aacute;rm&aacute;n turbulence (sum of 50 sinusoids per component, frozen field, seeded). Each winch may
 run the paper's PID loop on the payload-to-winch distance (<code>controller.enabled</code>); its
 correction adds to the <code>winchN.payout</code> inputs. The FMU starts from a static equilibrium with the
-payload at its desired position; it integrates with fixed-step RK4 (<code>solver.step</code>) and
-accepts any communication step.</p>
+payload at its desired position; it integrates with the paper's fixed-step RK4 (<code>solver.step</code>),
+or with <code>solver.method</code> = 1 (ROS2, linearly implicit) or 2 (RK4(3)), both adaptive to
+<code>solver.tolerance</code>, and accepts any communication step. Gusts are sampled at most every
+<code>turbulence.sample_interval</code> and follow cubic pieces in time in between.</p>
 <h2>Scenarios of the paper</h2>
 <ul>
 <li><b>A</b> (the defaults): zenith 0, azimuth 0; still air for 5 s, then 10 m/s toward azimuth 0;

@@ -122,7 +122,7 @@ fn regression_a_wind_speed_change_mid_run_does_not_shift_the_gust_field() {
     assert!(a.iter().any(|v| v.abs() > 0.01), "the gusts must be on for this test to mean anything");
 }
 
-/// Largest payload distance [m] between two runs of `p` from 5 s to `t_end`,
+/// Largest payload distance [m] between two runs of `p` up to `t_end`,
 /// one following the gust pieces and one evaluating the gust sums at every
 /// right-hand-side evaluation (the continuous field), read every 0.1 s.
 fn pieces_against_continuous(p: tethered_aerostat::Params, t_end: f64) -> f64 {

@@ -43,7 +43,7 @@ fn ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
 fn ros2_steps_over_the_axial_stiffness() {
     // 80 elements per tether: a 16 m element rings at ~560 rad/s, so explicit
     // RK4 would need steps under ~5 ms; the adaptive scheme takes steps set by
-    // accuracy (no turbulence: nothing caps them at 10 ms).
+    // accuracy (no turbulence: no gust pieces end them every 30 ms).
     let mut p = Params::scenario_a();
     p.turbulence.enabled = false;
     p.geometry.tether_elements = 80;

@@ -25,7 +25,6 @@ What fmpy 0.3's SSP master does (fmpy/ssp/simulation.py) and how we deal with it
 * It ignores LinearTransformations on connections and unit conversions (we
   use neither) and it does not check that connector kinds match the FMUs.
 """
-import pathlib
 
 import numpy as np
 from fmpy import simulate_fmu
@@ -98,7 +97,3 @@ def peaks(result: dict) -> dict:
         out["motor_power_w"] = max(float(np.max(result[f"winch{j}.motor.peak_power"])) for j in (1, 2, 3))
         out["regen_power_w"] = max(float(np.max(result[f"winch{j}.motor.peak_regen_power"])) for j in (1, 2, 3))
     return out
-
-
-def repo_path(*parts) -> pathlib.Path:
-    return pathlib.Path(__file__).resolve().parents[2].joinpath(*parts)

@@ -98,7 +98,6 @@ class WinchDrive(UnitSlave):
                   "Largest regenerating (braking) power -motor.power at any internal sub-step since the start")
         self.state = (0.0, 0.0, 0.0, 0.0)  # drum angle, drum speed, filtered command and its rate
 
-    # ---- variable table ------------------------------------------------------------------
     # ---- life cycle ------------------------------------------------------------------------
     def exit_initialization_mode(self):
         for name in ("drum.radius", "drum.inertia", "motor.torque_max", "motor.speed_max", "motor.power_max",

@@ -212,7 +212,8 @@ impl Instance {
         }
     }
 
-    /// Logs an error and returns fmi2Error (entering the Error state unless fatal).
+    /// Logs an error and returns fmi2Error (the caller's guard moves the
+    /// instance to the Error state).
     pub fn error(&mut self, msg: &str) -> Fmi2Status {
         self.log(Fmi2Status::Error, Category::Error, msg);
         Fmi2Status::Error
