@@ -37,6 +37,36 @@ pub const GUST_TURN_RAD: f64 = 1.5;
 /// few seconds after the onset while the tethers swing fastest.
 pub const GUST_SHIFT_RAD: f64 = 0.4;
 
+/// A method `$name` that runs `$with::<Plain>`, or `$with::<Fused>` compiled
+/// for AVX2+FMA or for AVX-512F: the best level `self.simd` allows and the CPU
+/// runs. `$with` is inlined into each build, so its loops take the features.
+macro_rules! simd_builds {
+    ($(#[$doc:meta])* $vis:vis fn $name:ident(&mut self, $($arg:ident: $ty:ty),*) => $with:ident) => {
+        $(#[$doc])*
+        $vis fn $name(&mut self, $($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2,fma")]
+            unsafe fn avx2_fma(s: &mut System, $($arg: $ty),*) {
+                s.$with::<Fused>($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx512f,avx2,fma")]
+            unsafe fn avx512(s: &mut System, $($arg: $ty),*) {
+                s.$with::<Fused>($($arg),*)
+            }
+            match self.simd.usable() {
+                // SAFETY: `usable` keeps only levels the CPU supports.
+                #[cfg(target_arch = "x86_64")]
+                Simd::Avx512 => unsafe { avx512(self, $($arg),*) },
+                // SAFETY: as above.
+                #[cfg(target_arch = "x86_64")]
+                Simd::Avx2Fma => unsafe { avx2_fma(self, $($arg),*) },
+                _ => self.$with::<Plain>($($arg),*),
+            }
+        }
+    };
+}
+
 /// Lumped properties of a node beyond the cable mass it receives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NodeBody {
@@ -252,32 +282,11 @@ impl System {
         }
     }
 
-    /// Renews the gust pieces that end at time `t` (all, when there are
-    /// none) from state `y`; the simulator calls it at the pieces' ends, which
-    /// it makes step boundaries. `eps` [s] is its tolerance on times.
-    pub fn renew_gusts(&mut self, t: f64, y: &[f64], eps: f64) {
-        match self.simd.usable() {
-            // SAFETY: `usable` keeps only levels the CPU supports.
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { self.renew_gusts_avx512(t, y, eps) },
-            // SAFETY: as above.
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx2Fma => unsafe { self.renew_gusts_avx2_fma(t, y, eps) },
-            _ => self.renew_gusts_with::<Plain>(t, y, eps),
-        }
-    }
-
-    /// The same arithmetic as the AVX2+FMA build (FMA, same order), 8 lanes wide.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx2,fma")]
-    unsafe fn renew_gusts_avx512(&mut self, t: f64, y: &[f64], eps: f64) {
-        self.renew_gusts_with::<Fused>(t, y, eps);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn renew_gusts_avx2_fma(&mut self, t: f64, y: &[f64], eps: f64) {
-        self.renew_gusts_with::<Fused>(t, y, eps);
+    simd_builds! {
+        /// Renews the gust pieces that end at time `t` (all, when there are
+        /// none) from state `y`; the simulator calls it at the pieces' ends, which
+        /// it makes step boundaries. `eps` [s] is its tolerance on times.
+        pub fn renew_gusts(&mut self, t: f64, y: &[f64], eps: f64) => renew_gusts_with
     }
 
     #[inline(always)]
@@ -485,34 +494,14 @@ impl System {
         self.u_cache_key = None;
     }
 
-    /// Evaluates every force for state `y` at time `t`, writing dy/dt. The
-    /// wind onset and the gust pieces' ends are step boundaries (the simulator
-    /// sees to it); within a step the gusts follow their cubic pieces in `t`.
-    fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        match self.simd.usable() {
-            // SAFETY: `usable` keeps only levels the CPU supports.
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { self.evaluate_avx512(t, y, dy) },
-            // SAFETY: as above.
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx2Fma => unsafe { self.evaluate_avx2_fma(t, y, dy) },
-            _ => self.evaluate_with::<Plain>(t, y, dy),
-        }
-    }
-
-    /// The whole right-hand side compiled for AVX2+FMA: every loop in it
-    /// (gathers, element and node maps) gets 4-wide vectors.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn evaluate_avx2_fma(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        self.evaluate_with::<Fused>(t, y, dy);
-    }
-
-    /// The same, 8 lanes wide where AVX-512F is there (same arithmetic as AVX2+FMA).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx2,fma")]
-    unsafe fn evaluate_avx512(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        self.evaluate_with::<Fused>(t, y, dy);
+    simd_builds! {
+        /// Evaluates every force for state `y` at time `t`, writing dy/dt. The
+        /// wind onset and the gust pieces' ends are step boundaries (the simulator
+        /// sees to it); within a step the gusts follow their cubic pieces in `t`.
+        /// The whole right-hand side is built for each level: every loop in it
+        /// (gathers, element and node maps) gets that level's vectors (the
+        /// AVX-512 build has the AVX2 build's arithmetic, 8 lanes wide).
+        fn evaluate(&mut self, t: f64, y: &[f64], dy: &mut [f64]) => evaluate_with
     }
 
     #[inline(always)]
