@@ -8,6 +8,28 @@ pub use rk4::Rk4;
 pub use rk43::Rk43;
 pub use ros2::Ros2;
 
+/// `out = y + c·k`, element by element (zipped, so it vectorises).
+#[inline]
+pub(crate) fn stage(out: &mut [f64], y: &[f64], c: f64, k: &[f64]) {
+    for ((o, yi), ki) in out.iter_mut().zip(y).zip(k) {
+        *o = yi + c * ki;
+    }
+}
+
+/// The adaptive schemes' next step of at most `h_try` with `left` to the end
+/// of the interval: the whole rest when it is within 5 % of a step, half of
+/// it when under two steps, so that the interval ends without a sliver.
+#[inline]
+pub(crate) fn landing_step(left: f64, h_try: f64) -> f64 {
+    if left <= 1.05 * h_try {
+        left
+    } else if left < 2.0 * h_try {
+        0.5 * left
+    } else {
+        h_try
+    }
+}
+
 /// A first-order ODE system whose right-hand side writes into a caller buffer
 /// (`call_inplace` style: nothing is allocated per evaluation).
 pub trait OdeSystem {

@@ -1,7 +1,7 @@
 //! Classical fourth-order Runge–Kutta with a fixed step (the paper's scheme,
 //! Numerical Recipes' `rk4`). Its stage buffers are allocated once.
 
-use super::{Integrator, OdeSystem};
+use super::{Integrator, OdeSystem, stage};
 
 /// Classical RK4 with preallocated stages.
 #[derive(Debug, Clone)]
@@ -34,14 +34,6 @@ impl Integrator for Rk4 {
         for ((((yi, a), b), c), d) in y.iter_mut().zip(&self.k1).zip(&self.k2).zip(&self.k3).zip(&self.k4) {
             *yi += h / 6.0 * (a + 2.0 * (b + c) + d);
         }
-    }
-}
-
-/// `out = y + c·k`, element by element.
-#[inline]
-fn stage(out: &mut [f64], y: &[f64], c: f64, k: &[f64]) {
-    for ((o, yi), ki) in out.iter_mut().zip(y).zip(k) {
-        *o = yi + c * ki;
     }
 }
 

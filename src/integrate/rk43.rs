@@ -11,7 +11,7 @@
 //! tolerance. Steps never cross the end of an interval (the caller puts events
 //! of the forcing there). It knows no physics.
 
-use super::OdeSystem;
+use super::{OdeSystem, landing_step, stage};
 
 /// Work counters, cumulative.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -73,19 +73,13 @@ impl Rk43 {
         while t1 - t > 1e-12 * t1.abs().max(1.0) {
             let left = t1 - t;
             let h_try = self.h.min(self.max_step);
-            let h = if left <= 1.05 * h_try { left } else if left < 2.0 * h_try { 0.5 * left } else { h_try };
+            let h = landing_step(left, h_try);
             let [k1, k2, k3, k4, k5] = &mut self.k;
-            // Zipped slices, so that the stage sums vectorise without bounds checks.
-            let stage = |tmp: &mut [f64], k: &[f64], c: f64| {
-                for ((t, y), k) in tmp.iter_mut().zip(&*y).zip(k) {
-                    *t = y + c * k;
-                }
-            };
-            stage(&mut self.tmp, k1, 0.5 * h);
+            stage(&mut self.tmp, y, 0.5 * h, k1);
             sys.rhs(t + 0.5 * h, &self.tmp, k2);
-            stage(&mut self.tmp, k2, 0.5 * h);
+            stage(&mut self.tmp, y, 0.5 * h, k2);
             sys.rhs(t + 0.5 * h, &self.tmp, k3);
-            stage(&mut self.tmp, k3, h);
+            stage(&mut self.tmp, y, h, k3);
             sys.rhs(t + h, &self.tmp, k4);
             for ((((t, y), k1), (k2, k3)), k4) in self.tmp.iter_mut().zip(&*y).zip(&*k1).zip(k2.iter().zip(&*k3)).zip(&*k4) {
                 *t = y + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4);

@@ -13,7 +13,7 @@
 //! step. Steps never cross the end of an interval (the caller puts events of
 //! the forcing there). It knows no physics.
 
-use super::ShiftedSolve;
+use super::{ShiftedSolve, landing_step, stage};
 
 /// Why an interval could not be integrated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,13 +92,7 @@ impl Ros2 {
         while t1 - t > 1e-12 * t1.abs().max(1.0) {
             let left = t1 - t;
             let h_try = self.h.min(self.max_step);
-            let mut h = h_try;
-            // Land on t1 without a sliver of a last step.
-            if left <= 1.05 * h {
-                h = left;
-            } else if left < 2.0 * h {
-                h = 0.5 * left;
-            }
+            let h = landing_step(left, h_try);
             // A factorisation of another h is a valid W (J scaled); keep it
             // unless the ratio drifts far or it is old.
             let refactor = match self.factored_h {
@@ -118,10 +112,7 @@ impl Ros2 {
             // step's W with J scaled by h_f/h, which a W-method allows.
             sys.rhs(t, y, &mut self.k1);
             sys.solve_shifted(&mut self.k1);
-            // Zipped slices, so that these loops vectorise without bounds checks.
-            for ((t, y), k1) in self.tmp.iter_mut().zip(&*y).zip(&self.k1) {
-                *t = y + h * k1;
-            }
+            stage(&mut self.tmp, y, h, &self.k1);
             sys.rhs(t + h, &self.tmp, &mut self.k2);
             for (k2, k1) in self.k2.iter_mut().zip(&self.k1) {
                 *k2 -= 2.0 * k1;
