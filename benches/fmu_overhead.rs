@@ -46,7 +46,6 @@ fn callbacks() -> Fmi2CallbackFunctions {
 struct Fmu {
     inst: Fmi2Component,
     t: f64,
-    k: u64,
     outputs: Vec<Fmi2ValueReference>,
     values: Vec<f64>,
 }
@@ -63,7 +62,7 @@ impl Fmu {
         assert_eq!(fmi2SetupExperiment(inst, 0, 0.0, 0.0, 0, 0.0), Fmi2Status::Ok);
         assert_eq!(fmi2EnterInitializationMode(inst), Fmi2Status::Ok);
         assert_eq!(fmi2ExitInitializationMode(inst), Fmi2Status::Ok);
-        let mut f = Fmu { inst, t: 0.0, k: 0, values: vec![0.0; outputs.len()], outputs };
+        let mut f = Fmu { inst, t: 0.0, values: vec![0.0; outputs.len()], outputs };
         while f.t < T0 - 1e-9 {
             f.step();
         }
@@ -74,7 +73,6 @@ impl Fmu {
     fn step(&mut self) {
         assert_eq!(fmi2DoStep(self.inst, self.t, H, 1), Fmi2Status::Ok);
         // Accumulated, as many importers do (it drifts off the k·H grid).
-        self.k += 1;
         self.t += H;
         // SAFETY: arrays of the given length.
         assert_eq!(unsafe { fmi2GetReal(self.inst, self.outputs.as_ptr(), self.outputs.len(), self.values.as_mut_ptr()) }, Fmi2Status::Ok);
@@ -148,7 +146,6 @@ fn bench(c: &mut Criterion) {
             black_box(sim.outputs());
             let t2 = std::time::Instant::now();
             assert_eq!(fmi2DoStep(fmu.inst, fmu.t, H, 1), Fmi2Status::Ok);
-            fmu.k += 1;
             fmu.t += H;
             let t3 = std::time::Instant::now();
             // SAFETY: arrays of the given length.
