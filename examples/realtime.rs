@@ -4,8 +4,9 @@
 //!
 //!   cargo run --release --example realtime
 //!
-//! `--only N [--tolerance X] [--seconds S] [--comm H]` runs scenario A once with
-//! `solver.method = N` and prints nothing but the payload: for counting the
+//! `--only N [--tolerance X] [--seconds S] [--comm H] [--no-turbulence]` runs
+//! scenario A once with `solver.method = N` and prints nothing but the payload
+//! and the adaptive schemes' work counters: for counting the
 //! work, free of the machine's noise, with
 //! `valgrind --tool=callgrind target/release/examples/realtime --only N`.
 
@@ -47,6 +48,9 @@ fn main() {
         if let Some(t) = arg("--tolerance") {
             p.solver.tolerance = t.parse().expect("--tolerance X");
         }
+        if args.iter().any(|a| a == "--no-turbulence") {
+            p.turbulence.enabled = false;
+        }
         let seconds: f64 = arg("--seconds").map_or(T_END, |s| s.parse().expect("--seconds S"));
         let comm: f64 = arg("--comm").map_or(COMM_STEP, |s| s.parse().expect("--comm H"));
         let mut sim = Simulator::new(p).expect("scenario builds");
@@ -55,6 +59,7 @@ fn main() {
             std::hint::black_box(sim.outputs());
         }
         println!("payload at {seconds} s: {:?}", sim.outputs().payload_m);
+        println!("{:?}", sim.solver_stats());
         return;
     }
     println!("scenario A, {T_END} s, communication step {} ms, one thread", COMM_STEP * 1e3);

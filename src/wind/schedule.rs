@@ -122,6 +122,7 @@ fn run_mut(v: &mut [f64], k: usize, len: usize) -> &mut [f64] {
 /// Writes into `sum` the pieces on σ ∈ [0, 1] between samples `a` and `b`,
 /// `len_s` apart, for `n3` = 3 × nodes values per run: Hermite cubics for the
 /// gusts, straight lines for the gradients.
+#[inline(always)]
 fn hermite(a: &[f64], b: &[f64], len_s: f64, n3: usize, sum: &mut [f64]) {
     let (ga, gb, da, db) = (run(a, 0, n3), run(b, 0, n3), run(a, 1, n3), run(b, 1, n3));
     run_mut(sum, 0, n3).copy_from_slice(ga);
@@ -146,6 +147,7 @@ fn hermite(a: &[f64], b: &[f64], len_s: f64, n3: usize, sum: &mut [f64]) {
 /// Adds to `sum` the pieces `p` at σ = α + βτ, as pieces in τ, carried to
 /// references farther on by `d` (dξ, then dh, each repeated for the three
 /// components): first order, the gradients carry the gust there.
+#[inline(always)]
 fn add_rescaled(p: &[f64], alpha: f64, beta: f64, d: &[f64], n3: usize, sum: &mut [f64]) {
     let k = |k: usize| run(p, k, n3);
     let (p0, p1, p2, p3) = (k(0), k(1), k(2), k(3));
@@ -181,6 +183,7 @@ fn add_rescaled(p: &[f64], alpha: f64, beta: f64, d: &[f64], n3: usize, sum: &mu
 
 /// `d` = (new − old) references, dξ then dh, each repeated for the three
 /// components (6 per node).
+#[inline(always)]
 fn shifts(new: &[f64], old: &[f64], n: usize, d: &mut [f64]) {
     for (q, (new, old)) in [(&new[..n], &old[..n]), (&new[n..2 * n], &old[n..2 * n])].into_iter().enumerate() {
         for c in 0..3 {
@@ -271,6 +274,7 @@ impl GustPieces {
     /// references and `true` is returned; otherwise the caller samples the
     /// start itself. Then write the end samples into `groups[g].end` and call
     /// [`join`](Self::join).
+    #[inline(always)]
     pub fn open(&mut self, g: usize, t: f64, interval_s: f64, eps: f64, reference: &[f64], scratch: &mut Scratch) -> (f64, bool) {
         let Scratch { start, shift } = scratch;
         let p = &mut self.groups[g];
@@ -297,6 +301,7 @@ impl GustPieces {
     /// Completes group `g`'s open piece from the samples `start` at its start
     /// and its end samples: the Hermite piece plus the next coarser group's
     /// sum, rescaled to this piece and carried to its references.
+    #[inline(always)]
     pub fn join(&mut self, g: usize, scratch: &mut Scratch) {
         let Scratch { start, shift } = scratch;
         let (coarser, rest) = self.groups.split_at_mut(g);
