@@ -231,6 +231,47 @@ pub fn cos<A: Arith>(theta: f64) -> f64 {
     f64::from_bits(c.to_bits() ^ (q.to_bits() << 63))
 }
 
+/// (cos θ, sin θ) for |θ| < 2²⁶·π/2 (≈ 10⁸ rad), from one reduction by π/2
+/// (half the parts of π: still exact products) and two short series on
+/// |r| ≤ π/4; the quadrant swaps and signs them. Cheaper than two [`cos`].
+#[inline(always)]
+pub fn sincos<A: Arith>(theta: f64) -> (f64, f64) {
+    let q = theta * (2.0 * FRAC_1_PI) + ROUND;
+    let k = q - ROUND;
+    let r = A::fma(-k, 0.5 * PI_C, A::fma(-k, 0.5 * PI_B, A::fma(-k, 0.5 * PI_A, theta))); // |r| ≤ π/4
+    let z = r * r;
+    // Taylor to r¹⁶ and r¹⁷: truncation < 3e-18 and < 5e-17 on |r| ≤ π/4.
+    const C: [f64; 9] = [
+        1.0 / 20_922_789_888_000.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 40_320.0,
+        -1.0 / 720.0,
+        1.0 / 24.0,
+        -0.5,
+        1.0,
+    ];
+    const S: [f64; 8] = [
+        -1.0 / 1_307_674_368_000.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 362_880.0,
+        -1.0 / 5_040.0,
+        1.0 / 120.0,
+        -1.0 / 6.0,
+        1.0,
+    ];
+    let c = horner::<A, 9>(z, &C);
+    let s = r * horner::<A, 8>(z, &S);
+    // Quadrant k mod 4 from the low bits of q: odd swaps the two; cos is
+    // negated in quadrants 1 and 2, sin in 2 and 3.
+    let bits = q.to_bits();
+    let (c, s) = if bits & 1 == 1 { (s, c) } else { (c, s) };
+    let (neg_c, neg_s) = (((bits ^ (bits >> 1)) & 1) << 63, ((bits >> 1) & 1) << 63);
+    (f64::from_bits(c.to_bits() ^ neg_c), f64::from_bits(s.to_bits() ^ neg_s))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -281,6 +322,19 @@ mod tests {
             }
         }
         assert!(worst < 4.0, "pow off by {worst} ulp");
+    }
+
+    #[test]
+    fn sincos_matches_libm_in_every_quadrant() {
+        let mut worst: f64 = 0.0;
+        // Far out and near the quadrant edges (odd multiples of π/4) alike.
+        let edges = (-2000..2000).flat_map(|j| [-1e-12, 0.0, 1e-12].map(|d| (2 * j + 1) as f64 * std::f64::consts::FRAC_PI_4 + d));
+        for t in points(-3.0e4, 3.0e4, 200_000).into_iter().chain(edges) {
+            for (c, s) in [sincos::<Plain>(t), sincos::<Fused>(t)] {
+                worst = worst.max((c - t.cos()).abs()).max((s - t.sin()).abs());
+            }
+        }
+        assert!(worst < 4.0 * f64::EPSILON, "sincos off by {worst:e}");
     }
 
     #[test]

@@ -96,8 +96,6 @@ pub struct GustField {
     /// `omega` and `phase` padded to PADDED.
     omega_p: Lanes,
     phase_p: Lanes,
-    /// `phase_p − π/2`: cos of it is the sine of the same angle.
-    phase_sin_p: Lanes,
     /// Bands (of 4) sampled together, each with its interval as a multiple
     /// of the finest, from the longest waves to the shortest.
     groups: Vec<BandGroup>,
@@ -181,14 +179,13 @@ impl GustField {
             .collect();
         let omega_p = laid_out(&|c, i| omega[c][i]);
         let phase_p = laid_out(&|c, i| phase[c][i]);
-        let phase_sin_p = laid_out(&|c, i| phase[c][i] - std::f64::consts::FRAC_PI_2);
         let slope = (0..table.len())
             .map(|k| {
                 let next = table.get(k + 1).unwrap_or(&table[k]);
                 std::array::from_fn(|j| std::array::from_fn(|m| next[j][m] - table[k][j][m]))
             })
             .collect();
-        Self { omega, phase, table, slope, omega_p, phase_p, phase_sin_p, groups: band_groups() }
+        Self { omega, phase, table, slope, omega_p, phase_p, groups: band_groups() }
     }
 
     /// Dimensionless amplitudes a_i of component `c` at height `h`, interpolated.
@@ -253,16 +250,15 @@ impl GustField {
         let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
         let k = hc as usize;
         let f = hc - k as f64;
-        let (om, ph, ps) = (&self.omega_p[chunks.clone()], &self.phase_p[chunks.clone()], &self.phase_sin_p[chunks.clone()]);
+        let (om, ph) = (&self.omega_p[chunks.clone()], &self.phase_p[chunks.clone()]);
         let (a0, da) = (&self.table[k][chunks.clone()], &self.slope[k][chunks]);
         // A fixed map of 12 lanes (4 bands × 3 components) per chunk, so it
         // vectorises, into lane-wise partial sums.
         let (mut val, mut d_s, mut d_a) = ([0.0; 12], [0.0; 12], [0.0; 12]);
-        let mut chunk = |om: &[f64; 12], ph: &[f64; 12], ps: &[f64; 12], a0: &[f64; 12], da: &[f64; 12]| {
+        let mut chunk = |om: &[f64; 12], ph: &[f64; 12], a0: &[f64; 12], da: &[f64; 12]| {
             for m in 0..12 {
                 let a = A::fma(f, da[m], a0[m]);
-                let cs = fastmath::cos::<A>(A::fma(om[m], s, ph[m]));
-                let sn = fastmath::cos::<A>(A::fma(om[m], s, ps[m]));
+                let (cs, sn) = fastmath::sincos::<A>(A::fma(om[m], s, ph[m]));
                 val[m] = A::fma(a, cs, val[m]);
                 d_s[m] = A::fma(-a * om[m], sn, d_s[m]);
                 d_a[m] = A::fma(da[m], cs, d_a[m]);
@@ -270,10 +266,10 @@ impl GustField {
         };
         if om.len() == 1 {
             // Most groups are one chunk: straight-line code, which vectorises better.
-            chunk(&om[0], &ph[0], &ps[0], &a0[0], &da[0]);
+            chunk(&om[0], &ph[0], &a0[0], &da[0]);
         } else {
-            for ((((om, ph), ps), a0), da) in om.iter().zip(ph).zip(ps).zip(a0).zip(da) {
-                chunk(om, ph, ps, a0, da);
+            for (((om, ph), a0), da) in om.iter().zip(ph).zip(a0).zip(da) {
+                chunk(om, ph, a0, da);
             }
         }
         let sum = |v: &[f64; 12]| std::array::from_fn(|c| (v[4 * c] + v[4 * c + 1]) + (v[4 * c + 2] + v[4 * c + 3]));
