@@ -108,6 +108,10 @@ pub struct Outputs {
     pub aerostat_m: Vector3<f64>,
     /// Tension of the leash's bottom element, at the payload [N].
     pub leash_tension_n: f64,
+    /// Whether the tensions and tether lengths were computed (they take a
+    /// right-hand-side evaluation; see [`Simulator::outputs_with`]). Without
+    /// them they are NaN.
+    pub has_forces: bool,
 }
 
 /// Focal-plane decomposition of the payload error: (in-plane magnitude,
@@ -355,10 +359,14 @@ impl Simulator {
         Ok(())
     }
 
-    /// Finite, and no node farther than 100 km from the origin.
+    /// Finite, and no node farther than 100 km from the origin. Checked after
+    /// every step, so without early exits: one vectorised pass (NaN fails
+    /// both comparisons; ±∞ fails the first).
     fn state_is_sane(&self) -> bool {
         let np = 3 * self.system.n_free;
-        self.state.y.iter().all(|v| v.is_finite()) && self.state.y[..np].iter().all(|v| v.abs() < 1e5)
+        let (pos, rest) = self.state.y.split_at(np);
+        let near = pos.iter().fold(true, |ok, v| ok & (v.abs() < 1e5));
+        near & rest.iter().fold(true, |ok, v| ok & (v.abs() < f64::INFINITY))
     }
 
     /// Starts the clock at `t0` [s] instead of 0 (before any step).
@@ -416,11 +424,21 @@ impl Simulator {
 
     /// The outputs at the current state.
     pub fn outputs(&mut self) -> Outputs {
-        self.load_inputs();
-        self.set_wind_clock(self.state.t, 1e-12 * self.state.t.abs().max(1.0));
-        self.swap_gust_pieces();
-        self.system.observe(self.state.t, &self.state.y, &mut self.scratch);
-        self.swap_gust_pieces();
+        self.outputs_with(true)
+    }
+
+    /// The outputs at the current state; the tensions and tether lengths
+    /// (which take an evaluation of every force, a few per cent of a 10 ms
+    /// RK4 interval) only when `forces`, NaN otherwise.
+    pub fn outputs_with(&mut self, forces: bool) -> Outputs {
+        if forces {
+            self.load_inputs();
+            self.set_wind_clock(self.state.t, 1e-12 * self.state.t.abs().max(1.0));
+            self.swap_gust_pieces();
+            self.system.observe(self.state.t, &self.state.y, &mut self.scratch);
+            self.swap_gust_pieces();
+        }
+        let force = |v: f64| if forces { v } else { f64::NAN };
         let y = &self.state.y;
         let np = 3 * self.system.n_free;
         let p = node(y, PAYLOAD);
@@ -432,11 +450,12 @@ impl Simulator {
             payload_velocity_m_s: v,
             focal_plane_error_m: fp,
             out_of_plane_error_m: oop,
-            winch_tension_n: winches.iter().map(|w| self.system.cables[w.cable].tension_n[0]).collect(),
-            tether_length_m: winches.iter().map(|w| self.system.cables[w.cable].length_m).collect(),
+            winch_tension_n: winches.iter().map(|w| force(self.system.cables[w.cable].tension_n[0])).collect(),
+            tether_length_m: winches.iter().map(|w| force(self.system.cables[w.cable].length_m)).collect(),
             winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
             aerostat_m: node(y, AEROSTAT),
-            leash_tension_n: self.system.cables[self.leash].tension_n[0],
+            leash_tension_n: force(self.system.cables[self.leash].tension_n[0]),
+            has_forces: forces,
         }
     }
 

@@ -839,6 +839,37 @@ fn a_diverging_simulation_is_reported_with_the_last_good_time() {
 /// Gusts on from 0.5 s: the gust state must be reset and restored too.
 const GUSTY: &[(&str, Val)] = &[("wind.onset", Val::R(0.5)), ("turbulence.seed", Val::I(3)), ("wind.speed", Val::R(12.0))];
 
+/// The tensions and tether lengths take an evaluation of the forces, made
+/// only when one of them is read (a reader of positions alone does not pay
+/// for it). Regression guard for that laziness: whichever is read first, and
+/// whether anything is read at all, every value and the trajectory are the
+/// same, and no force output is a leftover NaN.
+#[test]
+fn forces_computed_on_demand_equal_forces_read_first() {
+    const FORCES: [&str; 7] = ["winch1.tension", "winch2.tension", "winch3.tension", "winch1.length", "winch2.length", "winch3.length", "leash.tension"];
+    let (positions_first, forces_first, silent) = (Fmu::new("positions first"), Fmu::new("forces first"), Fmu::new("reads nothing"));
+    for f in [&positions_first, &forces_first, &silent] {
+        f.init_with(GUSTY);
+    }
+    let mut t = 0.0;
+    for k in 0..120 {
+        for f in [&positions_first, &forces_first, &silent] {
+            assert_eq!(f.step(t, H), Fmi2Status::Ok);
+        }
+        t += H;
+        if k % 7 == 6 {
+            continue; // now and then nothing is read
+        }
+        let z = positions_first.real("payload.z");
+        let a: Vec<f64> = FORCES.iter().map(|n| positions_first.real(n)).collect();
+        let b: Vec<f64> = FORCES.iter().map(|n| forces_first.real(n)).collect();
+        assert_eq!(forces_first.real("payload.z").to_bits(), z.to_bits(), "payload.z at step {k}");
+        assert!(a.iter().all(|v| v.is_finite() && *v > 0.0), "step {k}: {a:?}");
+        assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "forces at step {k}");
+    }
+    assert_eq!(silent.output_bits(), positions_first.output_bits(), "reading changed the trajectory");
+}
+
 #[test]
 fn a_run_after_reset_is_bit_identical_to_the_first() {
     let f = Fmu::new("reset");

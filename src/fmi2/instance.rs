@@ -335,9 +335,11 @@ impl Instance {
         }
     }
 
-    fn current_outputs(&mut self) -> Result<&Outputs, String> {
-        if self.outputs.is_none() {
-            let o = self.ensure_sim()?.outputs();
+    /// The outputs at the current state, computed once per state; the forces
+    /// only once an output that needs them is read.
+    fn current_outputs(&mut self, forces: bool) -> Result<&Outputs, String> {
+        if self.outputs.as_ref().is_none_or(|o| forces && !o.has_forces) {
+            let o = self.ensure_sim()?.outputs_with(forces);
             self.outputs = Some(o);
         }
         Ok(self.outputs.as_ref().expect("computed above"))
@@ -353,7 +355,7 @@ impl Instance {
             out[k] = match v.access {
                 Access::Real(get, _) => get(&self.params),
                 Access::Payout(j) => self.payout_m[j],
-                Access::Output(f) => match self.current_outputs() {
+                Access::Output(f, forces) => match self.current_outputs(forces) {
                     Ok(o) => f(o),
                     Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
                 },

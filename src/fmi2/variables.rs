@@ -49,8 +49,9 @@ pub enum Access {
     Boolean(fn(&Params) -> bool, fn(&mut Params, bool)),
     /// The payout input of winch `j` (0-based).
     Payout(usize),
-    /// An output computed from the simulator's outputs.
-    Output(fn(&Outputs) -> f64),
+    /// An output computed from the simulator's outputs; `true` when it needs
+    /// the forces (see [`Outputs::has_forces`]).
+    Output(fn(&Outputs) -> f64, bool),
 }
 
 /// One row of the table.
@@ -96,7 +97,7 @@ impl Variable {
             Access::Integer(get, _) => Some(get(&d).to_string()),
             Access::Boolean(get, _) => Some(get(&d).to_string()),
             Access::Payout(_) => Some("0".into()),
-            Access::Output(_) => None,
+            Access::Output(..) => None,
         }
     }
 }
@@ -152,15 +153,22 @@ macro_rules! bool_param {
     };
 }
 
+/// An output of the state alone (`output!`) or of the forces too (`output!(forces ...)`).
 macro_rules! output {
+    (forces $name:expr, $unit:expr, $desc:expr, $f:expr) => {
+        output!(@ $name, $unit, $desc, $f, true)
+    };
     ($name:expr, $unit:expr, $desc:expr, $f:expr) => {
+        output!(@ $name, $unit, $desc, $f, false)
+    };
+    (@ $name:expr, $unit:expr, $desc:expr, $f:expr, $forces:expr) => {
         Variable {
             name: $name,
             causality: Causality::Output,
             variability: Variability::Continuous,
             unit: Some($unit),
             description: $desc,
-            access: Access::Output($f),
+            access: Access::Output($f, $forces),
             range: (None, None),
         }
     };
@@ -195,19 +203,19 @@ fn build_table() -> Vec<Variable> {
         output!("payload.vz", "m/s", "Payload velocity, Z", |o| o.payload_velocity_m_s.z),
         output!("error.focal_plane", "m", "Magnitude of the payload error in the focal plane (tangent to the hemisphere at the desired position)", |o| o.focal_plane_error_m),
         output!("error.out_of_plane", "m", "Payload error along the hemisphere normal (signed, positive outward)", |o| o.out_of_plane_error_m),
-        output!("winch1.tension", "N", "Tether 1 tension at the winch end (the load on the winch)", |o| o.winch_tension_n[0]),
-        output!("winch2.tension", "N", "Tether 2 tension at the winch end", |o| o.winch_tension_n[1]),
-        output!("winch3.tension", "N", "Tether 3 tension at the winch end", |o| o.winch_tension_n[2]),
-        output!("winch1.length", "m", "Tether 1 current unstretched length", |o| o.tether_length_m[0]),
-        output!("winch2.length", "m", "Tether 2 current unstretched length", |o| o.tether_length_m[1]),
-        output!("winch3.length", "m", "Tether 3 current unstretched length", |o| o.tether_length_m[2]),
+        output!(forces "winch1.tension", "N", "Tether 1 tension at the winch end (the load on the winch)", |o| o.winch_tension_n[0]),
+        output!(forces "winch2.tension", "N", "Tether 2 tension at the winch end", |o| o.winch_tension_n[1]),
+        output!(forces "winch3.tension", "N", "Tether 3 tension at the winch end", |o| o.winch_tension_n[2]),
+        output!(forces "winch1.length", "m", "Tether 1 current unstretched length", |o| o.tether_length_m[0]),
+        output!(forces "winch2.length", "m", "Tether 2 current unstretched length", |o| o.tether_length_m[1]),
+        output!(forces "winch3.length", "m", "Tether 3 current unstretched length", |o| o.tether_length_m[2]),
         output!("winch1.distance", "m", "Distance from winch 1 to the payload", |o| o.winch_distance_m[0]),
         output!("winch2.distance", "m", "Distance from winch 2 to the payload", |o| o.winch_distance_m[1]),
         output!("winch3.distance", "m", "Distance from winch 3 to the payload", |o| o.winch_distance_m[2]),
         output!("aerostat.x", "m", "Aerostat position, X", |o| o.aerostat_m.x),
         output!("aerostat.y", "m", "Aerostat position, Y", |o| o.aerostat_m.y),
         output!("aerostat.z", "m", "Aerostat position, Z", |o| o.aerostat_m.z),
-        output!("leash.tension", "N", "Leash tension at the payload end", |o| o.leash_tension_n),
+        output!(forces "leash.tension", "N", "Leash tension at the payload end", |o| o.leash_tension_n),
     ]);
     v.extend([
         real_param!("payload.zenith", Fixed, Some("deg"), "Desired payload zenith angle, 0 to below 90", geometry.zenith_deg).range(Some(0.0), Some(89.99)),
