@@ -54,11 +54,14 @@ fn main() {
         let seconds: f64 = arg("--seconds").map_or(T_END, |s| s.parse().expect("--seconds S"));
         let comm: f64 = arg("--comm").map_or(COMM_STEP, |s| s.parse().expect("--comm H"));
         let mut sim = Simulator::new(p).expect("scenario builds");
+        let cpu = cpu_s();
         for k in 1..=(seconds / comm).round() as usize {
             sim.advance_to(k as f64 * comm).expect("no divergence");
             std::hint::black_box(sim.outputs());
         }
+        let cpu = cpu_s() - cpu;
         println!("payload at {seconds} s: {:?}", sim.outputs().payload_m);
+        println!("{:.3} ms CPU per simulated s", cpu / seconds * 1e3);
         println!("{:?}", sim.solver_stats());
         return;
     }

@@ -138,13 +138,18 @@ pub struct System {
     u_inv_z0: Vec<f64>,
     u_r0: Vec<f64>,
     direction_cache: (Option<u64>, [f64; 2]),
-    // Gust over U per node at the evaluation's time; heights, mean speeds and
-    // starting samples of the free nodes at a renewal of the pieces.
+    // Gust over U per node at the evaluation's time (zero at the fixed
+    // ones), and the same of the free nodes as the pieces give it (all u,
+    // all v, all w) from their positions (all ξ, all h) and displacements;
+    // mean speeds, references and starting samples of the free nodes at a
+    // renewal of the pieces.
     gust_now: [Vec<f64>; 3],
+    gust_free: Vec<f64>,
+    gust_position: Vec<f64>,
+    gust_disp: Vec<f64>,
     gust_u: Vec<f64>,
     gust_scratch: Scratch,
     gust_ref: Vec<f64>,
-    gust_xi: Vec<f64>,
     // End nodes (A, B) of every element of every cable, in order, and scratch per element.
     el_nodes: Vec<(usize, usize)>,
     // (first element, count, first A node) of each run of elements along a
@@ -232,10 +237,12 @@ impl System {
             u_r0: vec![0.0; n],
             direction_cache: (None, [1.0, 0.0]),
             gust_now: zeros3(),
+            gust_free: vec![0.0; 3 * n_free],
+            gust_position: vec![0.0; 2 * n_free],
+            gust_disp: vec![0.0; 6 * n_free],
             gust_u: vec![0.0; n_free],
             gust_scratch: Scratch::new(n_free),
             gust_ref: vec![0.0; 2 * n_free],
-            gust_xi: vec![0.0; n_free],
             jac_k: vec![[0.0; 9]; el_nodes.len()],
             el_runs: chain_runs(&el_nodes),
             el_nodes,
@@ -404,10 +411,15 @@ impl System {
             }
             Some(_) if self.wind_active => {
                 let (px, py, pz) = (&self.pos[0][..nf], &self.pos[1][..nf], &self.pos[2][..nf]);
-                for (xi, (x, y)) in self.gust_xi[..nf].iter_mut().zip(px.iter().zip(py)) {
+                let (xi, h) = self.gust_position.split_at_mut(nf);
+                for (xi, (x, y)) in xi.iter_mut().zip(px.iter().zip(py)) {
                     *xi = x * dx + y * dy;
                 }
-                self.gust_pieces.eval(self.simd.usable(), t, &self.gust_xi[..nf], pz, &mut self.gust_now);
+                h.copy_from_slice(pz);
+                self.gust_pieces.eval(self.simd.usable(), t, &self.gust_position, &mut self.gust_disp, &mut self.gust_free);
+                for (now, free) in self.gust_now.iter_mut().zip(self.gust_free.chunks_exact(nf)) {
+                    now[..nf].copy_from_slice(free);
+                }
             }
             _ => self.gust_now.iter_mut().for_each(|g| g[..nf].fill(0.0)),
         }
@@ -546,8 +558,8 @@ impl System {
             }
             let [wx, wy, wz] = &mut self.rel_air;
             let [vx, vy, vz] = &self.vel;
-            let [gu, gv, gw] = &self.gust_now;
             let (wx, wy, wz, vx, vy, vz, u) = (&mut wx[..n], &mut wy[..n], &mut wz[..n], &vx[..n], &vy[..n], &vz[..n], &self.wind_u[..n]);
+            let [gu, gv, gw] = &self.gust_now;
             let (gu, gv, gw) = (&gu[..n], &gv[..n], &gw[..n]);
             for i in 0..n {
                 let (u, gh) = (u[i], [gu[i], gv[i], gw[i]]);
@@ -571,13 +583,14 @@ impl System {
                 }
             }
         }
-        // Accelerations in place (a vectorised division), then interleaved into dy.
+        // Accelerations in place (one division per node, vectorised), then interleaved into dy.
         let [fx, fy, fz] = &mut self.force;
         let (fx, fy, fz, mass) = (&mut fx[..nf], &mut fy[..nf], &mut fz[..nf], &self.mass[..nf]);
         for i in 0..nf {
-            fx[i] /= mass[i];
-            fy[i] /= mass[i];
-            fz[i] /= mass[i];
+            let inv_m = 1.0 / mass[i];
+            fx[i] *= inv_m;
+            fy[i] *= inv_m;
+            fz[i] *= inv_m;
         }
         let (dp, dv) = dy[..2 * np].split_at_mut(np);
         dp.copy_from_slice(&y[np..2 * np]);

@@ -194,23 +194,23 @@ fn shifts(new: &[f64], old: &[f64], n: usize, d: &mut [f64]) {
     }
 }
 
-/// The pieces' evaluation at σ = `s` (see [`GustPieces::eval`]) into `u`,
-/// `v`, `w`. Its own function with every slice a parameter of its own, so
-/// that the compiler knows they do not overlap and vectorises the loops; one
-/// build per instruction-set level.
+/// The pieces' evaluation at σ = `s` (see [`GustPieces::eval`]) into `out`
+/// (u, v, w runs of n), `disp` being the displacement scratch. Its own
+/// function with every slice a parameter of its own, so that the compiler
+/// knows they do not overlap and vectorises the loops; one build per
+/// instruction-set level. All three components are one map over 3n values
+/// (each coefficient is one such run), so few are left to a scalar tail.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], u: &mut [f64], v: &mut [f64], w: &mut [f64]) {
-    let n = xi.len();
-    let (rx, rh, h) = (&reference[..n], &reference[n..2 * n], &h[..n]);
-    for (c, o) in [u, v, w].into_iter().enumerate() {
-        let k = |k: usize| &sum[(3 * k + c) * n..][..n];
-        let (c0, c1, c2, c3, x0, x1, h0, h1) = (k(0), k(1), k(2), k(3), k(4), k(5), k(6), k(7));
-        let o = &mut o[..n];
-        for i in 0..n {
-            let at_reference = A::fma(A::fma(A::fma(c3[i], s, c2[i]), s, c1[i]), s, c0[i]);
-            o[i] = A::fma(A::fma(h1[i], s, h0[i]), h[i] - rh[i], A::fma(A::fma(x1[i], s, x0[i]), xi[i] - rx[i], at_reference));
-        }
+fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], position: &[f64], disp: &mut [f64], out: &mut [f64]) {
+    let n = position.len() / 2;
+    let n3 = 3 * n;
+    shifts(position, reference, n, disp);
+    let k = |k: usize| run(sum, k, n3);
+    let (c0, c1, c2, c3, x0, x1, h0, h1) = (k(0), k(1), k(2), k(3), k(4), k(5), k(6), k(7));
+    let (dxi, dh, out) = (run(disp, 0, n3), run(disp, 1, n3), &mut out[..n3]);
+    for m in 0..n3 {
+        let at_reference = A::fma(A::fma(A::fma(c3[m], s, c2[m]), s, c1[m]), s, c0[m]);
+        out[m] = A::fma(A::fma(h1[m], s, h0[m]), dh[m], A::fma(A::fma(x1[m], s, x0[m]), dxi[m], at_reference));
     }
 }
 
@@ -218,9 +218,8 @@ macro_rules! eval_build {
     ($(#[$attr:meta])* $name:ident, $arith:ty) => {
         $(#[$attr])*
         #[inline(never)]
-        #[allow(clippy::too_many_arguments)]
-        fn $name(s: f64, sum: &[f64], reference: &[f64], xi: &[f64], h: &[f64], u: &mut [f64], v: &mut [f64], w: &mut [f64]) {
-            eval_kernel::<$arith>(s, sum, reference, xi, h, u, v, w);
+        fn $name(s: f64, sum: &[f64], reference: &[f64], position: &[f64], disp: &mut [f64], out: &mut [f64]) {
+            eval_kernel::<$arith>(s, sum, reference, position, disp, out);
         }
     };
 }
@@ -316,29 +315,26 @@ impl GustPieces {
         }
     }
 
-    /// Gust over U at time `t` of every node at `xi` along the wind and
-    /// height `h` [m] into `out[c]` per component (zero without pieces), in
-    /// the arithmetic of `simd` (lowered to what the CPU runs).
-    pub fn eval(&self, simd: Simd, t: f64, xi: &[f64], h: &[f64], out: &mut [Vec<f64>; 3]) {
-        let n = xi.len();
-        let [o0, o1, o2] = out;
-        let (u, v, w) = (&mut o0[..n], &mut o1[..n], &mut o2[..n]);
+    /// Gust over U at time `t` of every node at `position` (all ξ along the
+    /// wind, then all heights h [m]) into `out` (all u, then all v, then all
+    /// w; zero without pieces), in the arithmetic of `simd` (lowered to what
+    /// the CPU runs); `disp` is scratch of 6 values per node.
+    pub fn eval(&self, simd: Simd, t: f64, position: &[f64], disp: &mut [f64], out: &mut [f64]) {
+        let n = position.len() / 2;
         let Some(p) = self.groups.last() else {
-            for o in [u, v, w] {
-                o.fill(0.0);
-            }
+            out[..3 * n].fill(0.0);
             return;
         };
         let s = (t - p.start_s) / (p.end_s - p.start_s);
-        let (r, sum) = (&p.reference[..2 * n], &p.sum[..PIECE * n]);
+        let (r, sum, disp) = (&p.reference[..2 * n], &p.sum[..PIECE * n], &mut disp[..6 * n]);
         match simd.usable() {
             // SAFETY: `usable` keeps only levels the CPU supports.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { eval_avx512(s, sum, r, xi, h, u, v, w) },
+            Simd::Avx512 => unsafe { eval_avx512(s, sum, r, position, disp, out) },
             // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2Fma => unsafe { eval_avx2_fma(s, sum, r, xi, h, u, v, w) },
-            _ => eval_baseline(s, sum, r, xi, h, u, v, w),
+            Simd::Avx2Fma => unsafe { eval_avx2_fma(s, sum, r, position, disp, out) },
+            _ => eval_baseline(s, sum, r, position, disp, out),
         }
     }
 
@@ -424,12 +420,12 @@ mod tests {
         let dt = 0.02;
         let mut pieces = GustPieces::default();
         let (mut t, mut worst, mut jump) = (0.013, 0.0f64, 0.0f64);
-        let mut out = [vec![0.0], vec![0.0], vec![0.0]];
+        let mut out = [0.0; 3];
         let mut before: Option<f64> = None;
-        let at = |pieces: &GustPieces, t: f64, out: &mut [Vec<f64>; 3]| {
+        let at = |pieces: &GustPieces, t: f64, out: &mut [f64; 3]| {
             let p = path(t);
-            pieces.eval(Simd::Baseline, t, &[p[0]], &[p[1]], out);
-            out[0][0]
+            pieces.eval(Simd::Baseline, t, &p, &mut [0.0; 6], out);
+            out[0]
         };
         while t < 4.0 {
             renew(&mut pieces, t, dt, &groups);
