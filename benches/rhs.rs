@@ -27,7 +27,7 @@ fn windy(elements: usize) -> lar::Antenna {
     a.system.wind_active = true;
     let y = a.y0.clone();
     (a.system.wind_run_m, a.system.wind_run_t_s) = (10.0 * (T - 5.0), T);
-    a.system.renew_gusts(T, &y, 1e-12);
+    a.system.renew_gusts(T, &y, 0.0, 1e-12);
     a
 }
 
@@ -69,13 +69,13 @@ fn bench(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("renew_finest", n), &n, |b, _| {
             b.iter(|| {
                 a.system.gust_pieces.groups.last_mut().expect("pieces").clone_from(&finest);
-                a.system.renew_gusts(black_box(end), black_box(&y), 1e-12)
+                a.system.renew_gusts(black_box(end), black_box(&y), 0.0, 1e-12)
             })
         });
         g.bench_with_input(BenchmarkId::new("start_all", n), &n, |b, _| {
             b.iter(|| {
                 a.system.gust_pieces.clear();
-                a.system.renew_gusts(black_box(T), black_box(&y), 1e-12)
+                a.system.renew_gusts(black_box(T), black_box(&y), 0.0, 1e-12)
             })
         });
     }

@@ -274,7 +274,7 @@ impl Simulator {
 
     /// Integrates to time `t_end` [s] with `solver.method`: fixed steps of
     /// `solver.step_s`, or the adaptive scheme's own; both stop at the wind
-    /// onset and at the ends of the gust pieces, and land exactly on `t_end`.
+    /// onset and land exactly on `t_end`.
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), SimError> {
         if !t_end.is_finite() || t_end < self.state.t {
             return Err(SimError::BadTime(format!("cannot advance from t = {} s to t = {t_end} s", self.state.t)));
@@ -303,41 +303,26 @@ impl Simulator {
         let dt = self.params.solver.step_s;
         let eps = 1e-12 * t_end.abs().max(1.0);
         let mut t = self.state.t;
-        let mut last_active = None;
         while t_end - t > eps {
-            // Events (wind onset, ends of the gust pieces) fall on step
-            // boundaries, so no step straddles a kink in the forcing,
-            // whatever the communication grid.
+            // The wind onset, a jump in the forcing, falls on a step boundary,
+            // whatever the communication grid. The gust pieces are C¹ at
+            // their ends: steps go across them, and the system renews them
+            // before the step that would pass the finest one's end.
             let onset = self.state.wind.onset_s;
             self.set_wind_clock(t, eps);
-            let gusts = self.system.gusts.is_some() && self.system.wind_active;
-            // From t + eps: an importer's accumulated communication time (t a
-            // hair before a piece's end) must not leave a sliver step.
-            let pieces = &self.system.gust_pieces;
-            if gusts && (!pieces.is_active() || t >= pieces.next_event_s() - eps) {
-                self.system.renew_gusts(t, &self.state.y, eps);
-            }
             let mut stop = t_end;
             if !self.system.wind_active && onset < stop {
                 stop = onset;
             }
-            if gusts {
-                stop = stop.min(self.system.gust_pieces.next_event_s());
-            }
             let h = if stop - t < dt * (1.0 + 1e-9) { stop - t } else { dt };
-            // Across the end of a gust piece the forcing is continuous (the
-            // next piece starts where the last ended, at the node), so RK4(3)
-            // goes on with its last derivative; the onset is a jump, and each
-            // advance starts afresh (inputs may have changed).
-            let continuing = last_active == Some(self.system.wind_active);
-            last_active = Some(self.system.wind_active);
             self.y_good.copy_from_slice(&self.state.y);
-            // Adaptive steps go up to the next event; their failure (the step
-            // fell below its floor) is a divergence.
+            // Adaptive steps go up to the onset or the end; their failure (the
+            // step fell below its floor) is a divergence.
             let (h, failed) = match self.params.solver.method {
                 Method::Ros2 => (stop - t, self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y).is_err()),
-                Method::Rk43 => (stop - t, self.rk43.integrate_from(&mut self.system, t, stop, &mut self.state.y, continuing).is_err()),
+                Method::Rk43 => (stop - t, self.rk43.integrate(&mut self.system, t, stop, &mut self.state.y).is_err()),
                 _ => {
+                    let h = crate::integrate::allowed_step(&mut self.system, t, h, &self.state.y);
                     self.integrator.step(&mut self.system, t, h, &mut self.state.y);
                     (h, false)
                 }

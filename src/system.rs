@@ -295,18 +295,25 @@ impl System {
 
     simd_builds! {
         /// Renews the gust pieces that end at time `t` (all, when there are
-        /// none) from state `y`; the simulator calls it at the pieces' ends, which
-        /// it makes step boundaries. `eps` [s] is its tolerance on times.
-        pub fn renew_gusts(&mut self, t: f64, y: &[f64], eps: f64) => renew_gusts_with
+        /// none, starting at `t`), with the nodes of state `y`, taken
+        /// `lead_s` ≥ 0 before `t`, as their references; the finest piece
+        /// before `t` is kept for the evaluations up to `t` (see
+        /// [`GustPieces`]). `eps` [s] is its tolerance on times. The
+        /// integrators call it through [`OdeSystem::prepare_step`].
+        pub fn renew_gusts(&mut self, t: f64, y: &[f64], lead_s: f64, eps: f64) => renew_gusts_with
     }
 
     #[inline(always)]
-    fn renew_gusts_with<A: Arith>(&mut self, t: f64, y: &[f64], eps: f64) {
+    fn renew_gusts_with<A: Arith>(&mut self, t: f64, y: &[f64], lead_s: f64, eps: f64) {
         let Some(field) = self.gusts.take() else { return };
         let (mut pieces, mut scratch) = (std::mem::take(&mut self.gust_pieces), std::mem::take(&mut self.gust_scratch));
         let nf = self.n_free;
+        let fresh = !pieces.is_active();
         let first = pieces.first_due(t, eps, field.groups().len(), nf);
         if first < field.groups().len() {
+            if !fresh {
+                pieces.keep_previous();
+            }
             // The nodes' positions now are the new pieces' references.
             let [dx, dy] = self.wind_direction();
             for i in 0..nf {
@@ -315,7 +322,7 @@ impl System {
             let ug = self.gradient_speed();
             mean::speeds_with::<A>(&self.wind, ug, &self.gust_ref[nf..2 * nf], &mut self.gust_u[..nf]);
             let run = self.wind_run_m + ug * (t - self.wind_run_t_s);
-            let finest = self.finest_gust_interval_s(&field, y, run, ug, [dx, dy]);
+            let finest = self.finest_gust_interval_s(&field, y, run, ug, [dx, dy], lead_s.max(0.0));
             for (g, group) in field.groups().iter().enumerate().skip(first) {
                 let (end, continues) = pieces.open(g, t, finest * group.multiple as f64, eps, &self.gust_ref, &mut scratch);
                 if !continues {
@@ -328,19 +335,20 @@ impl System {
         (self.gust_pieces, self.gust_scratch, self.gusts) = (pieces, scratch, Some(field));
     }
 
-    /// The finest pieces' interval [s] for state `y` when the gradient wind
-    /// `ug` along `dir` has run `run_m` (`gust_u` holding the mean speeds at
-    /// the nodes):
+    /// The finest pieces' interval [s] for state `y`, taken `lead_s` before
+    /// the piece starts, when the gradient wind `ug` along `dir` has run
+    /// `run_m` (`gust_u` holding the mean speeds at the nodes):
     /// `gust_interval_s`, shortened to whole milliseconds so that over one
     /// piece the shortest wave turns by at most `GUST_TURN_RAD` in the
-    /// gradient wind, and moves by at most `GUST_SHIFT_RAD` past a node. The
+    /// gradient wind, and moves by at most `GUST_SHIFT_RAD` past a node
+    /// between the state's time and the piece's end. The
     /// second bound matters in long runs: the travel U(h)/U_g·run shears the
     /// frozen field, so that a node moving up or down sweeps through it at
     /// (dr/dh)·run·ḣ, which grows with the run (after an hour at 10 m/s, 100
     /// m of travel per metre of height at a 43 m node), and the pieces carry
     /// a node's displacement to first order only. (Coarser groups have longer
     /// pieces but proportionally longer waves: the same bound holds for them.)
-    fn finest_gust_interval_s(&self, field: &GustField, y: &[f64], run_m: f64, ug: f64, [dx, dy]: [f64; 2]) -> f64 {
+    fn finest_gust_interval_s(&self, field: &GustField, y: &[f64], run_m: f64, ug: f64, [dx, dy]: [f64; 2], lead_s: f64) -> f64 {
         if ug <= 0.0 {
             return self.gust_interval_s;
         }
@@ -354,7 +362,7 @@ impl System {
                 sweep = sweep.max((v[0] * dx + v[1] * dy - self.travel_shear(h, u / ug) * run_m * v[2]).abs());
             }
         }
-        let limit = (GUST_TURN_RAD / (omega * ug)).min(GUST_SHIFT_RAD / (omega * sweep));
+        let limit = (GUST_TURN_RAD / (omega * ug)).min(GUST_SHIFT_RAD / (omega * sweep) - lead_s);
         self.gust_interval_s.min((limit * 1e3).floor().max(1.0) * 1e-3)
     }
 
@@ -513,8 +521,9 @@ impl System {
 
     simd_builds! {
         /// Evaluates every force for state `y` at time `t`, writing dy/dt. The
-        /// wind onset and the gust pieces' ends are step boundaries (the simulator
-        /// sees to it); within a step the gusts follow their cubic pieces in `t`.
+        /// wind onset is a step boundary (the simulator sees to it); the gusts
+        /// follow their cubic pieces in `t`, renewed before each step that
+        /// would pass the finest one's end (`prepare_step`).
         /// The whole right-hand side is built for each level: every loop in it
         /// (gathers, element and node maps) gets that level's vectors (the
         /// AVX-512 build has the AVX2 build's arithmetic, 8 lanes wide).
@@ -705,6 +714,23 @@ impl OdeSystem for System {
     }
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         self.evaluate(t, y, dy);
+    }
+    /// Renews the gust pieces when the step would pass the end of the
+    /// finest one (with the nodes at the step's start as the references),
+    /// or starts them; a step may then go up to the new end.
+    fn prepare_step(&mut self, t: f64, t_want: f64, y: &[f64]) -> f64 {
+        if self.gusts.is_none() || !self.wind_active {
+            return f64::INFINITY;
+        }
+        let eps = 1e-12 * t.abs().max(1.0);
+        let p = &self.gust_pieces;
+        if !p.is_active() {
+            self.renew_gusts(t, y, 0.0, eps);
+        } else if t_want > p.next_event_s() + eps && t >= p.previous_end_s() - eps {
+            let t0 = p.next_event_s();
+            self.renew_gusts(t0, y, t0 - t, eps);
+        }
+        self.gust_pieces.next_event_s()
     }
 }
 

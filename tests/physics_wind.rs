@@ -229,6 +229,19 @@ fn a_state_with_broken_gust_pieces_is_refused() {
     let last = loose.gusts.groups.len() - 1;
     loose.gusts.groups[last].end_s = loose.gusts.groups[0].end_s + 1.0;
     assert!(sim.restore(&loose).is_err(), "a finer piece reaching past its coarser one");
+    // The finest group's previous piece must join its current one and hold t.
+    assert!(good.gusts.previous.is_some(), "six seconds in, a renewal has kept one");
+    let mut gap = good.clone();
+    if let Some(p) = gap.gusts.previous.as_mut() {
+        (p.start_s, p.end_s) = (p.start_s - 0.5, p.end_s - 0.5);
+    }
+    assert!(sim.restore(&gap).is_err(), "a previous piece that does not join the finest one");
+    let mut orphan = good.clone();
+    orphan.gusts.groups.clear();
+    assert!(sim.restore(&orphan).is_err(), "a previous piece without the others");
+    let mut early = good.clone();
+    early.t = early.gusts.groups.last().unwrap().start_s - 0.5;
+    assert!(sim.restore(&early).is_err(), "a time before the previous piece");
     assert!(sim.restore(&good).is_ok());
 }
 

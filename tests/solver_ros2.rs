@@ -98,6 +98,31 @@ fn regression_rk43_is_rarely_rejected_at_its_stability_limit() {
     }
     let s = sim.solver_stats();
     assert!(s.rejected * 20 < s.steps, "{s:?}");
-    // The steps are the stability limit's (~10 ms), not the accuracy's.
+    // The steps are the stability limit's (~20 ms), not the accuracy's.
     assert!(s.steps < 3000, "{s:?}");
+}
+
+/// Regression: the ends of the gust pieces (every 30 ms) were step
+/// boundaries, so RK4(3), whose stability limit on this mesh is ~20 ms, took
+/// two steps per piece in the wind: a third more than in the same wind
+/// without turbulence. Steps now go across the ends (the pieces are C¹
+/// there), renewed before the step that crosses.
+#[test]
+fn regression_rk43_steps_go_across_the_ends_of_the_gust_pieces() {
+    let steps_in_the_wind = |turbulence: bool| {
+        let mut p = Params::scenario_a();
+        p.solver.method = Method::Rk43;
+        p.turbulence.enabled = turbulence;
+        let mut sim = Simulator::new(p).expect("builds");
+        sim.advance_to(6.0).expect("runs"); // past the onset at 5 s
+        let before = sim.solver_stats().steps;
+        for k in 61..=260 {
+            sim.advance_to(k as f64 * 0.1).expect("runs");
+        }
+        sim.solver_stats().steps - before
+    };
+    let (gusty, steady) = (steps_in_the_wind(true), steps_in_the_wind(false));
+    // 20 s of 30 ms pieces: 667 ends, which alone would force 1333 steps.
+    assert!(gusty < 1333, "{gusty} steps in 20 s of gusts");
+    assert!(gusty * 100 < steady * 110, "{gusty} steps with gusts, {steady} without");
 }

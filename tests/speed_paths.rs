@@ -21,7 +21,7 @@ fn windy(simd: Simd) -> (lar::Antenna, Vec<f64>) {
         *v += 0.05 * ((i as f64) * 0.37).sin();
     }
     (a.system.wind_run_m, a.system.wind_run_t_s) = (70.0, 12.0);
-    a.system.renew_gusts(12.0, &y, 1e-12);
+    a.system.renew_gusts(12.0, &y, 0.0, 1e-12);
     (a, y)
 }
 
@@ -69,7 +69,7 @@ fn trajectories_of_both_paths_agree() {
             let t = 12.0 + k as f64 * 1e-3;
             if t >= a.system.gust_pieces.next_event_s() - 1e-12 {
                 (a.system.wind_run_m, a.system.wind_run_t_s) = (70.0 + 10.0 * (t - 12.0), t);
-                a.system.renew_gusts(t, &y, 1e-12);
+                a.system.renew_gusts(t, &y, 0.0, 1e-12);
             }
             rk.step(&mut a.system, t, 1e-3, &mut y);
         }

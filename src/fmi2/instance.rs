@@ -96,8 +96,9 @@ pub enum Category {
     All = 3,
 }
 
-/// Version of the serialised FMU-state format.
-pub const STATE_FORMAT: u32 = 2;
+/// Version of the serialised FMU-state format (3: the gust pieces keep the
+/// finest group's previous piece).
+pub const STATE_FORMAT: u32 = 3;
 
 /// Where in its life an instance was when its state was saved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -37,6 +37,21 @@ pub trait OdeSystem {
     fn dim(&self) -> usize;
     /// Writes f(t, y) into `dy`.
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]);
+    /// Called before every step (attempt) from `t` with state `y` that would
+    /// end at `t_want`: the system may get its forcing ready for the step
+    /// here, and returns how far a step may reach (the caller shortens
+    /// steps that would pass it). No limit by default.
+    fn prepare_step(&mut self, _t: f64, _t_want: f64, _y: &[f64]) -> f64 {
+        f64::INFINITY
+    }
+}
+
+/// The step from `t` towards `t + h` that `sys` allows (see
+/// [`OdeSystem::prepare_step`]).
+#[inline]
+pub(crate) fn allowed_step<S: OdeSystem>(sys: &mut S, t: f64, h: f64, y: &[f64]) -> f64 {
+    let limit = sys.prepare_step(t, t + h, y);
+    if t + h > limit { limit - t } else { h }
 }
 
 /// A one-step scheme advancing `y` from `t` to `t + h` in place.

@@ -7,11 +7,12 @@
 //! It is explicit: its step stays below the stability limit of the stiffest
 //! element mode (the PI controller finds that limit by itself and stays just
 //! under it), so on fine meshes its cost grows faster than linearly; on the
-//! default mesh the leash's mode holds it at ~10 ms, at errors far below the
-//! tolerance. Steps never cross the end of an interval (the caller puts events
-//! of the forcing there). It knows no physics.
+//! default mesh the leash's mode holds it at ~20 ms, at errors far below the
+//! tolerance. Steps never cross the end of an interval (the caller puts jumps
+//! of the forcing there), nor the limit the system sets before each step
+//! (`OdeSystem::prepare_step`). It knows no physics.
 
-use super::{OdeSystem, landing_step, stage};
+use super::{OdeSystem, allowed_step, landing_step, stage};
 
 /// Work counters, cumulative.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -52,28 +53,20 @@ impl Rk43 {
     /// Integrates `y` from `t0` to exactly `t1`; on failure (the step fell
     /// below its floor) `y` is the last accepted state and its time is returned.
     /// The first stage is evaluated afresh, since the system may have changed
-    /// since the last call.
+    /// since the last call; within the call each step's last stage is the
+    /// next one's first.
     pub fn integrate<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
-        self.integrate_from(sys, t0, t1, y, false)
-    }
-
-    /// [`integrate`](Self::integrate), going on from the last call's final
-    /// derivative when `continuing`: for a caller whose last call ended at
-    /// `t0` with this `y` and whose system's right-hand side is continuous
-    /// there (first same as last across the call).
-    pub fn integrate_from<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64], continuing: bool) -> Result<(), f64> {
         let n = y.len();
         let mut t = t0;
         let floor = 1e-10 * (t1 - t0).abs().max(1e-3);
-        if !continuing {
-            sys.rhs(t, y, &mut self.k[0]);
-            self.stats.evaluations += 1;
-        }
+        sys.prepare_step(t, t, y);
+        sys.rhs(t, y, &mut self.k[0]);
+        self.stats.evaluations += 1;
         let mut rejected_last = false;
         while t1 - t > 1e-12 * t1.abs().max(1.0) {
             let left = t1 - t;
             let h_try = self.h.min(self.max_step);
-            let h = landing_step(left, h_try);
+            let h = allowed_step(sys, t, landing_step(left, h_try), y);
             let [k1, k2, k3, k4, k5] = &mut self.k;
             stage(&mut self.tmp, y, 0.5 * h, k1);
             sys.rhs(t + 0.5 * h, &self.tmp, k2);

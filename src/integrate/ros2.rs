@@ -10,10 +10,11 @@
 //! approximation of the Jacobian and its factorisation may be kept over
 //! several steps; with the true stiff part it is L-stable, so the step is set
 //! by accuracy, not by the stiffest mode. Two evaluations and two solves per
-//! step. Steps never cross the end of an interval (the caller puts events of
-//! the forcing there). It knows no physics.
+//! step. Steps never cross the end of an interval (the caller puts jumps of
+//! the forcing there), nor the limit the system sets before each step
+//! (`OdeSystem::prepare_step`). It knows no physics.
 
-use super::{ShiftedSolve, landing_step, stage};
+use super::{ShiftedSolve, allowed_step, landing_step, stage};
 
 /// Why an interval could not be integrated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,7 +93,7 @@ impl Ros2 {
         while t1 - t > 1e-12 * t1.abs().max(1.0) {
             let left = t1 - t;
             let h_try = self.h.min(self.max_step);
-            let h = landing_step(left, h_try);
+            let h = allowed_step(sys, t, landing_step(left, h_try), y);
             // A factorisation of another h is a valid W (J scaled); keep it
             // unless the ratio drifts far or it is old.
             let refactor = match self.factored_h {

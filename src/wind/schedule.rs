@@ -92,19 +92,30 @@ impl Scratch {
 /// The pieces of every band group, coarsest first; none while there are no
 /// gusts (before the onset, or after the wind was changed: the next advance
 /// starts afresh from the state).
+///
+/// Steps may straddle the ends of the finest pieces (the forcing is C¹
+/// there): the pieces are renewed at the start of the step that would pass
+/// the finest piece's end, from the nodes where they are then, so the
+/// finest group's previous piece is kept for the evaluations before that end.
 #[derive(Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GustPieces {
     /// Per band group, coarsest first.
     pub groups: Vec<GroupPiece>,
+    /// The finest group's piece before its current one (which starts where
+    /// it ends), from the last renewal ahead of a step; none after a fresh start.
+    pub previous: Option<GroupPiece>,
 }
 
 impl Clone for GustPieces {
     fn clone(&self) -> Self {
-        Self { groups: self.groups.clone() }
+        let Self { groups, previous } = self;
+        Self { groups: groups.clone(), previous: previous.clone() }
     }
     fn clone_from(&mut self, src: &Self) {
-        self.groups.clone_from(&src.groups);
+        let Self { groups, previous } = src;
+        self.groups.clone_from(groups);
+        self.previous.clone_from(previous);
     }
 }
 
@@ -239,12 +250,38 @@ impl GustPieces {
     /// Drops the pieces: the next renewal starts afresh.
     pub fn clear(&mut self) {
         self.groups.clear();
+        self.previous = None;
     }
 
-    /// End of the finest piece [s]: the next time the forcing needs renewing
-    /// (infinite when there are no pieces).
+    /// End of the finest piece [s]: how far the forcing reaches before it
+    /// needs renewing (infinite when there are no pieces).
     pub fn next_event_s(&self) -> f64 {
         self.groups.last().map_or(f64::INFINITY, |p| p.end_s)
+    }
+
+    /// End of the finest group's previous piece [s] (−∞ when none): a
+    /// renewal before it would drop a piece a step still needs.
+    pub fn previous_end_s(&self) -> f64 {
+        self.previous.as_ref().map_or(f64::NEG_INFINITY, |p| p.end_s)
+    }
+
+    /// The finest piece in force at time `t`: the previous one up to its end.
+    fn piece_at(&self, t: f64) -> Option<&GroupPiece> {
+        match &self.previous {
+            Some(p) if t <= p.end_s => Some(p),
+            _ => self.groups.last(),
+        }
+    }
+
+    /// Keeps the finest piece as the previous one, before a renewal ahead
+    /// of its end (in place: no allocation after the first).
+    pub fn keep_previous(&mut self) {
+        if let Some(f) = self.groups.last() {
+            match &mut self.previous {
+                Some(p) => p.clone_from(f),
+                None => self.previous = Some(f.clone()),
+            }
+        }
     }
 
     /// Gets ready to renew at time `t` for `groups` band groups and `nodes`
@@ -253,7 +290,7 @@ impl GustPieces {
     /// no pieces yet.
     pub fn first_due(&mut self, t: f64, eps: f64, groups: usize, nodes: usize) -> usize {
         if self.groups.len() != groups {
-            self.groups.clear();
+            self.clear();
             self.groups.resize_with(groups, || GroupPiece {
                 reference: vec![0.0; 2 * nodes],
                 end: vec![0.0; SAMPLE * nodes],
@@ -321,7 +358,7 @@ impl GustPieces {
     /// the CPU runs); `disp` is scratch of 6 values per node.
     pub fn eval(&self, simd: Simd, t: f64, position: &[f64], disp: &mut [f64], out: &mut [f64]) {
         let n = position.len() / 2;
-        let Some(p) = self.groups.last() else {
+        let Some(p) = self.piece_at(t) else {
             out[..3 * n].fill(0.0);
             return;
         };
@@ -340,7 +377,7 @@ impl GustPieces {
 
     /// Gust over U of node `i` alone at time `t`, position (`xi`, `h`).
     pub fn at_node(&self, i: usize, t: f64, xi: f64, h: f64) -> [f64; 3] {
-        let Some(p) = self.groups.last() else { return [0.0; 3] };
+        let Some(p) = self.piece_at(t) else { return [0.0; 3] };
         let n = p.nodes();
         let s = (t - p.start_s) / (p.end_s - p.start_s);
         let (dx, dh) = (xi - p.reference[i], h - p.reference[n + i]);
@@ -352,24 +389,34 @@ impl GustPieces {
     }
 
     /// Checks a restored set of pieces for time `t`: none, or one per group
-    /// with `nodes` finite entries, each containing `t`, each inside the next
-    /// coarser one (what the renewals rely on).
+    /// with `nodes` finite entries, each inside the next coarser one (what
+    /// the renewals rely on), the finest one reaching from `t` or from the
+    /// end of its previous piece, which then must hold `t`.
     pub fn check(&self, groups: usize, nodes: usize, t: f64) -> Result<(), String> {
         if self.groups.is_empty() {
-            return Ok(());
+            return if self.previous.is_none() { Ok(()) } else { Err("the state's gust pieces are incomplete".into()) };
         }
         let eps = 1e-9 * t.abs().max(1.0);
-        let fits = self.groups.len() == groups
-            && self.groups.iter().all(|p| {
-                p.end.len() == SAMPLE * nodes
-                    && p.sum.len() == PIECE * nodes
-                    && p.reference.len() == 2 * nodes
-                    && p.reference.iter().chain(&p.sum).chain(&p.end).all(|v| v.is_finite())
-            });
-        if !fits {
+        let fits = |p: &GroupPiece| {
+            p.end.len() == SAMPLE * nodes
+                && p.sum.len() == PIECE * nodes
+                && p.reference.len() == 2 * nodes
+                && p.reference.iter().chain(&p.sum).chain(&p.end).all(|v| v.is_finite())
+                && p.start_s.is_finite()
+                && p.end_s.is_finite()
+                && p.end_s > p.start_s
+        };
+        if self.groups.len() != groups || !self.groups.iter().chain(&self.previous).all(fits) {
             return Err("the state's gust pieces do not fit this model".into());
         }
-        let timed = self.groups.iter().all(|p| p.start_s.is_finite() && p.end_s.is_finite() && p.start_s - eps <= t && t <= p.end_s + eps && p.end_s > p.start_s)
+        let finest = &self.groups[groups - 1];
+        let from = match &self.previous {
+            Some(p) if (p.end_s - finest.start_s).abs() <= eps => p.start_s,
+            Some(_) => f64::NAN, // a previous piece that does not join the finest one
+            None => finest.start_s,
+        };
+        let timed = from - eps <= t
+            && t <= finest.end_s + eps
             && self.groups.windows(2).all(|w| w[1].start_s >= w[0].start_s - eps && w[1].end_s <= w[0].end_s + eps);
         if timed { Ok(()) } else { Err(format!("the state's gust pieces do not cover its time t = {t} s, or do not nest")) }
     }
@@ -396,19 +443,87 @@ mod tests {
         [0.5 * (1.3 * t).sin(), 300.0 + 0.4 * (0.7 * t).cos()]
     }
 
-    /// The renewal as the system does it.
+    /// The renewal as the system does it, at the node's position now.
     fn renew(pieces: &mut GustPieces, t: f64, dt: f64, groups: &[BandGroup]) {
+        renew_from(pieces, t, &path(t), dt, groups);
+    }
+
+    /// The renewal of the pieces ending at `t` from the node at `r` (where
+    /// it was when the step that crosses `t` began), keeping the previous one.
+    fn renew_from(pieces: &mut GustPieces, t: f64, r: &[f64; 2], dt: f64, groups: &[BandGroup]) {
         let eps = 1e-12;
-        let r = path(t);
         let mut scratch = Scratch::new(1);
+        if pieces.is_active() {
+            pieces.keep_previous();
+        }
         for (g, group) in groups.iter().enumerate().skip(pieces.first_due(t, eps, groups.len(), 1)) {
-            let (end, continues) = pieces.open(g, t, dt * group.multiple as f64, eps, &r, &mut scratch);
+            let (end, continues) = pieces.open(g, t, dt * group.multiple as f64, eps, r, &mut scratch);
             if !continues {
                 scratch.start.copy_from_slice(&field(g, r[0], r[1], t));
             }
             pieces.groups[g].end.copy_from_slice(&field(g, r[0], r[1], end));
             pieces.join(g, &mut scratch);
         }
+    }
+
+    /// What the pieces of `pieces_follow_a_two_rate_field_along_a_moving_node`
+    /// may be off by, with references taken `lead` before the pieces start.
+    fn error_bound(dt: f64, lead: f64) -> f64 {
+        // Hermite in time for the fast wave (ω = 40 rad/s), plus k²δξ²/2 with
+        // δξ ≤ 0.65 m/s · (lead + 0.02 s) (fast) and ≤ 0.65 · 0.32 s (slow), plus the
+        // gradient's straight line in time, off by (ωΔ)²/8 of k, times δξ;
+        // and what carrying the last end to the new reference leaves out at
+        // second order: k²δξ in the gradient and k²Uδξ in the rate (times
+        // Δ·4/27, the largest Hermite weight of a rate), and k²δξ²/2 again.
+        let (k, fast, slow) = (4.0, 0.65 * (lead + dt), 0.65 * (lead + 16.0 * dt));
+        (40.0 * dt).powi(4) / 384.0
+            + (0.5 * 16.0 * dt).powi(4) / 384.0
+            + (k * fast).powi(2)
+            + 0.5 * (0.05 * slow).powi(2)
+            + (40.0 * dt).powi(2) / 8.0 * k * fast
+            + k * k * fast * fast
+            + k * k * 10.0 * fast * dt * 4.0 / 27.0
+    }
+
+    /// Renewed at the start of a step that crosses the finest piece's end
+    /// (from where the node was then), the pieces serve the evaluations
+    /// before that end from the previous piece, bit for bit as before the
+    /// renewal, are continuous across it, and follow the field after it to
+    /// the bound of the longer displacement.
+    #[test]
+    fn a_renewal_ahead_of_the_end_keeps_the_previous_piece_until_then() {
+        let groups = [BandGroup { chunks: 0..1, multiple: 16 }, BandGroup { chunks: 1..2, multiple: 1 }];
+        let (dt, lead) = (0.02, 0.007);
+        let mut pieces = GustPieces::default();
+        renew(&mut pieces, 0.013, dt, &groups);
+        let at = |pieces: &GustPieces, t: f64| {
+            let mut out = [0.0; 3];
+            pieces.eval(Simd::Baseline, t, &path(t), &mut [0.0; 6], &mut out);
+            out[0]
+        };
+        let (mut worst, mut jump) = (0.0f64, 0.0f64);
+        for _ in 0..150 {
+            let end = pieces.next_event_s();
+            let start = end - lead;
+            let probes: Vec<f64> = (0..=4).map(|k| start + lead * k as f64 / 4.0).collect();
+            let before: Vec<u64> = probes.iter().map(|&t| at(&pieces, t).to_bits()).collect();
+            renew_from(&mut pieces, end, &path(start), dt, &groups);
+            assert_eq!(probes.iter().map(|&t| at(&pieces, t).to_bits()).collect::<Vec<_>>(), before, "before {end}");
+            assert_eq!(pieces.previous_end_s(), end);
+            // The rate is below 40 rad/s · 1.01: over 1e-9 s a continuous value moves < 5e-8.
+            jump = jump.max((at(&pieces, end + 1e-9) - at(&pieces, end)).abs());
+            let next = pieces.next_event_s();
+            for k in 1..=10 {
+                let tk = end + (next - end) * k as f64 / 10.0;
+                let p = path(tk);
+                worst = worst.max((at(&pieces, tk) - (field(0, p[0], p[1], tk)[0] + field(1, p[0], p[1], tk)[0])).abs());
+            }
+        }
+        let bound = error_bound(dt, lead);
+        assert!(worst < bound, "worst {worst:e} against {bound:e}");
+        assert!(worst > 1e-3 * bound, "suspiciously exact: {worst:e}");
+        assert!(jump < 5e-8, "a jump of {jump:e} at a piece boundary");
+        assert!(pieces.check(2, 1, pieces.next_event_s() - 0.5 * dt - lead).is_ok());
     }
 
     /// The pieces follow the field along the moving node to the Hermite
@@ -442,20 +557,7 @@ mod tests {
             before = Some(at(&pieces, end, &mut out));
             t = end;
         }
-        // Hermite in time for the fast wave (ω = 40 rad/s), plus k²δξ²/2 with
-        // δξ ≤ 0.65 m/s · 0.02 s (fast) and ≤ 0.65 · 0.32 s (slow), plus the
-        // gradient's straight line in time, off by (ωΔ)²/8 of k, times δξ;
-        // and what carrying the last end to the new reference leaves out at
-        // second order: k²δξ in the gradient and k²Uδξ in the rate (times
-        // Δ·4/27, the largest Hermite weight of a rate), and k²δξ²/2 again.
-        let (k, fast, slow) = (4.0, 0.65 * dt, 0.65 * 16.0 * dt);
-        let bound = (40.0 * dt).powi(4) / 384.0
-            + (0.5 * 16.0 * dt).powi(4) / 384.0
-            + (k * fast).powi(2)
-            + 0.5 * (0.05 * slow).powi(2)
-            + (40.0 * dt).powi(2) / 8.0 * k * fast
-            + k * k * fast * fast
-            + k * k * 10.0 * fast * dt * 4.0 / 27.0;
+        let bound = error_bound(dt, 0.0);
         assert!(worst < bound, "worst {worst:e} against {bound:e}");
         assert!(worst > 1e-3 * bound, "suspiciously exact: {worst:e}");
         assert!(jump < 1e-12, "a jump of {jump:e} at a piece boundary");
