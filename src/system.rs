@@ -156,14 +156,14 @@ pub struct System {
     // chain of consecutive nodes (A = B of the previous, B = A + 1), in order.
     el_runs: Vec<(usize, usize, usize)>,
     elements: ElementBatch,
-    // Per element its cable and its share of the cable's length; per lumped
-    // mass (cable by cable, over the nodes each cable touches) its node, its
-    // cable and the mass per metre of cable length it puts there [kg/m]. Flat
-    // lists, so each evaluation runs two short loops, not one per cable.
-    el_cable: Vec<usize>,
+    // Per element its share of its cable's length; per cable its first
+    // element, and (one row of n per cable) the mass per metre of its length
+    // it lumps at every node [kg/m]: dense rows, whose sums vectorise (a
+    // sparse list of the lumps is fewer operations but a chain of
+    // read-modify-writes through memory, slower).
     el_share: Vec<f64>,
-    mass_lumps: Vec<(usize, usize, f64)>,
-    cable_length_m: Vec<f64>,
+    cable_first_element: Vec<usize>,
+    cable_mass_per_m: Vec<f64>,
     // Linearly implicit solves: the block pattern (None if the cables close a
     // loop), each element's axial stiffness block, each free node's mass.
     tree: Option<BlockTree>,
@@ -192,21 +192,21 @@ impl System {
         // The element properties do not change: set once. Half of each
         // element's mass goes to either end, in proportion to the length.
         let mut elements = ElementBatch::new(n_elements);
-        let n_cables = cables.len();
-        let (mut el_cable, mut el_share, mut mass_lumps) = (Vec::new(), Vec::new(), Vec::new());
-        for (ci, c) in cables.iter().enumerate() {
+        let (mut el_share, mut cable_first_element, mut cable_mass_per_m) = (Vec::new(), Vec::new(), Vec::new());
+        for c in &cables {
+            cable_first_element.push(el_share.len());
             let mut per_m = vec![0.0; n];
             for ((p, &share), w) in c.props.iter().zip(&c.share).zip(c.nodes.windows(2)) {
                 let e = el_share.len();
                 (elements.ea[e], elements.cv[e], elements.df[e]) = (p.ea_n, p.damping_n_s_m, p.drag_factor_kg_m2);
                 el_share.push(share);
-                el_cable.push(ci);
                 let half = 0.5 * p.mass_per_length_kg_m * share;
                 per_m[w[0]] += half;
                 per_m[w[1]] += half;
             }
-            mass_lumps.extend(per_m.iter().enumerate().filter(|(_, m)| **m != 0.0).map(|(i, m)| (i, ci, *m)));
+            cable_mass_per_m.extend(per_m);
         }
+        cable_first_element.push(el_share.len());
         Self {
             n_free,
             bodies,
@@ -247,10 +247,9 @@ impl System {
             el_runs: chain_runs(&el_nodes),
             el_nodes,
             elements,
-            el_cable,
             el_share,
-            mass_lumps,
-            cable_length_m: vec![0.0; n_cables],
+            cable_first_element,
+            cable_mass_per_m,
             tree,
             jac_mass: vec![0.0; n_free],
             jac_g: 0.0,
@@ -453,20 +452,21 @@ impl System {
     /// the current cable lengths; added mass not yet included) [kg], and each
     /// element's unstretched length into the batch. The lumping per metre of
     /// cable is made once, in `new`; here it is scaled by the lengths.
+    #[inline(always)]
     fn element_props_and_masses(&mut self) {
-        for (l, c) in self.cable_length_m.iter_mut().zip(&self.cables) {
-            *l = c.length_m;
-        }
-        let len = &self.cable_length_m;
-        for (m, b) in self.mass.iter_mut().zip(&self.bodies) {
+        let n = self.n_nodes();
+        let mass = &mut self.mass[..n];
+        for (m, b) in mass.iter_mut().zip(&self.bodies) {
             *m = b.mass_kg;
         }
-        for ((lu, &share), &c) in self.elements.lu.iter_mut().zip(&self.el_share).zip(&self.el_cable) {
-            *lu = share * len[c];
-        }
-        // Cable by cable, as the sums were made before the lists were flat.
-        for &(i, c, per_m) in &self.mass_lumps {
-            self.mass[i] += per_m * len[c];
+        for ((c, e), per_m) in self.cables.iter().zip(self.cable_first_element.windows(2)).zip(self.cable_mass_per_m.chunks_exact(n)) {
+            let l = c.length_m;
+            for (lu, share) in self.elements.lu[e[0]..e[1]].iter_mut().zip(&self.el_share[e[0]..e[1]]) {
+                *lu = share * l;
+            }
+            for (m, p) in mass.iter_mut().zip(per_m) {
+                *m += p * l;
+            }
         }
     }
 
