@@ -717,7 +717,10 @@ impl OdeSystem for System {
     }
     /// Renews the gust pieces when the step would pass the end of the
     /// finest one (with the nodes at the step's start as the references),
-    /// or starts them; a step may then go up to the new end.
+    /// or starts them; a step may then go up to the new end, or a hair
+    /// (`eps`) past it, where the cubic goes on smoothly: an importer's
+    /// accumulated time, a hair off the pieces' grid, must not leave a
+    /// sliver step.
     fn prepare_step(&mut self, t: f64, t_want: f64, y: &[f64]) -> f64 {
         if self.gusts.is_none() || !self.wind_active {
             return f64::INFINITY;
@@ -730,7 +733,7 @@ impl OdeSystem for System {
             let t0 = p.next_event_s();
             self.renew_gusts(t0, y, t0 - t, eps);
         }
-        self.gust_pieces.next_event_s()
+        self.gust_pieces.next_event_s() + eps
     }
 }
 

@@ -278,3 +278,32 @@ fn regression_gust_pieces_follow_the_field_after_an_hour_of_wind() {
     assert!(payload < 3e-4, "payload {payload:e} m from the continuous field");
     assert!(tension < 0.002 * swing, "winch tension {tension} N from the continuous field (swing {swing} N)");
 }
+
+/// Regression: with steps going across the ends of the gust pieces, an
+/// importer whose accumulated communication time (t += h) ran a hair past a
+/// piece's end had the step cut at the end and a sliver step after it, so its
+/// run drifted from one at exact times (1.7e-10 m in 30 s here, 1e-8 m
+/// within minutes; now 3e-13 m). A step may now reach a hair past the end.
+#[test]
+fn regression_accumulated_communication_times_take_no_sliver_steps() {
+    use tethered_aerostat::params::Method;
+    use tethered_aerostat::{Params, Simulator};
+    for method in [Method::Rk4, Method::Rk43] {
+        let mut p = Params::scenario_a();
+        p.solver.method = method;
+        let (mut exact, mut summed) = (Simulator::new(p.clone()).unwrap(), Simulator::new(p).unwrap());
+        // Start far from t = 0, where the sums' rounding is large.
+        exact.start_at(300.0);
+        summed.start_at(300.0);
+        let mut t = 300.0;
+        for k in 1..=3000usize {
+            exact.advance_to(300.0 + k as f64 * 0.01).unwrap();
+            t += 0.01;
+            summed.advance_to(t).unwrap();
+        }
+        let gap = (exact.outputs().payload_m - summed.outputs().payload_m).norm();
+        let (a, b) = (exact.solver_stats(), summed.solver_stats());
+        assert!(gap < 1e-11, "{method:?}: {gap:e} m apart after 30 s");
+        assert_eq!(a.steps, b.steps, "{method:?}: {a:?} vs {b:?}");
+    }
+}
