@@ -87,9 +87,10 @@ impl Drop for Fmu {
 }
 
 fn bench(c: &mut Criterion) {
-    // The simulator and the FMU step in lockstep through bit-identical states
-    // (the same model, parameters and steps); each benchmark times one side
-    // only, so the difference is the FMU layer's overhead alone.
+    // The simulator and the FMU step in lockstep through the same states (the
+    // same model, parameters and steps; apart only by the rounding of the
+    // importer's accumulated time, ~1e-11 relative); each benchmark times one
+    // side only, so the difference is the FMU layer's overhead alone.
     let mut g = c.benchmark_group("do_step_10ms");
     let (mut sim, mut fmu, mut k) = (Simulator::new(Params::scenario_a()).expect("builds"), Fmu::new(), 0u64);
     sim.advance_to(T0).expect("runs");
