@@ -205,35 +205,16 @@ const PI_B: f64 = 1.984_187_147_918_703_4e-9;
 const PI_C: f64 = 1.144_237_745_221_966_4e-17;
 const FRAC_1_PI: f64 = std::f64::consts::FRAC_1_PI;
 
-/// cos θ for |θ| < 2²⁶·π (≈ 2·10⁸ rad).
+/// cos θ for |θ| < 2²⁶·π/2 (≈ 10⁸ rad): [`sincos`]'s cosine (the sine's
+/// series is dead code once it is inlined).
 #[inline(always)]
 pub fn cos<A: Arith>(theta: f64) -> f64 {
-    let q = theta * FRAC_1_PI + ROUND;
-    let k = q - ROUND;
-    let r = A::fma(-k, PI_C, A::fma(-k, PI_B, A::fma(-k, PI_A, theta))); // |r| ≤ π/2
-    let z = r * r;
-    // Taylor to r²⁰: truncation < 2e-17 on |r| ≤ π/2.
-    const C: [f64; 11] = [
-        1.0 / 2_432_902_008_176_640_000.0,
-        -1.0 / 6_402_373_705_728_000.0,
-        1.0 / 20_922_789_888_000.0,
-        -1.0 / 87_178_291_200.0,
-        1.0 / 479_001_600.0,
-        -1.0 / 3_628_800.0,
-        1.0 / 40_320.0,
-        -1.0 / 720.0,
-        1.0 / 24.0,
-        -0.5,
-        1.0,
-    ];
-    let c = horner::<A, 11>(z, &C);
-    // cos(r + kπ) = (−1)^k cos r; k's parity is the low bit of q.
-    f64::from_bits(c.to_bits() ^ (q.to_bits() << 63))
+    sincos::<A>(theta).0
 }
 
 /// (cos θ, sin θ) for |θ| < 2²⁶·π/2 (≈ 10⁸ rad), from one reduction by π/2
 /// (half the parts of π: still exact products) and two short series on
-/// |r| ≤ π/4; the quadrant swaps and signs them. Cheaper than two [`cos`].
+/// |r| ≤ π/4; the quadrant swaps and signs them.
 #[inline(always)]
 pub fn sincos<A: Arith>(theta: f64) -> (f64, f64) {
     let q = theta * (2.0 * FRAC_1_PI) + ROUND;
