@@ -9,8 +9,9 @@ SHIFT_M, seabed far below), so its lines are fully submerged in air.
 Both are driven the same way from this one Python process: a 10 ms
 communication step, one position read per step (the FMU through fmpy's
 ctypes bindings of the FMI functions, with preallocated arrays). Only the stepping loop is
-timed (not the set-up or MoorDyn's initial-condition solve). Each run is
-repeated and the best wall time kept, since the machine is shared.
+timed (not the set-up or MoorDyn's initial-condition solve). The runs are
+made round by round, each once per round, and the best wall time of each
+kept, since the machine is shared.
 
     .venv/bin/pip install -r benches/requirements.txt
     .venv/bin/python benches/peer_moordyn.py [--fmu PATH] [--seconds 30]
@@ -185,7 +186,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu", type=pathlib.Path, help="FMU to use (default: build it)")
     ap.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per run")
-    ap.add_argument("--repeat", type=int, default=3, help="runs of each, best kept")
+    ap.add_argument("--repeat", type=int, default=5, help="rounds of every run, the best of each kept")
     a = ap.parse_args()
     fmu = Fmu(a.fmu or build_fmu())
     work = tempfile.mkdtemp(prefix="peer_moordyn_")
@@ -195,11 +196,18 @@ def main():
         with open(path, "w") as f:
             f.write(moordyn_input(start))
         os.chdir(work)  # MoorDyn writes nothing with disableOutput, but keep the tree clean anyway
-        md = [run_moordyn(path, a.seconds) for _ in range(a.repeat)]
-        md_wall = min(m[0] for m in md)
-        still = min(fmu.run(a.seconds, still_air=True)[0] for _ in range(a.repeat))
-        full = min(fmu.run(a.seconds, still_air=False)[0] for _ in range(a.repeat))
-        adaptive = [min(fmu.run(a.seconds, still_air=False, method=m)[0] for _ in range(a.repeat)) for m in (1, 2)]
+        # Round by round, every run once: a change in the machine's load
+        # between the runs of one code and the other's would bias the ratio.
+        cases = {"md": lambda: run_moordyn(path, a.seconds), "still": lambda: fmu.run(a.seconds, still_air=True),
+                 "full": lambda: fmu.run(a.seconds, still_air=False)}
+        cases.update({m: (lambda m=m: fmu.run(a.seconds, still_air=False, method=m)) for m in (1, 2)})
+        runs = {k: [] for k in cases}
+        for _ in range(a.repeat):
+            for k, run in cases.items():
+                runs[k].append(run())
+        md = runs["md"]
+        md_wall, still, full = (min(r[0] for r in runs[k]) for k in ("md", "still", "full"))
+        adaptive = [min(r[0] for r in runs[m]) for m in (1, 2)]
     finally:
         fmu.cleanup()
         shutil.rmtree(work, ignore_errors=True)
