@@ -12,6 +12,12 @@ use serde::{Deserialize, Serialize};
 
 /// Largest step of the adaptive schemes (ROS2, RK4(3)) [s]: their error control decides below it.
 const ADAPTIVE_MAX_STEP_S: f64 = 0.05;
+/// Below this the adaptive schemes call the run diverged: a thousandth of
+/// the paper's RK4 step, thousands of times shorter than the period of the
+/// stiffest mode even at 160 elements per tether (~1100 rad/s). Without it a
+/// run away under a destabilising gain took millions of ever shorter steps
+/// (a minute of CPU for half a simulated second) before failing.
+const ADAPTIVE_MIN_STEP_S: f64 = 1e-6;
 
 /// Why an advance stopped early.
 #[derive(Debug, Clone, PartialEq)]
@@ -156,12 +162,17 @@ impl Simulator {
             wind: params.wind.clone(),
             controller: params.controller.clone(),
         };
+        let (mut ros2, mut rk43) = (
+            Ros2::new(dim, params.solver.tolerance, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MAX_STEP_S),
+            Rk43::new(dim, params.solver.tolerance, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MAX_STEP_S),
+        );
+        (ros2.min_step, rk43.min_step) = (ADAPTIVE_MIN_STEP_S, ADAPTIVE_MIN_STEP_S);
         Ok(Self {
             system: antenna.system,
             leash: antenna.leash,
             integrator: Rk4::new(dim),
-            ros2: Ros2::new(dim, params.solver.tolerance, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MAX_STEP_S),
-            rk43: Rk43::new(dim, params.solver.tolerance, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MAX_STEP_S),
+            ros2,
+            rk43,
             initial: state.clone(),
             y_good: vec![0.0; dim],
             scratch: vec![0.0; dim],
@@ -317,10 +328,17 @@ impl Simulator {
             let h = if stop - t < dt * (1.0 + 1e-9) { stop - t } else { dt };
             self.y_good.copy_from_slice(&self.state.y);
             // Adaptive steps go up to the onset or the end; their failure (the
-            // step fell below its floor) is a divergence.
+            // step fell below its floor) is a divergence, with the state left
+            // at the last accepted step.
             let (h, failed) = match self.params.solver.method {
-                Method::Ros2 => (stop - t, self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y).is_err()),
-                Method::Rk43 => (stop - t, self.rk43.integrate(&mut self.system, t, stop, &mut self.state.y).is_err()),
+                Method::Ros2 => match self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y) {
+                    Ok(()) => (stop - t, false),
+                    Err((_, reached)) => (reached - t, true),
+                },
+                Method::Rk43 => match self.rk43.integrate(&mut self.system, t, stop, &mut self.state.y) {
+                    Ok(()) => (stop - t, false),
+                    Err(reached) => (reached - t, true),
+                },
                 _ => {
                     let h = crate::integrate::allowed_step(&mut self.system, t, h, &self.state.y);
                     self.integrator.step(&mut self.system, t, h, &mut self.state.y);
@@ -328,9 +346,7 @@ impl Simulator {
                 }
             };
             if failed || !self.state_is_sane() {
-                self.state.y.copy_from_slice(&self.y_good);
-                self.state.t = t;
-                return Err(SimError::Diverged { last_good_s: t });
+                return Err(self.diverged(t, h, failed));
             }
             if self.system.wind_active {
                 self.state.wind_run_m += self.state.wind.speed_m_s * h;
@@ -342,6 +358,30 @@ impl Simulator {
         }
         self.state.t = t_end;
         Ok(())
+    }
+
+    /// Leaves the state at the last good one after a divergence in the
+    /// interval from `t`: the adaptive scheme's last accepted step `h` on
+    /// (when it `failed` and that state is sane), else the state at `t`. The
+    /// gust pieces renewed ahead of it within the interval are dropped if
+    /// they no longer cover it (the next advance starts them afresh), so the
+    /// state is one a restore accepts.
+    fn diverged(&mut self, t: f64, h: f64, failed: bool) -> SimError {
+        let last_good = if failed && h > 0.0 && self.state_is_sane() {
+            if self.system.wind_active {
+                self.state.wind_run_m += self.state.wind.speed_m_s * h;
+            }
+            t + h
+        } else {
+            self.state.y.copy_from_slice(&self.y_good);
+            t
+        };
+        let groups = self.system.gusts.as_ref().map_or(0, |g| g.groups().len());
+        if self.system.gust_pieces.check(groups, self.system.n_free, last_good).is_err() {
+            self.system.gust_pieces.clear();
+        }
+        self.state.t = last_good;
+        SimError::Diverged { last_good_s: last_good }
     }
 
     /// Finite, and no node farther than 100 km from the origin. Checked after

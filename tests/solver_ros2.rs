@@ -126,3 +126,39 @@ fn regression_rk43_steps_go_across_the_ends_of_the_gust_pieces() {
     assert!(gusty < 1333, "{gusty} steps in 20 s of gusts");
     assert!(gusty * 100 < steady * 110, "{gusty} steps with gusts, {steady} without");
 }
+
+/// Regression (review): an adaptive scheme integrates a whole advance in one
+/// call, renewing the gust pieces ahead as it goes; on a divergence the state
+/// went back to the advance's start while the pieces stayed up to a second
+/// ahead, so the simulator's own state was refused by `restore`, and going
+/// on would have evaluated the gusts' cubics far outside their pieces. The
+/// state is now the last accepted step's, with pieces that cover it.
+#[test]
+fn regression_an_adaptive_divergence_leaves_a_state_that_restores() {
+    for method in [Method::Ros2, Method::Rk43] {
+        let mut p = Params::scenario_a();
+        p.solver.method = method;
+        let mut sim = Simulator::new(p).expect("builds");
+        sim.advance_to(6.0).expect("runs");
+        let mut c = sim.params().controller.clone();
+        c.kd = -1.0e3; // destabilising
+        sim.set_controller(c).expect("a finite gain");
+        let mut t = 6.0;
+        let err = loop {
+            assert!(t < 60.0, "{method:?}: no divergence");
+            match sim.advance_to(t + 0.5) {
+                Ok(()) => t += 0.5,
+                Err(e) => break e,
+            }
+        };
+        let tethered_aerostat::sim::SimError::Diverged { last_good_s: last } = err else { panic!("{method:?}: {err}") };
+        assert!(last >= t && last < t + 0.5 && sim.time() == last, "{method:?}: last good {last} in [{t}, {}), time {}", t + 0.5, sim.time());
+        let own = sim.state().clone();
+        sim.restore(&own).unwrap_or_else(|e| panic!("{method:?}: its own state after the divergence is refused: {e}"));
+        assert!(own.y.iter().all(|v| v.is_finite()), "{method:?}");
+        // And it is reported soon: ROS2 took 9 million ever shorter steps over
+        // 1.5 s of the run-away before the steps had a floor of 1 µs.
+        let s = sim.solver_stats();
+        assert!(s.steps < 100_000, "{method:?}: {s:?}");
+    }
+}

@@ -32,6 +32,10 @@ pub struct Rk43 {
     pub atol: f64,
     /// Largest step [s].
     pub max_step: f64,
+    /// Smallest step [s] the caller still calls integration: below it a run
+    /// is taken to have diverged (0: only the relative floor, 1e-10 of the
+    /// interval).
+    pub min_step: f64,
     /// Step the next interval starts with [s].
     pub h: f64,
     /// Error norm of the last accepted step: the memory of the PI step
@@ -47,18 +51,19 @@ pub struct Rk43 {
 impl Rk43 {
     /// Buffers for a state of length `dim`.
     pub fn new(dim: usize, atol: f64, first_step: f64, max_step: f64) -> Self {
-        Self { atol, max_step, h: first_step.min(max_step), err_prev: 1.0, stats: Rk43Stats::default(), k: std::array::from_fn(|_| vec![0.0; dim]), tmp: vec![0.0; dim] }
+        Self { atol, max_step, min_step: 0.0, h: first_step.min(max_step), err_prev: 1.0, stats: Rk43Stats::default(), k: std::array::from_fn(|_| vec![0.0; dim]), tmp: vec![0.0; dim] }
     }
 
     /// Integrates `y` from `t0` to exactly `t1`; on failure (the step fell
-    /// below its floor) `y` is the last accepted state and its time is returned.
+    /// below its floor, rejected down to it or accepted below it at full
+    /// length) `y` is the last accepted state and its time is returned.
     /// The first stage is evaluated afresh, since the system may have changed
     /// since the last call; within the call each step's last stage is the
     /// next one's first.
     pub fn integrate<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
         let n = y.len();
         let mut t = t0;
-        let floor = 1e-10 * (t1 - t0).abs().max(1e-3);
+        let floor = (1e-10 * (t1 - t0).abs().max(1e-3)).max(self.min_step);
         sys.prepare_step(t, t, y);
         sys.rhs(t, y, &mut self.k[0]);
         self.stats.evaluations += 1;
@@ -109,6 +114,11 @@ impl Rk43 {
                 rejected_last = false;
                 // From a shortened landing step h·fac is still the estimate for the next.
                 self.h = (h * fac).min(2.0 * h_try).max(0.2 * h).min(self.max_step);
+                // A full-length step (not one shortened to land) under the
+                // floor: the solution runs away faster than any physics here.
+                if h >= h_try && h < floor {
+                    return Err(t);
+                }
             } else {
                 self.stats.rejected += 1;
                 rejected_last = true;

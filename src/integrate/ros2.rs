@@ -21,7 +21,8 @@ use super::{ShiftedSolve, allowed_step, landing_step, stage};
 pub enum Ros2Error {
     /// The system could not factor W (e.g. its Jacobian has no usable structure).
     Factor,
-    /// The step fell below its floor without meeting the tolerance (divergence).
+    /// The step fell below its floor (divergence): rejected down to it, or
+    /// accepted below it at full length.
     StepTooSmall,
 }
 
@@ -49,6 +50,10 @@ pub struct Ros2 {
     pub atol: f64,
     /// Largest step [s].
     pub max_step: f64,
+    /// Smallest step [s] the caller still calls integration: below it a run
+    /// is taken to have diverged (0: only the relative floor, 1e-10 of the
+    /// interval).
+    pub min_step: f64,
     /// Step the next interval starts with [s].
     pub h: f64,
     /// Work done so far.
@@ -67,6 +72,7 @@ impl Ros2 {
         Self {
             atol,
             max_step,
+            min_step: 0.0,
             h: first_step.min(max_step),
             stats: Ros2Stats::default(),
             k1: vec![0.0; dim],
@@ -89,7 +95,7 @@ impl Ros2 {
         let n = y.len();
         let mut t = t0;
         let span = t1 - t0;
-        let floor = 1e-10 * span.abs().max(1e-3);
+        let floor = (1e-10 * span.abs().max(1e-3)).max(self.min_step);
         while t1 - t > 1e-12 * t1.abs().max(1.0) {
             let left = t1 - t;
             let h_try = self.h.min(self.max_step);
@@ -148,6 +154,11 @@ impl Ros2 {
                 self.age += 1;
                 self.stats.steps += 1;
                 self.h = (h * raw).min(2.0 * h_try).max(0.2 * h).min(self.max_step);
+                // A full-length step (not one shortened to land) under the
+                // floor: the solution runs away faster than any physics here.
+                if h >= h_try && h < floor {
+                    return Err((Ros2Error::StepTooSmall, t));
+                }
             } else {
                 self.stats.rejected += 1;
                 self.h = h * if err.is_finite() { raw.clamp(0.2, 0.8) } else { 0.25 };
