@@ -295,7 +295,8 @@ impl System {
     simd_builds! {
         /// Renews the gust pieces that end at time `t` (all, when there are
         /// none, starting at `t`), with the nodes of state `y`, taken
-        /// `lead_s` ≥ 0 before `t`, as their references; the finest piece
+        /// `lead_s` ≥ 0 before `t` and moved on by their velocities to `t`,
+        /// as their references; the finest piece
         /// before `t` is kept for the evaluations up to `t` (see
         /// [`GustPieces`]). `eps` [s] is its tolerance on times. The
         /// integrators call it through [`OdeSystem::prepare_step`].
@@ -313,15 +314,21 @@ impl System {
             if !fresh {
                 pieces.keep_previous();
             }
-            // The nodes' positions now are the new pieces' references.
+            // The new pieces' references: where the nodes will be when the
+            // pieces start, predicted from where they are now and their
+            // velocities (exact at the pieces' start when `lead_s` is 0, off
+            // by the acceleration's lead²/2 otherwise), so that the pieces
+            // hardly depend on where the steps happen to start.
             let [dx, dy] = self.wind_direction();
+            let (np, lead) = (3 * nf, lead_s.max(0.0));
             for i in 0..nf {
-                (self.gust_ref[i], self.gust_ref[nf + i]) = (y[3 * i] * dx + y[3 * i + 1] * dy, y[3 * i + 2]);
+                let at = |k: usize| y[3 * i + k] + lead * y[np + 3 * i + k];
+                (self.gust_ref[i], self.gust_ref[nf + i]) = (at(0) * dx + at(1) * dy, at(2));
             }
             let ug = self.gradient_speed();
             mean::speeds_with::<A>(&self.wind, ug, &self.gust_ref[nf..2 * nf], &mut self.gust_u[..nf]);
             let run = self.wind_run_m + ug * (t - self.wind_run_t_s);
-            let finest = self.finest_gust_interval_s(&field, y, run, ug, [dx, dy], lead_s.max(0.0));
+            let finest = self.finest_gust_interval_s(&field, y, run, ug, [dx, dy]);
             for (g, group) in field.groups().iter().enumerate().skip(first) {
                 let (end, continues) = pieces.open(g, t, finest * group.multiple as f64, eps, &self.gust_ref, &mut scratch);
                 if !continues {
@@ -334,20 +341,21 @@ impl System {
         (self.gust_pieces, self.gust_scratch, self.gusts) = (pieces, scratch, Some(field));
     }
 
-    /// The finest pieces' interval [s] for state `y`, taken `lead_s` before
-    /// the piece starts, when the gradient wind `ug` along `dir` has run
-    /// `run_m` (`gust_u` holding the mean speeds at the nodes):
+    /// The finest pieces' interval [s] for state `y` when the gradient wind
+    /// `ug` along `dir` has run `run_m` (`gust_u` holding the mean speeds at
+    /// the nodes):
     /// `gust_interval_s`, shortened to whole milliseconds so that over one
     /// piece the shortest wave turns by at most `GUST_TURN_RAD` in the
-    /// gradient wind, and moves by at most `GUST_SHIFT_RAD` past a node
-    /// between the state's time and the piece's end. The
+    /// gradient wind, and moves by at most `GUST_SHIFT_RAD` past a node. (A
+    /// renewal ahead of the piece's start predicts the references there, so
+    /// the lead adds only second-order displacement.) The
     /// second bound matters in long runs: the travel U(h)/U_g·run shears the
     /// frozen field, so that a node moving up or down sweeps through it at
     /// (dr/dh)·run·ḣ, which grows with the run (after an hour at 10 m/s, 100
     /// m of travel per metre of height at a 43 m node), and the pieces carry
     /// a node's displacement to first order only. (Coarser groups have longer
     /// pieces but proportionally longer waves: the same bound holds for them.)
-    fn finest_gust_interval_s(&self, field: &GustField, y: &[f64], run_m: f64, ug: f64, [dx, dy]: [f64; 2], lead_s: f64) -> f64 {
+    fn finest_gust_interval_s(&self, field: &GustField, y: &[f64], run_m: f64, ug: f64, [dx, dy]: [f64; 2]) -> f64 {
         if ug <= 0.0 {
             return self.gust_interval_s;
         }
@@ -361,7 +369,7 @@ impl System {
                 sweep = sweep.max((v[0] * dx + v[1] * dy - self.travel_shear(h, u / ug) * run_m * v[2]).abs());
             }
         }
-        let limit = (GUST_TURN_RAD / (omega * ug)).min(GUST_SHIFT_RAD / (omega * sweep) - lead_s);
+        let limit = (GUST_TURN_RAD / (omega * ug)).min(GUST_SHIFT_RAD / (omega * sweep));
         self.gust_interval_s.min((limit * 1e3).floor().max(1.0) * 1e-3)
     }
 
@@ -731,7 +739,7 @@ impl OdeSystem for System {
             self.renew_gusts(t, y, 0.0, eps);
         } else if t_want > p.next_event_s() + eps && t >= p.previous_end_s() - eps {
             let t0 = p.next_event_s();
-            self.renew_gusts(t0, y, t0 - t, eps);
+            self.renew_gusts(t0, y, (t0 - t).max(0.0), eps);
         }
         self.gust_pieces.next_event_s() + eps
     }

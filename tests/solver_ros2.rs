@@ -32,6 +32,15 @@ fn ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
             let track = payload_track(p.clone(), 60.0);
             let gap = max_gap(&track, &reference);
             assert!(gap < 1e-3, "{method:?}, turbulence {turbulence}: payload {gap:e} m from RK4");
+            if method == Method::Rk43 {
+                // Regression (review): renewed ahead of the pieces' ends, the
+                // gusts took their references where the nodes were at the
+                // step's start and shortened the pieces by the lead, so RK4(3)'s
+                // forcing drifted from RK4's: 2.6e-5 m. With the references
+                // predicted to the pieces' start, 2.7e-6 m (1.5e-7 m when the
+                // ends were step boundaries; 5e-7 m without turbulence).
+                assert!(gap < 1e-5, "RK4(3), turbulence {turbulence}: payload {gap:e} m from RK4");
+            }
         }
         // And it did move: the comparison is not between two resting payloads.
         let swing = reference.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
