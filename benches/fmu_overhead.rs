@@ -7,7 +7,8 @@
 //!   cargo bench --bench fmu_overhead   (FMU_OVERHEAD_DETAIL=1: also the parts)
 //!
 //! The importer here accumulates its time (t += h), drifting off the k·h
-//! grid by ~1e-12 relative, as many do: the step must not cost more for it.
+//! grid by ~1e-12 relative, as many do: the step must not cost more for it
+//! (the two sides' states then differ by ~1e-11 relative after minutes).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::ffi::{CString, c_int, c_void};

@@ -430,8 +430,8 @@ pub struct Solver {
     pub step_s: f64,
     /// Error tolerance per step of the adaptive schemes, absolute, on every
     /// state component in its unit (m, m/s) [-]. With the default, over
-    /// scenario A, ROS2 keeps the payload within 0.5 mm of RK4 at 1 ms and
-    /// RK4(3) within 1 µm.
+    /// scenario A, ROS2 keeps the payload within 0.55 mm of RK4 at 1 ms and
+    /// RK4(3) within 3 µm (0.6 µm without turbulence).
     pub tolerance: f64,
 }
 

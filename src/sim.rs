@@ -114,9 +114,8 @@ pub struct Outputs {
     pub aerostat_m: Vector3<f64>,
     /// Tension of the leash's bottom element, at the payload [N].
     pub leash_tension_n: f64,
-    /// Whether the tensions and tether lengths were computed (they take a
-    /// right-hand-side evaluation; see [`Simulator::outputs_with`]). Without
-    /// them they are NaN.
+    /// Whether the tensions were computed (they take a right-hand-side
+    /// evaluation; see [`Simulator::outputs_with`]). Without them they are NaN.
     pub has_forces: bool,
 }
 
@@ -452,16 +451,18 @@ impl Simulator {
         self.outputs_with(true)
     }
 
-    /// The outputs at the current state; the tensions and tether lengths
-    /// (which take an evaluation of every force, a few per cent of a 10 ms
-    /// RK4 interval) only when `forces`, NaN otherwise.
+    /// The outputs at the current state; the tensions (which take an
+    /// evaluation of every force, a few per cent of a 10 ms RK4 interval)
+    /// only when `forces`, NaN otherwise.
     pub fn outputs_with(&mut self, forces: bool) -> Outputs {
+        self.load_inputs();
         if forces {
-            self.load_inputs();
             self.set_wind_clock(self.state.t, 1e-12 * self.state.t.abs().max(1.0));
             self.swap_gust_pieces();
             self.system.observe(self.state.t, &self.state.y, &mut self.scratch);
             self.swap_gust_pieces();
+        } else {
+            self.system.set_winch_lengths(&self.state.y);
         }
         let force = |v: f64| if forces { v } else { f64::NAN };
         let y = &self.state.y;
@@ -476,7 +477,7 @@ impl Simulator {
             focal_plane_error_m: fp,
             out_of_plane_error_m: oop,
             winch_tension_n: winches.iter().map(|w| force(self.system.cables[w.cable].tension_n[0])).collect(),
-            tether_length_m: winches.iter().map(|w| force(self.system.cables[w.cable].length_m)).collect(),
+            tether_length_m: winches.iter().map(|w| self.system.cables[w.cable].length_m).collect(),
             winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
             aerostat_m: node(y, AEROSTAT),
             leash_tension_n: force(self.system.cables[self.leash].tension_n[0]),

@@ -272,6 +272,12 @@ impl System {
         (0..self.n_nodes()).map(|i| if i < self.n_free { node(y, i) } else { self.fixed_position(i) }).collect()
     }
 
+    /// Sets each winch-driven cable's length from the payout, the controller
+    /// and state `y` (for outputs: an evaluation does it itself).
+    pub fn set_winch_lengths(&mut self, y: &[f64]) {
+        self.apply_winches(y, None);
+    }
+
     /// Sets each winch-driven cable's length from the payout, the controller and
     /// the state; returns nothing but writes the integral rates when asked.
     fn apply_winches(&mut self, y: &[f64], mut integral_rate: Option<&mut [f64]>) {

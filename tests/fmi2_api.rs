@@ -839,13 +839,15 @@ fn a_diverging_simulation_is_reported_with_the_last_good_time() {
 /// Gusts on from 0.5 s: the gust state must be reset and restored too.
 const GUSTY: &[(&str, Val)] = &[("wind.onset", Val::R(0.5)), ("turbulence.seed", Val::I(3)), ("wind.speed", Val::R(12.0))];
 
-/// The tensions and tether lengths take an evaluation of the forces, made
-/// only when one of them is read (a reader of positions alone does not pay
-/// for it). Regression guard for that laziness: whichever is read first, and
-/// whether anything is read at all, every value and the trajectory are the
-/// same, and no force output is a leftover NaN.
+/// The tensions take an evaluation of the forces, made only when one of
+/// them is read (a reader of positions alone does not pay for it). What the
+/// laziness must not change: whichever is read first, and whether anything
+/// is read at all, every value and the trajectory are the same, and no
+/// force output is a leftover NaN. (That the evaluation is skipped is
+/// measured, not tested: benches/README.md.)
 #[test]
 fn forces_computed_on_demand_equal_forces_read_first() {
+    // The tensions, and the tether lengths, which come of the controller too.
     const FORCES: [&str; 7] = ["winch1.tension", "winch2.tension", "winch3.tension", "winch1.length", "winch2.length", "winch3.length", "leash.tension"];
     let (positions_first, forces_first, silent) = (Fmu::new("positions first"), Fmu::new("forces first"), Fmu::new("reads nothing"));
     for f in [&positions_first, &forces_first, &silent] {

@@ -242,7 +242,43 @@ fn a_state_with_broken_gust_pieces_is_refused() {
     let mut early = good.clone();
     early.t = early.gusts.groups.last().unwrap().start_s - 0.5;
     assert!(sim.restore(&early).is_err(), "a time before the previous piece");
+    // A state saved between a renewal ahead and the end of the previous
+    // piece (t inside it, before the finest one starts) is a good one.
+    let mut inside = good.clone();
+    let previous = inside.gusts.previous.as_ref().unwrap();
+    inside.t = 0.5 * (previous.start_s + previous.end_s);
+    assert!(inside.t < inside.gusts.groups.last().unwrap().start_s);
+    sim.restore(&inside).unwrap_or_else(|e| panic!("a time inside the previous piece is refused: {e}"));
     assert!(sim.restore(&good).is_ok());
+}
+
+/// The renewal ahead waits while a step still starts inside the previous
+/// piece (renewing then would drop the piece that step's first stages need),
+/// and bounds such a step by the finest piece's end; from inside the finest
+/// piece it renews, keeping that one as the previous.
+#[test]
+fn a_step_from_inside_the_previous_piece_does_not_renew() {
+    use tethered_aerostat::integrate::OdeSystem;
+    use tethered_aerostat::{Params, lar};
+    let mut a = lar::build(&Params::scenario_a()).unwrap();
+    let y = a.y0.clone();
+    let sys = &mut a.system;
+    (sys.wind_active, sys.wind_run_m, sys.wind_run_t_s) = (true, 50.0, 10.0);
+    sys.prepare_step(10.0, 10.0, &y); // starts the pieces
+    let end = sys.gust_pieces.next_event_s();
+    // From 5 ms before the end, a step past it renews ahead.
+    let limit = sys.prepare_step(end - 0.005, end + 0.001, &y);
+    assert_eq!(sys.gust_pieces.previous_end_s(), end);
+    let (finest_start, finest_end) = (sys.gust_pieces.groups.last().unwrap().start_s, sys.gust_pieces.next_event_s());
+    assert!((limit - finest_end).abs() < 1e-9 && finest_start == end);
+    // A later attempt from inside the previous piece wanting to pass the new
+    // end: no renewal, and held to that end.
+    let limit = sys.prepare_step(end - 0.002, finest_end + 0.02, &y);
+    assert_eq!(sys.gust_pieces.previous_end_s(), end, "renewed while the previous piece was still needed");
+    assert!((limit - finest_end).abs() < 1e-9, "{limit} vs {finest_end}");
+    // From inside the finest piece it renews.
+    sys.prepare_step(finest_start + 0.001, finest_end + 0.001, &y);
+    assert_eq!(sys.gust_pieces.previous_end_s(), finest_end);
 }
 
 /// Regression (review): the travel U(h)/U_g·run shears the frozen field
@@ -302,8 +338,11 @@ fn regression_accumulated_communication_times_take_no_sliver_steps() {
             summed.advance_to(t).unwrap();
         }
         let gap = (exact.outputs().payload_m - summed.outputs().payload_m).norm();
-        let (a, b) = (exact.solver_stats(), summed.solver_stats());
         assert!(gap < 1e-11, "{method:?}: {gap:e} m apart after 30 s");
-        assert_eq!(a.steps, b.steps, "{method:?}: {a:?} vs {b:?}");
+        if method == Method::Rk43 {
+            // (RK4 keeps no counts; its gap is the guard.)
+            let (a, b) = (exact.solver_stats(), summed.solver_stats());
+            assert_eq!(a.steps, b.steps, "{method:?}: {a:?} vs {b:?}");
+        }
     }
 }

@@ -107,8 +107,9 @@ fn regression_rk43_is_rarely_rejected_at_its_stability_limit() {
     }
     let s = sim.solver_stats();
     assert!(s.rejected * 20 < s.steps, "{s:?}");
-    // The steps are the stability limit's (~20 ms), not the accuracy's.
-    assert!(s.steps < 3000, "{s:?}");
+    // The steps are the stability limit's (~20 ms: 1016 steps in 20 s), not
+    // the accuracy's.
+    assert!(s.steps < 1300, "{s:?}");
 }
 
 /// Regression: the ends of the gust pieces (every 30 ms) were step

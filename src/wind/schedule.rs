@@ -5,7 +5,8 @@
 //! interpolant in time (C¹: no jump for a step to straddle, and far closer to
 //! the continuous field than a held sample, which lags by half an interval),
 //! and the node's displacement from the reference enters through the
-//! gradients, interpolated linearly. Nothing is extrapolated.
+//! gradients, interpolated linearly. Nothing is extrapolated but by a hair
+//! (the tolerance on times) past a piece's end.
 //!
 //! Long waves change slowly, so their bands are sampled on coarser grids
 //! (4, 16 and 64 times the finest, see
