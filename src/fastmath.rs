@@ -310,7 +310,7 @@ mod tests {
         let mut worst: f64 = 0.0;
         // Far out and near the quadrant edges (odd multiples of π/4) alike.
         let edges = (-2000..2000).flat_map(|j| [-1e-12, 0.0, 1e-12].map(|d| (2 * j + 1) as f64 * std::f64::consts::FRAC_PI_4 + d));
-        for t in points(-3.0e4, 3.0e4, 200_000).into_iter().chain(edges) {
+        for t in points(-3.0e4, 3.0e4, 200_000).chain(edges) {
             for (c, s) in [sincos::<Plain>(t), sincos::<Fused>(t)] {
                 worst = worst.max((c - t.cos()).abs()).max((s - t.sin()).abs());
             }
