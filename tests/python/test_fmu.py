@@ -118,13 +118,15 @@ def _variable_grid(t_end):
 
 @pytest.mark.parametrize("turbulence", [False, True])
 def test_variable_communication_step_matches_fixed(fmu_path, turbulence):
-    """The FMU puts its events (wind onset, ends of the gust pieces) on step
-    boundaries whatever the communication grid, so off-grid communication
-    points only split a 1 ms RK4 sub-step in two. RK4's local error at 1 ms is
-    O(h^5) ~ 1e-12 m on this motion; 1e-9 m leaves room for its accumulation
-    over 12 s while still catching a mis-timed event (an onset or gust sample
-    off by 1 ms moved the payload by ~1e-4 m, as measured before events were
-    aligned)."""
+    """The FMU puts the wind onset on a step boundary whatever the
+    communication grid, and renews the gust pieces at the start of the step
+    that crosses a piece's end from the nodes predicted to it, so off-grid
+    communication points only split a 1 ms RK4 sub-step in two (and move a
+    renewal by under 1 ms, a second-order change). RK4's local error at 1 ms
+    is O(h^5) ~ 1e-12 m on this motion; 1e-9 m leaves room for its
+    accumulation over 12 s while still catching a mis-timed event (an onset
+    or gust sample off by 1 ms moved the payload by ~1e-4 m, as measured
+    before events were aligned)."""
     t_end = 12.0
     fixed_times = [k * 0.01 for k in range(int(t_end / 0.01) + 1)]
     var_times = _variable_grid(t_end)
