@@ -293,9 +293,13 @@ impl Simulator {
         self.swap_gust_pieces();
         let result = self.advance_with_pieces(t_end);
         self.swap_gust_pieces();
-        (self.state.adaptive_step_s, self.state.adaptive_error) = match self.params.solver.method {
-            Method::Ros2 => (self.ros2.h, 1.0),
-            Method::Rk43 => (self.rk43.h, self.rk43.err_prev),
+        // After a divergence the schemes' step is under their floor: the
+        // state then says "none chosen", so that going on from it (with
+        // better gains, say) starts from the largest step.
+        (self.state.adaptive_step_s, self.state.adaptive_error) = match (self.params.solver.method, &result) {
+            (_, Err(_)) => (0.0, 1.0),
+            (Method::Ros2, _) => (self.ros2.h, 1.0),
+            (Method::Rk43, _) => (self.rk43.h, self.rk43.err_prev),
             _ => (0.0, 1.0),
         };
         result

@@ -170,5 +170,10 @@ fn regression_an_adaptive_divergence_leaves_a_state_that_restores() {
         // 1.5 s of the run-away before the steps had a floor of 1 µs.
         let s = sim.solver_stats();
         assert!(s.steps < 100_000, "{method:?}: {s:?}");
+        // Regression (review): the state kept the failed step, under the
+        // floor, so every advance from it failed at once. With the gains put
+        // back, the run goes on from the last good state.
+        sim.set_controller(Params::scenario_a().controller).expect("the default gains");
+        sim.advance_to(last + 0.01).unwrap_or_else(|e| panic!("{method:?}: cannot go on from the last good state: {e}"));
     }
 }
