@@ -100,8 +100,9 @@ run the paper's PID loop on the payload-to-winch distance (<code>controller.enab
 correction adds to the <code>winchN.payout</code> inputs. The FMU starts from a static equilibrium with the
 payload at its desired position; it integrates with the paper's fixed-step RK4 (<code>solver.step</code>),
 or with <code>solver.method</code> = 1 (ROS2, linearly implicit) or 2 (RK4(3)), both adaptive to
-<code>solver.tolerance</code>, and accepts any communication step. Gusts are sampled at most every
-<code>turbulence.sample_interval</code> and follow cubic pieces in time in between.</p>
+<code>solver.tolerance</code>, and accepts any communication step. The shortest gust waves are sampled every
+<code>turbulence.sample_interval</code> (or more often), longer ones less often, and the gusts follow cubic
+pieces in time in between.</p>
 <h2>Scenarios of the paper</h2>
 <ul>
 <li><b>A</b> (the defaults): zenith 0, azimuth 0; still air for 5 s, then 10 m/s toward azimuth 0;

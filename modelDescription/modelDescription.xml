@@ -143,7 +143,7 @@
     <ScalarVariable name="turbulence.seed" valueReference="32" description="Seed of the gust field (same seed, same gusts), 0 or more" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="turbulence.sample_interval" valueReference="33" description="Longest interval between gust samples at each node, joined by cubic pieces in time (shortened for strong winds and long runs)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="turbulence.sample_interval" valueReference="33" description="Interval between gust samples of the shortest waves at each node, joined by cubic pieces in time (shortened for strong winds and long runs; longer waves are sampled 4, 16 and 64 times less often)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.03" unit="s" min="0.0001" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="controller.enabled" valueReference="34" description="Internal PID on: its correction adds to the winch payout inputs" causality="parameter" variability="tunable" initial="exact">

@@ -205,8 +205,9 @@ const PI_B: f64 = 1.984_187_147_918_703_4e-9;
 const PI_C: f64 = 1.144_237_745_221_966_4e-17;
 const FRAC_1_PI: f64 = std::f64::consts::FRAC_1_PI;
 
-/// cos θ for |θ| < 2²⁶·π/2 (≈ 10⁸ rad): [`sincos`]'s cosine (the sine's
-/// series is dead code once it is inlined).
+/// cos θ for |θ| < 2²⁶·π/2 (≈ 10⁸ rad): [`sincos`]'s cosine (both series
+/// run, the quadrant picks one; it serves only the continuous gust sums of
+/// studies and tests, so one code for both is worth the few extra FMAs).
 #[inline(always)]
 pub fn cos<A: Arith>(theta: f64) -> f64 {
     sincos::<A>(theta).0

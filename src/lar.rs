@@ -92,7 +92,7 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     system.measured_node = PAYLOAD;
     system.controller = params.controller.clone();
     system.wind = params.wind.clone();
-    system.gusts = params.turbulence.enabled.then(|| GustField::new(params.turbulence.seed, params.wind.gradient_height_m));
+    system.gusts = params.turbulence.enabled.then(|| Box::new(GustField::new(params.turbulence.seed, params.wind.gradient_height_m)));
     system.gust_interval_s = params.turbulence.sample_interval_s;
 
     let mut y0 = vec![0.0; 6 * n_free + nt];

@@ -310,11 +310,13 @@ pub struct Turbulence {
     pub enabled: bool,
     /// Seed of the random wave numbers and phases (same seed, same gusts).
     pub seed: u64,
-    /// Longest interval between gust samples at each node [s], between which
-    /// the gusts follow cubic pieces in time (see `wind::schedule`); shortened
-    /// to whole milliseconds so that the shortest wave (Ω ≈ 4.5 rad/m) turns
-    /// by at most 1.5 rad per interval in the gradient wind and moves by at
-    /// most 0.4 rad past a node (`System::finest_gust_interval_s`). 30 ms:
+    /// Interval between gust samples of the shortest waves at each node [s]
+    /// (longer waves are sampled 4, 16 and 64 times less often), between
+    /// which the gusts follow cubic pieces in time (see `wind::schedule`);
+    /// shortened to whole milliseconds so that the shortest wave (Ω ≈ 4.5
+    /// rad/m) turns by at most `system::GUST_TURN_RAD` per interval in the
+    /// gradient wind and moves by at most `system::GUST_SHIFT_RAD` past a
+    /// node (`System::finest_gust_interval_s`). 30 ms:
     /// 1.37 rad at 10 m/s; the payload then stays within 0.1 mm of the
     /// continuous field over scenario A (benches/README.md).
     pub sample_interval_s: f64,

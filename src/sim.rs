@@ -1,6 +1,7 @@
 //! The simulator: the antenna's system, an integrator and the clock. It
-//! sub-steps to any requested time, renews the gust pieces on their own
-//! schedule, guards against divergence, and computes the outputs. No FFI here.
+//! sub-steps to any requested time, lends the system the gust pieces the
+//! state carries (the system renews them before the steps that need it),
+//! guards against divergence, and computes the outputs. No FFI here.
 
 use crate::integrate::{Integrator, Rk4, Rk43, Ros2};
 use crate::lar::{self, AEROSTAT, PAYLOAD};
@@ -24,8 +25,9 @@ const ADAPTIVE_MIN_STEP_S: f64 = 1e-6;
 pub enum SimError {
     /// The requested time is not finite or lies in the past.
     BadTime(String),
-    /// The state became non-finite or absurd; the simulator is left at the
-    /// last good state, at time `last_good_s`.
+    /// The state became non-finite or absurd, or an adaptive scheme's step
+    /// fell under its floor; the simulator is left at the last good state,
+    /// at time `last_good_s`.
     Diverged {
         /// Time of the last good state [s].
         last_good_s: f64,
@@ -37,7 +39,7 @@ impl std::fmt::Display for SimError {
         match self {
             SimError::BadTime(s) => write!(f, "{s}"),
             SimError::Diverged { last_good_s } => {
-                write!(f, "the simulation diverged after t = {last_good_s} s (state not finite); check the gains and the solver step")
+                write!(f, "the simulation diverged after t = {last_good_s} s (state not finite or absurd, or the adaptive step under its floor); check the gains and the solver step")
             }
         }
     }
@@ -394,7 +396,7 @@ impl Simulator {
         let np = 3 * self.system.n_free;
         let (pos, rest) = self.state.y.split_at(np);
         let near = pos.iter().fold(true, |ok, v| ok & (v.abs() < 1e5));
-        near & rest.iter().fold(true, |ok, v| ok & (v.abs() < f64::INFINITY))
+        near & rest.iter().fold(true, |ok, v| ok & v.is_finite())
     }
 
     /// Starts the clock at `t0` [s] instead of 0 (before any step).

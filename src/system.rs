@@ -103,8 +103,9 @@ pub struct System {
     /// Whether the wind has switched on (set between steps by the simulator,
     /// so a step never straddles the onset).
     pub wind_active: bool,
-    /// Gust field, when turbulence is on.
-    pub gusts: Option<GustField>,
+    /// Gust field, when turbulence is on (boxed: a renewal lends it out and
+    /// back, and it is 5 kB).
+    pub gusts: Option<Box<GustField>>,
     /// The gusts in time: cubic pieces per node (see `wind::schedule`).
     pub gust_pieces: GustPieces,
     /// Finest interval of the gust pieces [s].
@@ -113,7 +114,8 @@ pub struct System {
     /// field: slow, for studies of the pieces' accuracy).
     pub gust_exact: bool,
     /// The gradient wind's run ∫ U_g dt since the onset [m] at time
-    /// `wind_run_t_s`, set by the simulator before each step.
+    /// `wind_run_t_s`, set by the simulator before each integrator call
+    /// (which may take many steps: the run at other times is linear in t).
     pub wind_run_m: f64,
     /// Time at which `wind_run_m` holds [s].
     pub wind_run_t_s: f64,
@@ -326,14 +328,14 @@ impl System {
             // by the acceleration's lead²/2 otherwise), so that the pieces
             // hardly depend on where the steps happen to start.
             let [dx, dy] = self.wind_direction();
-            let (np, lead) = (3 * nf, lead_s.max(0.0));
+            let (np, lead) = (3 * nf, lead_s);
             for i in 0..nf {
                 let at = |k: usize| y[3 * i + k] + lead * y[np + 3 * i + k];
                 (self.gust_ref[i], self.gust_ref[nf + i]) = (at(0) * dx + at(1) * dy, at(2));
             }
             let ug = self.gradient_speed();
             mean::speeds_with::<A>(&self.wind, ug, &self.gust_ref[nf..2 * nf], &mut self.gust_u[..nf]);
-            let run = self.wind_run_m + ug * (t - self.wind_run_t_s);
+            let run = self.wind_run_at(t);
             let finest = self.finest_gust_interval_s(&field, y, run, ug, [dx, dy]);
             for (g, group) in field.groups().iter().enumerate().skip(first) {
                 let (end, continues) = pieces.open(g, t, finest * group.multiple as f64, eps, &self.gust_ref, &mut scratch);
@@ -405,6 +407,11 @@ impl System {
         }
     }
 
+    /// The gradient wind's run ∫ U_g dt since the onset at time `t` [m].
+    fn wind_run_at(&self, t: f64) -> f64 {
+        self.wind_run_m + self.gradient_speed() * (t - self.wind_run_t_s)
+    }
+
     /// d(U/U_g)/dh of the power law at height `h` where U/U_g = `r` [1/m]:
     /// how fast the frozen field's travel shears with height (zero above the
     /// gradient height; near the ground as at 1 m).
@@ -421,7 +428,7 @@ impl System {
         let (ug, [dx, dy]) = (self.gradient_speed(), self.wind_direction());
         match &self.gusts {
             Some(field) if self.wind_active && self.gust_exact => {
-                let run = self.wind_run_m + ug * (t - self.wind_run_t_s);
+                let run = self.wind_run_at(t);
                 for i in 0..nf {
                     let (u, x) = (self.wind_u[i], self.pos[0][i] * dx + self.pos[1][i] * dy);
                     let g = if u > 0.0 { field.sums_with::<A>(x, self.pos[2][i], u / ug * run) } else { [0.0; 3] };
@@ -445,7 +452,6 @@ impl System {
             _ => self.gust_now.iter_mut().for_each(|g| g[..nf].fill(0.0)),
         }
     }
-
 
     /// [`mean::direction`], recomputed only when the direction changes (it is
     /// a sine and a cosine per evaluation otherwise).
@@ -730,8 +736,8 @@ impl OdeSystem for System {
         self.evaluate(t, y, dy);
     }
     /// Renews the gust pieces when the step would pass the end of the
-    /// finest one (with the nodes at the step's start as the references),
-    /// or starts them; a step may then go up to the new end, or a hair
+    /// finest one (from the nodes at the step's start, moved on by their
+    /// velocities to that end), or starts them; a step may then go up to the new end, or a hair
     /// (`eps`) past it, where the cubic goes on smoothly: an importer's
     /// accumulated time, a hair off the pieces' grid, must not leave a
     /// sliver step.

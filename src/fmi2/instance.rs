@@ -348,6 +348,9 @@ impl Instance {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[Fmi2ValueReference], out: &mut [f64]) -> Fmi2Status {
+        // Whether this call reads a force output: then the outputs are made
+        // once, with the forces, whatever the order of the references.
+        let forces = vrs.iter().any(|&vr| matches!(variables::table().get(vr as usize).map(|v| v.access), Some(Access::Output(_, true))));
         for (k, &vr) in vrs.iter().enumerate() {
             let v = match self.variable("fmi2GetReal", vr) {
                 Ok(v) => v,
@@ -356,7 +359,7 @@ impl Instance {
             out[k] = match v.access {
                 Access::Real(get, _) => get(&self.params),
                 Access::Payout(j) => self.payout_m[j],
-                Access::Output(f, forces) => match self.current_outputs(forces) {
+                Access::Output(f, _) => match self.current_outputs(forces) {
                     Ok(o) => f(o),
                     Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
                 },

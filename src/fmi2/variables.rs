@@ -235,7 +235,7 @@ fn build_table() -> Vec<Variable> {
             access: Access::Integer(|p| p.turbulence.seed as i32, |p, v| p.turbulence.seed = v as u64),
             range: (Some(0.0), None),
         },
-        real_param!("turbulence.sample_interval", Fixed, Some("s"), "Longest interval between gust samples at each node, joined by cubic pieces in time (shortened for strong winds and long runs)", turbulence.sample_interval_s).range(Some(1e-4), Some(1.0)),
+        real_param!("turbulence.sample_interval", Fixed, Some("s"), "Interval between gust samples of the shortest waves at each node, joined by cubic pieces in time (shortened for strong winds and long runs; longer waves are sampled 4, 16 and 64 times less often)", turbulence.sample_interval_s).range(Some(1e-4), Some(1.0)),
         bool_param!("controller.enabled", Tunable, "Internal PID on: its correction adds to the winch payout inputs", controller.enabled),
         real_param!("controller.kp", Tunable, None, "Proportional gain k_p on the payload-to-winch distance error", controller.kp),
         real_param!("controller.ki", Tunable, Some("1/s"), "Integral gain k_i", controller.ki),

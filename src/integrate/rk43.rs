@@ -32,9 +32,9 @@ pub struct Rk43 {
     pub atol: f64,
     /// Largest step [s].
     pub max_step: f64,
-    /// Smallest step [s] the caller still calls integration: below it a run
-    /// is taken to have diverged (0: only the relative floor, 1e-10 of the
-    /// interval).
+    /// Smallest step [s] the caller accepts: a step rejected down to it, or
+    /// accepted under it at full length, means the run has diverged (0: only
+    /// the relative floor, 1e-10 of the interval).
     pub min_step: f64,
     /// Step the next interval starts with [s].
     pub h: f64,

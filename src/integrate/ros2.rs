@@ -50,9 +50,9 @@ pub struct Ros2 {
     pub atol: f64,
     /// Largest step [s].
     pub max_step: f64,
-    /// Smallest step [s] the caller still calls integration: below it a run
-    /// is taken to have diverged (0: only the relative floor, 1e-10 of the
-    /// interval).
+    /// Smallest step [s] the caller accepts: a step rejected down to it, or
+    /// accepted under it at full length, means the run has diverged (0: only
+    /// the relative floor, 1e-10 of the interval).
     pub min_step: f64,
     /// Step the next interval starts with [s].
     pub h: f64,
@@ -67,7 +67,7 @@ pub struct Ros2 {
 }
 
 impl Ros2 {
-    /// Buffers for a state of length `dim`; tolerances per step.
+    /// Buffers for a state of length `dim`; `atol` per step.
     pub fn new(dim: usize, atol: f64, first_step: f64, max_step: f64) -> Self {
         Self {
             atol,

@@ -87,7 +87,8 @@ pub struct Cable {
     pub share: Vec<f64>,
     /// Current total unstretched length [m].
     pub length_m: f64,
-    /// Tension of each element at the last force evaluation [N].
+    /// Tension of each element when the system last refreshed it for the
+    /// outputs (`System::observe`) [N].
     pub tension_n: Vec<f64>,
 }
 
@@ -122,7 +123,7 @@ impl Cable {
     }
 }
 
-/// Per-element inputs and outputs of [`ElementBatch::forces`], as structure of
+/// Per-element inputs and outputs of [`ElementBatch::forces_with`], as structure of
 /// arrays so that the element loop is a pure map the compiler can vectorise.
 /// The caller gathers node data into the inputs (element order is up to it)
 /// and scatters the outputs back.

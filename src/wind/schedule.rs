@@ -1,6 +1,7 @@
 //! The gusts in time. The frozen field is sampled at every node on a grid of
 //! times, each sample holding the gust, its time rate and its gradients along
-//! the wind and up, all at the node's position when its piece began. Between
+//! the wind and up, all at the node's position when its piece began (as
+//! predicted, when the piece is made a little ahead of its start). Between
 //! samples the gust at that reference position is the cubic Hermite
 //! interpolant in time (C¹: no jump for a step to straddle, and far closer to
 //! the continuous field than a held sample, which lags by half an interval),
@@ -42,7 +43,8 @@ pub struct GroupPiece {
     pub start_s: f64,
     /// End of the piece [s].
     pub end_s: f64,
-    /// Reference position of every free node, where it was at the start:
+    /// Reference position of every free node, where it was (or, renewed
+    /// ahead, was predicted to be) at the start:
     /// all ξ, then all h [m].
     pub reference: Vec<f64>,
     /// Samples at the end of the piece, at the references (see [`SAMPLE`]).
@@ -96,7 +98,7 @@ impl Scratch {
 ///
 /// Steps may straddle the ends of the finest pieces (the forcing is C¹
 /// there): the pieces are renewed at the start of the step that would pass
-/// the finest piece's end, from the nodes where they are then, so the
+/// the finest piece's end, from the nodes predicted to that end, so the
 /// finest group's previous piece is kept for the evaluations before that end.
 #[derive(Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -275,13 +277,20 @@ impl GustPieces {
     }
 
     /// Keeps the finest piece as the previous one, before a renewal ahead
-    /// of its end (in place: no allocation after the first).
+    /// of its end, which must renew the finest group: its sum is swapped
+    /// out, not copied, since that renewal writes it anew (`join`); no
+    /// allocation after the first.
     pub fn keep_previous(&mut self) {
-        if let Some(f) = self.groups.last() {
-            match &mut self.previous {
-                Some(p) => p.clone_from(f),
-                None => self.previous = Some(f.clone()),
+        let Some(f) = self.groups.last_mut() else { return };
+        match &mut self.previous {
+            Some(p) => {
+                let GroupPiece { start_s, end_s, reference, end, sum } = p;
+                (*start_s, *end_s) = (f.start_s, f.end_s);
+                reference.clone_from(&f.reference);
+                end.clone_from(&f.end);
+                std::mem::swap(sum, &mut f.sum);
             }
+            None => self.previous = Some(f.clone()),
         }
     }
 

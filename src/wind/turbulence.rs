@@ -89,11 +89,12 @@ pub struct GustField {
     pub omega: [[f64; COMPONENTS]; 3],
     /// Phases φ_i [rad], per component.
     pub phase: [[f64; COMPONENTS]; 3],
-    /// a_i(h) on the height grid at h = k·5 m (zero past COMPONENTS).
+    /// a_i(h) on the height grid at h = k·5 m, laid out in [`Lanes`] (zero in
+    /// the padding, which comes first).
     table: Vec<Lanes>,
     /// `table[k + 1] − table[k]`, for the interpolation.
     slope: Vec<Lanes>,
-    /// `omega` and `phase` padded to PADDED.
+    /// `omega` and `phase` laid out in [`Lanes`], padding first.
     omega_p: Lanes,
     phase_p: Lanes,
     /// Bands (of 4) sampled together, each with its interval as a multiple
@@ -115,11 +116,17 @@ pub struct BandGroup {
 
 /// Upper edge of every band [rad/m] (they do not depend on the seed).
 fn band_edges() -> [f64; COMPONENTS] {
+    bands().map(|(lo, dw)| lo + dw)
+}
+
+/// Lower edge and width of every band [rad/m]: Ω_0 = ΔΩ_0 = 1e-4 rad/m, ΔΩ growing ×1.2.
+fn bands() -> [(f64, f64); COMPONENTS] {
     let (mut lo, mut dw) = (1e-4, 1e-4);
     std::array::from_fn(|_| {
+        let band = (lo, dw);
         lo += dw;
         dw *= 1.2;
-        lo
+        band
     })
 }
 
@@ -149,17 +156,14 @@ impl GustField {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let mut omega = [[0.0; COMPONENTS]; 3];
         let mut phase = [[0.0; COMPONENTS]; 3];
-        let mut width = [0.0; COMPONENTS];
+        let bands = bands();
         for c in 0..3 {
-            let (mut lo, mut dw) = (1e-4, 1e-4);
-            for i in 0..COMPONENTS {
+            for (i, &(lo, dw)) in bands.iter().enumerate() {
                 omega[c][i] = lo + dw * rng.gen_range(0.0..1.0);
                 phase[c][i] = std::f64::consts::TAU * rng.gen_range(0.0..1.0);
-                width[i] = dw;
-                lo += dw;
-                dw *= 1.2;
             }
         }
+        let width = bands.map(|(_, dw)| dw);
         let rows = (TABLE_TOP_M / TABLE_DH_M) as usize + 1;
         let laid_out = |value: &dyn Fn(usize, usize) -> f64| -> Lanes {
             let mut l = [[0.0; 12]; CHUNKS];
@@ -264,13 +268,8 @@ impl GustField {
                 d_a[m] = A::fma(da[m], cs, d_a[m]);
             }
         };
-        if om.len() == 1 {
-            // Most groups are one chunk: straight-line code, which vectorises better.
-            chunk(&om[0], &ph[0], &a0[0], &da[0]);
-        } else {
-            for (((om, ph), a0), da) in om.iter().zip(ph).zip(a0).zip(da) {
-                chunk(om, ph, a0, da);
-            }
+        for (((om, ph), a0), da) in om.iter().zip(ph).zip(a0).zip(da) {
+            chunk(om, ph, a0, da);
         }
         let sum = |v: &[f64; 12]| std::array::from_fn(|c| (v[4 * c] + v[4 * c + 1]) + (v[4 * c + 2] + v[4 * c + 3]));
         let per_m = 1.0 / TABLE_DH_M;
