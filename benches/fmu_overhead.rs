@@ -171,6 +171,9 @@ fn bench(c: &mut Criterion) {
     assert!((fmu.t - sim.time()).abs() < 1e-6, "{} vs {}", fmu.t, sim.time());
     let o = sim.outputs();
     println!("lockstep check: payload x {} (simulator) vs {} (FMU), t {} vs {}", o.payload_m.x, fmu.values[0], sim.time(), fmu.t);
+    // The same work on both sides, so the same state (a sliver step on one
+    // side once put them 1e-8 m apart; the accumulated time leaves ~1e-15 m).
+    assert!((o.payload_m.x - fmu.values[0]).abs() < 1e-9, "the two sides drifted apart: the gap is not the FMU layer alone");
 }
 
 criterion_group! {

@@ -5,8 +5,8 @@
 //!   cargo run --release --example realtime
 //!
 //! `--only N [--tolerance X] [--seconds S] [--comm H] [--no-turbulence]` runs
-//! scenario A once with `solver.method = N` and prints nothing but the payload
-//! and the adaptive schemes' work counters: for counting the
+//! scenario A once with `solver.method = N` and prints nothing but the payload,
+//! its CPU time and the adaptive schemes' work counters: for counting the
 //! work, free of the machine's noise, with
 //! `valgrind --tool=callgrind target/release/examples/realtime --only N`.
 

@@ -2,7 +2,7 @@
 //! simulated second against the number of elements per tether. Writes CSVs
 //! to out/solver_study/ (plotted by benches/plot_solver_study.py).
 //!
-//!   cargo run --release --example solver_study [-- --quick] [-- --gusts-only]
+//!   cargo run --release --example solver_study [-- [--quick] [--gusts-only]]
 //!
 //! Accuracy: the largest payload distance over 60 s from RK4 at 1 ms, read
 //! every `COMM` = 0.1 s. Cost: thread CPU time of the advances per simulated

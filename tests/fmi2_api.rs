@@ -847,8 +847,9 @@ const GUSTY: &[(&str, Val)] = &[("wind.onset", Val::R(0.5)), ("turbulence.seed",
 /// measured, not tested: benches/README.md.)
 #[test]
 fn forces_computed_on_demand_equal_forces_read_first() {
-    // The tensions, and the tether lengths, which come of the controller too.
-    const FORCES: [&str; 7] = ["winch1.tension", "winch2.tension", "winch3.tension", "winch1.length", "winch2.length", "winch3.length", "leash.tension"];
+    // The tensions, and the tether lengths (of the controller, computed
+    // without the forces: read right after a position, they must be the same).
+    const FOLLOWERS: [&str; 7] = ["winch1.tension", "winch2.tension", "winch3.tension", "winch1.length", "winch2.length", "winch3.length", "leash.tension"];
     let (positions_first, forces_first, silent) = (Fmu::new("positions first"), Fmu::new("forces first"), Fmu::new("reads nothing"));
     for f in [&positions_first, &forces_first, &silent] {
         f.init_with(GUSTY);
@@ -863,8 +864,10 @@ fn forces_computed_on_demand_equal_forces_read_first() {
             continue; // now and then nothing is read
         }
         let z = positions_first.real("payload.z");
-        let a: Vec<f64> = FORCES.iter().map(|n| positions_first.real(n)).collect();
-        let b: Vec<f64> = FORCES.iter().map(|n| forces_first.real(n)).collect();
+        let length_alone = positions_first.real("winch1.length");
+        let a: Vec<f64> = FOLLOWERS.iter().map(|n| positions_first.real(n)).collect();
+        let b: Vec<f64> = FOLLOWERS.iter().map(|n| forces_first.real(n)).collect();
+        assert_eq!(length_alone.to_bits(), b[3].to_bits(), "winch1.length without the forces, at step {k}");
         assert_eq!(forces_first.real("payload.z").to_bits(), z.to_bits(), "payload.z at step {k}");
         assert!(a.iter().all(|v| v.is_finite() && *v > 0.0), "step {k}: {a:?}");
         assert_eq!(a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), "forces at step {k}");

@@ -162,17 +162,23 @@ fn gust_pieces_follow_the_continuous_field() {
 
 /// In a strong wind the finest pieces shorten (the shortest wave may turn by
 /// 1.5 rad per piece at most), and the pieces still follow the field: at
-/// 25 m/s within 1 % of what the gusts do to the payload (0.6 % measured).
+/// 25 m/s within 0.3 % of what the gusts do to the payload (0.11 %
+/// measured; pieces joined by straight lines instead were off by 0.58 %).
 #[test]
 fn gust_pieces_shorten_in_a_strong_wind() {
-    use tethered_aerostat::{Params, Simulator};
+    use tethered_aerostat::integrate::OdeSystem;
+    use tethered_aerostat::{Params, Simulator, lar};
     let mut p = Params::scenario_a();
     p.wind.speed_m_s = 25.0;
-    let mut sim = Simulator::new(p.clone()).unwrap();
-    sim.advance_to(6.0).unwrap();
-    let finest = sim.state().gusts.groups.last().expect("gusts on after the onset");
+    // With the nodes at rest only the turn bound can shorten the pieces:
+    // whole milliseconds of 1.5 rad / (Ω_max · 25 m/s) = 13.2 ms.
+    let mut a = lar::build(&p).unwrap();
+    let y = a.y0.clone();
+    a.system.wind_active = true;
+    a.system.prepare_step(5.0, 5.0, &y);
+    let finest = a.system.gust_pieces.groups.last().expect("pieces started");
     let limit = 1.5 / (GustField::new(1, H_G).max_wave_number() * 25.0);
-    assert!(finest.end_s - finest.start_s <= limit + 1e-12, "a piece of {} s, longer than {limit} s", finest.end_s - finest.start_s);
+    assert_eq!(((finest.end_s - finest.start_s) * 1e3).round(), (limit * 1e3).floor(), "a piece of {} s for a limit of {limit} s", finest.end_s - finest.start_s);
     let gap = pieces_against_continuous(p.clone(), 8.0);
     let mut calm = p.clone();
     calm.turbulence.enabled = false;
@@ -180,7 +186,7 @@ fn gust_pieces_shorten_in_a_strong_wind() {
     a.advance_to(8.0).unwrap();
     b.advance_to(8.0).unwrap();
     let effect = (a.outputs().payload_m - b.outputs().payload_m).norm();
-    assert!(gap < 0.01 * effect, "payload {gap:e} m from the continuous field at 25 m/s, gust effect {effect:e} m");
+    assert!(gap < 0.003 * effect, "payload {gap:e} m from the continuous field at 25 m/s, gust effect {effect:e} m");
 }
 
 /// Regression: an importer that sets every tunable at every step (the same
@@ -285,7 +291,8 @@ fn a_step_from_inside_the_previous_piece_does_not_renew() {
 /// without bound, so after an hour of wind a node moving up by a centimetre
 /// sweeps through metres of it, and pieces carrying the displacement to first
 /// order drifted from the field (4.6 mm on the payload, 44 N on a winch over
-/// 20 s at 36 km of run). The pieces now shorten with the sweep.
+/// 20 s at 36 km of run; over the 10 s here 3.2 mm and 35 N). The pieces now
+/// shorten with the sweep.
 #[test]
 fn regression_gust_pieces_follow_the_field_after_an_hour_of_wind() {
     use tethered_aerostat::{Params, Simulator};

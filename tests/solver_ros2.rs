@@ -36,10 +36,12 @@ fn ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
                 // Regression (review): renewed ahead of the pieces' ends, the
                 // gusts took their references where the nodes were at the
                 // step's start and shortened the pieces by the lead, so RK4(3)'s
-                // forcing drifted from RK4's: 2.6e-5 m. With the references
-                // predicted to the pieces' start, 2.7e-6 m (1.5e-7 m when the
-                // ends were step boundaries; 5e-7 m without turbulence).
-                assert!(gap < 1e-5, "RK4(3), turbulence {turbulence}: payload {gap:e} m from RK4");
+                // forcing drifted from RK4's: 2.6e-5 m (8.8e-6 m with the
+                // shortening alone undone). With the references predicted to
+                // the pieces' start, 2.7e-6 m (1.5e-7 m when the ends were
+                // step boundaries); 5.3e-7 m without turbulence.
+                let bound = if turbulence { 5e-6 } else { 1e-6 };
+                assert!(gap < bound, "RK4(3), turbulence {turbulence}: payload {gap:e} m from RK4");
             }
         }
         // And it did move: the comparison is not between two resting payloads.
@@ -52,7 +54,7 @@ fn ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
 fn ros2_steps_over_the_axial_stiffness() {
     // 80 elements per tether: a 16 m element rings at ~560 rad/s, so explicit
     // RK4 would need steps under ~5 ms; the adaptive scheme takes steps set by
-    // accuracy (no turbulence: no gust pieces end them every 30 ms).
+    // accuracy (here without turbulence, whose high frequencies ask for more).
     let mut p = Params::scenario_a();
     p.turbulence.enabled = false;
     p.geometry.tether_elements = 80;
@@ -146,33 +148,47 @@ fn regression_rk43_steps_go_across_the_ends_of_the_gust_pieces() {
 #[test]
 fn regression_an_adaptive_divergence_leaves_a_state_that_restores() {
     for method in [Method::Ros2, Method::Rk43] {
-        let mut p = Params::scenario_a();
-        p.solver.method = method;
-        let mut sim = Simulator::new(p).expect("builds");
-        sim.advance_to(6.0).expect("runs");
-        let mut c = sim.params().controller.clone();
-        c.kd = -1.0e3; // destabilising
-        sim.set_controller(c).expect("a finite gain");
-        let mut t = 6.0;
-        let err = loop {
-            assert!(t < 60.0, "{method:?}: no divergence");
-            match sim.advance_to(t + 0.5) {
-                Ok(()) => t += 0.5,
-                Err(e) => break e,
-            }
-        };
-        let tethered_aerostat::sim::SimError::Diverged { last_good_s: last } = err else { panic!("{method:?}: {err}") };
-        assert!(last >= t && last < t + 0.5 && sim.time() == last, "{method:?}: last good {last} in [{t}, {}), time {}", t + 0.5, sim.time());
+        // A gain that lets the run go on for a while before it runs away, so
+        // that the pieces have been renewed ahead within the failing advance.
+        let (mut sim, t, last) = diverge(method, -10.0);
+        assert!(last > t && last < t + 0.5 && sim.time() == last, "{method:?}: last good {last} in ({t}, {}), time {}", t + 0.5, sim.time());
         let own = sim.state().clone();
         sim.restore(&own).unwrap_or_else(|e| panic!("{method:?}: its own state after the divergence is refused: {e}"));
-        assert!(own.y.iter().all(|v| v.is_finite()), "{method:?}");
-        // And it is reported soon: ROS2 took 9 million ever shorter steps over
-        // 1.5 s of the run-away before the steps had a floor of 1 µs.
+    }
+}
+
+/// Scenario A to 6 s, then derivative gain `kd` and advances of 0.5 s until
+/// one diverges: the simulator, that advance's start and its last good time.
+fn diverge(method: Method, kd: f64) -> (Simulator, f64, f64) {
+    let mut p = Params::scenario_a();
+    p.solver.method = method;
+    let mut sim = Simulator::new(p).expect("builds");
+    sim.advance_to(6.0).expect("runs");
+    let mut c = sim.params().controller.clone();
+    c.kd = kd;
+    sim.set_controller(c).expect("a finite gain");
+    let mut t = 6.0;
+    loop {
+        assert!(t < 60.0, "{method:?}: no divergence");
+        match sim.advance_to(t + 0.5) {
+            Ok(()) => t += 0.5,
+            Err(tethered_aerostat::sim::SimError::Diverged { last_good_s }) => return (sim, t, last_good_s),
+            Err(e) => panic!("{method:?}: {e}"),
+        }
+    }
+}
+
+/// Regressions (review): under a strongly destabilising gain ROS2 took 9
+/// million ever shorter steps over 1.5 s of the run-away before the steps had
+/// a floor of 1 µs; and the state then kept the failed step, under that
+/// floor, so every advance from it failed at once. It is reported soon, and
+/// with the gains put back the run goes on from the last good state.
+#[test]
+fn regression_a_run_away_is_reported_soon_and_the_run_can_go_on() {
+    for method in [Method::Ros2, Method::Rk43] {
+        let (mut sim, _, last) = diverge(method, -1.0e3);
         let s = sim.solver_stats();
         assert!(s.steps < 100_000, "{method:?}: {s:?}");
-        // Regression (review): the state kept the failed step, under the
-        // floor, so every advance from it failed at once. With the gains put
-        // back, the run goes on from the last good state.
         sim.set_controller(Params::scenario_a().controller).expect("the default gains");
         sim.advance_to(last + 0.01).unwrap_or_else(|e| panic!("{method:?}: cannot go on from the last good state: {e}"));
     }

@@ -105,9 +105,9 @@ def test_simulate_fmu_gives_the_rust_peaks(fmu_path, tmp_path):
 
 
 def _variable_grid(t_end):
-    """Communication points with steps cycling through 3, 7, 10, 13 and 17 ms:
-    mostly not multiples of the 1 ms solver step."""
-    steps = [0.003, 0.007, 0.010, 0.013, 0.017]
+    """Communication points with steps cycling through 3.5, 6.5, 10, 12.5 and
+    17.5 ms: mostly not multiples of the 1 ms solver step."""
+    steps = [0.0035, 0.0065, 0.010, 0.0125, 0.0175]
     times, t, k = [0.0], 0.0, 0
     while t < t_end - 1e-12:
         t = min(t + steps[k % len(steps)], t_end)
@@ -122,11 +122,13 @@ def test_variable_communication_step_matches_fixed(fmu_path, turbulence):
     communication grid, and renews the gust pieces at the start of the step
     that crosses a piece's end from the nodes predicted to it, so off-grid
     communication points only split a 1 ms RK4 sub-step in two (and move a
-    renewal by under 1 ms, a second-order change). RK4's local error at 1 ms
-    is O(h^5) ~ 1e-12 m on this motion; 1e-9 m leaves room for its
-    accumulation over 12 s while still catching a mis-timed event (an onset
-    or gust sample off by 1 ms moved the payload by ~1e-4 m, as measured
-    before events were aligned)."""
+    renewal by under 1 ms, a second-order change: the references are the
+    nodes predicted a fraction of a millisecond ahead). RK4's local error at
+    1 ms is O(h^5) ~ 1e-12 m on this motion (5e-12 m measured over 12 s in
+    calm air); with gusts the moved renewals add 3.6e-9 m. 1e-8 m leaves room
+    for that while still catching a mis-timed event (an onset or gust sample
+    off by 1 ms moved the payload by ~1e-4 m, as measured before events were
+    aligned)."""
     t_end = 12.0
     fixed_times = [k * 0.01 for k in range(int(t_end / 0.01) + 1)]
     var_times = _variable_grid(t_end)
@@ -143,7 +145,7 @@ def test_variable_communication_step_matches_fixed(fmu_path, turbulence):
     motion = max(math.dist(results[0][t], results[0][common[0]]) for t in common)
     assert motion > 0.3, "the wind must move the payload for this test to mean anything"
     print(f"turbulence={turbulence}: worst difference {worst:.3e} m over {len(common)} points")
-    assert worst < 1e-9, f"variable vs fixed step differ by {worst} m"
+    assert worst < (1e-8 if turbulence else 1e-10), f"variable vs fixed step differ by {worst} m"
 
 
 def test_sweep_reusing_one_instance_through_reset_matches_fresh_instances(fmu_path):
