@@ -4,13 +4,15 @@
 //!
 //!   cargo run --release --example realtime
 //!
-//! `--only N [--tolerance X] [--seconds S] [--comm H] [--no-turbulence]` runs
+//! `--only N [--tolerance X] [--seconds S] [--comm H] [--no-turbulence]
+//! [--simd baseline|avx2|avx512]` runs
 //! scenario A once with `solver.method = N` and prints nothing but the payload,
 //! its CPU time and the adaptive schemes' work counters: for counting the
 //! work, free of the machine's noise, with
 //! `valgrind --tool=callgrind target/release/examples/realtime --only N`.
 
 use std::time::Instant;
+use tethered_aerostat::fastmath::Simd;
 use tethered_aerostat::params::Method;
 use tethered_aerostat::{Params, Simulator};
 
@@ -54,6 +56,13 @@ fn main() {
         let seconds: f64 = arg("--seconds").map_or(T_END, |s| s.parse().expect("--seconds S"));
         let comm: f64 = arg("--comm").map_or(COMM_STEP, |s| s.parse().expect("--comm H"));
         let mut sim = Simulator::new(p).expect("scenario builds");
+        match arg("--simd").as_deref() {
+            None => {}
+            Some("baseline") => sim.limit_simd(Simd::Baseline),
+            Some("avx2") => sim.limit_simd(Simd::Avx2Fma),
+            Some("avx512") => sim.limit_simd(Simd::Avx512),
+            Some(s) => panic!("--simd {s}: baseline, avx2 or avx512"),
+        }
         let cpu = cpu_s();
         for k in 1..=(seconds / comm).round() as usize {
             sim.advance_to(k as f64 * comm).expect("no divergence");

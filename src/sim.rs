@@ -3,7 +3,7 @@
 //! state carries (the system renews them before the steps that need it),
 //! guards against divergence, and computes the outputs. No FFI here.
 
-use crate::integrate::{Integrator, Rk4, Rk43, Ros2};
+use crate::integrate::{Rk4, Rk43, Ros2};
 use crate::lar::{self, AEROSTAT, PAYLOAD};
 use crate::params::{Controller, Method, Params, Wind};
 use crate::system::{System, node};
@@ -225,6 +225,12 @@ impl Simulator {
         self.system.gust_exact = exact;
     }
 
+    /// Lowers the instruction-set level of the hot loops (for benchmarks and
+    /// the tests of the paths' agreement; the best the CPU runs by default).
+    pub fn limit_simd(&mut self, level: crate::fastmath::Simd) {
+        self.system.simd = level.usable();
+    }
+
     /// The current state.
     pub fn state(&self) -> &SimState {
         &self.state
@@ -346,7 +352,7 @@ impl Simulator {
                 },
                 _ => {
                     let h = crate::integrate::allowed_step(&mut self.system, t, h, &self.state.y);
-                    self.integrator.step(&mut self.system, t, h, &mut self.state.y);
+                    self.integrator.step_at(self.system.simd, &mut self.system, t, h, &mut self.state.y);
                     (h, false)
                 }
             };

@@ -9,7 +9,7 @@ pub use rk43::Rk43;
 pub use ros2::Ros2;
 
 /// `out = y + c·k`, element by element (zipped, so it vectorises).
-#[inline]
+#[inline(always)]
 pub(crate) fn stage(out: &mut [f64], y: &[f64], c: f64, k: &[f64]) {
     for ((o, yi), ki) in out.iter_mut().zip(y).zip(k) {
         *o = yi + c * ki;

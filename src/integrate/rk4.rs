@@ -2,6 +2,7 @@
 //! Numerical Recipes' `rk4`). Its stage buffers are allocated once.
 
 use super::{Integrator, OdeSystem, stage};
+use crate::fastmath::Simd;
 
 /// Classical RK4 with preallocated stages.
 #[derive(Debug, Clone)]
@@ -20,8 +21,34 @@ impl Rk4 {
     }
 }
 
-impl Integrator for Rk4 {
-    fn step<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, y: &mut [f64]) {
+impl Rk4 {
+    /// [`Integrator::step`] with the stage sums built for `simd` (lowered to
+    /// what the CPU runs): the same results at every level (Rust contracts
+    /// no multiply and add into an FMA), in wider vectors.
+    pub fn step_at<S: OdeSystem>(&mut self, simd: Simd, sys: &mut S, t: f64, h: f64, y: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx512f,avx2,fma")]
+        unsafe fn avx512<S: OdeSystem>(rk: &mut Rk4, sys: &mut S, t: f64, h: f64, y: &mut [f64]) {
+            rk.step_inline(sys, t, h, y)
+        }
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,fma")]
+        unsafe fn avx2_fma<S: OdeSystem>(rk: &mut Rk4, sys: &mut S, t: f64, h: f64, y: &mut [f64]) {
+            rk.step_inline(sys, t, h, y)
+        }
+        match simd.usable() {
+            // SAFETY: `usable` keeps only levels the CPU supports.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => unsafe { avx512(self, sys, t, h, y) },
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2Fma => unsafe { avx2_fma(self, sys, t, h, y) },
+            _ => self.step_inline(sys, t, h, y),
+        }
+    }
+
+    #[inline(always)]
+    fn step_inline<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, y: &mut [f64]) {
         let n = y.len();
         debug_assert_eq!(n, self.k1.len());
         sys.rhs(t, y, &mut self.k1);
@@ -34,6 +61,12 @@ impl Integrator for Rk4 {
         for ((((yi, a), b), c), d) in y.iter_mut().zip(&self.k1).zip(&self.k2).zip(&self.k3).zip(&self.k4) {
             *yi += h / 6.0 * (a + 2.0 * (b + c) + d);
         }
+    }
+}
+
+impl Integrator for Rk4 {
+    fn step<S: OdeSystem>(&mut self, sys: &mut S, t: f64, h: f64, y: &mut [f64]) {
+        self.step_inline(sys, t, h, y)
     }
 }
 
