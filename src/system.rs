@@ -67,6 +67,36 @@ macro_rules! simd_builds {
     };
 }
 
+/// Runs `$body` over `0..len` in chunks of `$w` = 8, then 4, then 1
+/// elements from `$j`: a chain run is a few elements long, too short for
+/// the compiler's vector loops (their unrolled width is 32 under AVX-512),
+/// but a chunk of a width known at compile time becomes whole vectors. (A
+/// macro, not a closure: a closure would not take the caller's target
+/// features.)
+macro_rules! in_chunks {
+    ($len:expr, |$j:ident, $w:ident| $body:expr) => {{
+        let len: usize = $len;
+        let mut $j = 0;
+        while len - $j >= 8 {
+            {
+                const $w: usize = 8;
+                $body;
+            }
+            $j += 8;
+        }
+        if len - $j >= 4 {
+            const $w: usize = 4;
+            $body;
+            $j += 4;
+        }
+        while $j < len {
+            const $w: usize = 1;
+            $body;
+            $j += 1;
+        }
+    }};
+}
+
 /// Lumped properties of a node beyond the cable mass it receives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct NodeBody {
@@ -141,14 +171,11 @@ pub struct System {
     u_r0: Vec<f64>,
     direction_cache: (Option<u64>, [f64; 2]),
     // Gust over U per node at the evaluation's time (zero at the fixed
-    // ones), and the same of the free nodes as the pieces give it (all u,
-    // all v, all w) from their positions (all ξ, all h) and displacements;
-    // mean speeds, references and starting samples of the free nodes at a
-    // renewal of the pieces.
+    // ones), from the free nodes' positions (all ξ, all h); mean speeds,
+    // references and starting samples of the free nodes at a renewal of
+    // the pieces.
     gust_now: [Vec<f64>; 3],
-    gust_free: Vec<f64>,
     gust_position: Vec<f64>,
-    gust_disp: Vec<f64>,
     gust_u: Vec<f64>,
     gust_scratch: Scratch,
     gust_ref: Vec<f64>,
@@ -239,9 +266,7 @@ impl System {
             u_r0: vec![0.0; n],
             direction_cache: (None, [1.0, 0.0]),
             gust_now: zeros3(),
-            gust_free: vec![0.0; 3 * n_free],
             gust_position: vec![0.0; 2 * n_free],
-            gust_disp: vec![0.0; 6 * n_free],
             gust_u: vec![0.0; n_free],
             gust_scratch: Scratch::new(n_free),
             gust_ref: vec![0.0; 2 * n_free],
@@ -444,10 +469,7 @@ impl System {
                     *xi = x * dx + y * dy;
                 }
                 h.copy_from_slice(pz);
-                self.gust_pieces.eval(self.simd.usable(), t, &self.gust_position, &mut self.gust_disp, &mut self.gust_free);
-                for (now, free) in self.gust_now.iter_mut().zip(self.gust_free.chunks_exact(nf)) {
-                    now[..nf].copy_from_slice(free);
-                }
+                self.gust_pieces.eval(self.simd.usable(), t, &self.gust_position, self.gust_now.each_mut().map(|g| &mut g[..nf]));
             }
             _ => self.gust_now.iter_mut().for_each(|g| g[..nf].fill(0.0)),
         }
@@ -650,11 +672,7 @@ impl System {
             for k in 0..3 {
                 let (p, v, w) = (&self.pos[k][a0..=a0 + len], &self.vel[k][a0..=a0 + len], &self.rel_air[k][a0..=a0 + len]);
                 let (dx, dv, rel) = (&mut el.dx[k][e0..e0 + len], &mut el.dv[k][e0..e0 + len], &mut el.rel[k][e0..e0 + len]);
-                for j in 0..len {
-                    dx[j] = p[j + 1] - p[j];
-                    dv[j] = v[j + 1] - v[j];
-                    rel[j] = 0.5 * (w[j] + w[j + 1]);
-                }
+                in_chunks!(len, |j, W| gather_chunk::<W>(&mut dx[j..], &mut dv[j..], &mut rel[j..], &p[j..], &v[j..], &w[j..]));
             }
         }
         el.forces_with::<A>();
@@ -673,9 +691,7 @@ impl System {
                 let f = &mut self.force[k][a0..=a0 + len];
                 let (fa, fb) = (&el.fa[k][e0..e0 + len], &el.fb[k][e0..e0 + len]);
                 f[0] += fa[0];
-                for j in 1..len {
-                    f[j] = (f[j] + fb[j - 1]) + fa[j];
-                }
+                in_chunks!(len - 1, |j, W| scatter_chunk::<W>(&mut f[j + 1..], &fb[j..], &fa[j + 1..]));
                 f[len] += fb[len - 1];
             }
         }
@@ -853,6 +869,27 @@ impl ShiftedSolve for System {
             bx[k] += g * bv[k];
         }
         // The controller integrals are outside J: their rows of W are the identity.
+    }
+}
+
+/// `W` elements of a chain run from its nodes (see `cable_forces`).
+#[inline(always)]
+fn gather_chunk<const W: usize>(dx: &mut [f64], dv: &mut [f64], rel: &mut [f64], p: &[f64], v: &[f64], w: &[f64]) {
+    let (dx, dv, rel, p, v, w) = (&mut dx[..W], &mut dv[..W], &mut rel[..W], &p[..=W], &v[..=W], &w[..=W]);
+    for j in 0..W {
+        dx[j] = p[j + 1] - p[j];
+        dv[j] = v[j + 1] - v[j];
+        rel[j] = 0.5 * (w[j] + w[j + 1]);
+    }
+}
+
+/// `W` inner nodes of a chain run: each gets its left element's B-end
+/// force, then its right element's A-end force (see `cable_forces`).
+#[inline(always)]
+fn scatter_chunk<const W: usize>(f: &mut [f64], fb_left: &[f64], fa_right: &[f64]) {
+    let (f, fb, fa) = (&mut f[..W], &fb_left[..W], &fa_right[..W]);
+    for j in 0..W {
+        f[j] = (f[j] + fb[j]) + fa[j];
     }
 }
 

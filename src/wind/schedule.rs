@@ -208,23 +208,26 @@ fn shifts(new: &[f64], old: &[f64], n: usize, d: &mut [f64]) {
     }
 }
 
-/// The pieces' evaluation at σ = `s` (see [`GustPieces::eval`]) into `out`
-/// (u, v, w runs of n), `disp` being the displacement scratch. Its own
-/// function with every slice a parameter of its own, so that the compiler
-/// knows they do not overlap and vectorises the loops; one build per
-/// instruction-set level. All three components are one map over 3n values
-/// (each coefficient is one such run), so few are left to a scalar tail.
+/// The pieces' evaluation at σ = `s` (see [`GustPieces::eval`]) into
+/// `out` (u, v, w). Its own function with every slice a parameter of its
+/// own, so that the compiler knows they do not overlap and vectorises the
+/// loops; one build per instruction-set level. The displacements from the
+/// references are formed in the loop, not stored first: a run just stored in
+/// chunks of another size and read back at once would wait on the stores.
 #[inline(always)]
-fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], position: &[f64], disp: &mut [f64], out: &mut [f64]) {
+fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], position: &[f64], out: [&mut [f64]; 3]) {
     let n = position.len() / 2;
     let n3 = 3 * n;
-    shifts(position, reference, n, disp);
-    let k = |k: usize| run(sum, k, n3);
-    let (c0, c1, c2, c3, x0, x1, h0, h1) = (k(0), k(1), k(2), k(3), k(4), k(5), k(6), k(7));
-    let (dxi, dh, out) = (run(disp, 0, n3), run(disp, 1, n3), &mut out[..n3]);
-    for m in 0..n3 {
-        let at_reference = A::fma(A::fma(A::fma(c3[m], s, c2[m]), s, c1[m]), s, c0[m]);
-        out[m] = A::fma(A::fma(h1[m], s, h0[m]), dh[m], A::fma(A::fma(x1[m], s, x0[m]), dxi[m], at_reference));
+    let (xi, h, xi_ref, h_ref) = (&position[..n], &position[n..2 * n], &reference[..n], &reference[n..2 * n]);
+    for (c, out) in out.into_iter().enumerate() {
+        let k = |k: usize| &run(sum, k, n3)[c * n..][..n];
+        let (c0, c1, c2, c3, x0, x1, h0, h1) = (k(0), k(1), k(2), k(3), k(4), k(5), k(6), k(7));
+        let out = &mut out[..n];
+        for i in 0..n {
+            let (dxi, dh) = (xi[i] - xi_ref[i], h[i] - h_ref[i]);
+            let at_reference = A::fma(A::fma(A::fma(c3[i], s, c2[i]), s, c1[i]), s, c0[i]);
+            out[i] = A::fma(A::fma(h1[i], s, h0[i]), dh, A::fma(A::fma(x1[i], s, x0[i]), dxi, at_reference));
+        }
     }
 }
 
@@ -232,8 +235,8 @@ macro_rules! eval_build {
     ($(#[$attr:meta])* $name:ident, $arith:ty) => {
         $(#[$attr])*
         #[inline(never)]
-        fn $name(s: f64, sum: &[f64], reference: &[f64], position: &[f64], disp: &mut [f64], out: &mut [f64]) {
-            eval_kernel::<$arith>(s, sum, reference, position, disp, out);
+        fn $name(s: f64, sum: &[f64], reference: &[f64], position: &[f64], out: [&mut [f64]; 3]) {
+            eval_kernel::<$arith>(s, sum, reference, position, out);
         }
     };
 }
@@ -364,24 +367,24 @@ impl GustPieces {
 
     /// Gust over U at time `t` of every node at `position` (all ξ along the
     /// wind, then all heights h [m]) into `out` (all u, then all v, then all
-    /// w; zero without pieces), in the arithmetic of `simd` (lowered to what
-    /// the CPU runs); `disp` is scratch of 6 values per node.
-    pub fn eval(&self, simd: Simd, t: f64, position: &[f64], disp: &mut [f64], out: &mut [f64]) {
+    /// w, one slice each; zero without pieces), in the arithmetic of `simd`
+    /// (lowered to what the CPU runs).
+    pub fn eval(&self, simd: Simd, t: f64, position: &[f64], out: [&mut [f64]; 3]) {
         let n = position.len() / 2;
         let Some(p) = self.piece_at(t) else {
-            out[..3 * n].fill(0.0);
+            out.into_iter().for_each(|o| o[..n].fill(0.0));
             return;
         };
         let s = (t - p.start_s) / (p.end_s - p.start_s);
-        let (r, sum, disp) = (&p.reference[..2 * n], &p.sum[..PIECE * n], &mut disp[..6 * n]);
+        let (r, sum) = (&p.reference[..2 * n], &p.sum[..PIECE * n]);
         match simd.usable() {
             // SAFETY: `usable` keeps only levels the CPU supports.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { eval_avx512(s, sum, r, position, disp, out) },
+            Simd::Avx512 => unsafe { eval_avx512(s, sum, r, position, out) },
             // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
-            Simd::Avx2Fma => unsafe { eval_avx2_fma(s, sum, r, position, disp, out) },
-            _ => eval_baseline(s, sum, r, position, disp, out),
+            Simd::Avx2Fma => unsafe { eval_avx2_fma(s, sum, r, position, out) },
+            _ => eval_baseline(s, sum, r, position, out),
         }
     }
 
@@ -508,7 +511,7 @@ mod tests {
         renew(&mut pieces, 0.013, dt, &groups);
         let at = |pieces: &GustPieces, t: f64| {
             let mut out = [0.0; 3];
-            pieces.eval(Simd::Baseline, t, &path(t), &mut [0.0; 6], &mut out);
+            pieces.eval(Simd::Baseline, t, &path(t), out.each_mut().map(std::slice::from_mut));
             out[0]
         };
         let (mut worst, mut jump) = (0.0f64, 0.0f64);
@@ -549,7 +552,7 @@ mod tests {
         let mut before: Option<f64> = None;
         let at = |pieces: &GustPieces, t: f64, out: &mut [f64; 3]| {
             let p = path(t);
-            pieces.eval(Simd::Baseline, t, &p, &mut [0.0; 6], out);
+            pieces.eval(Simd::Baseline, t, &p, out.each_mut().map(std::slice::from_mut));
             out[0]
         };
         while t < 4.0 {
