@@ -73,6 +73,34 @@ impl Simd {
     }
 }
 
+/// Runs `f` inside a function compiled for `simd` lowered to what the CPU
+/// runs (AVX-512F, AVX2+FMA or the baseline). Give the closure
+/// `#[inline(always)]`: its body, and what it inlines, then takes that
+/// level's vectors. For loops whose results do not depend on the level
+/// (Rust contracts no multiply and add into an FMA by itself).
+#[inline(always)]
+pub fn at_level<R>(simd: Simd, f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx2,fma")]
+    unsafe fn avx512<R>(f: impl FnOnce() -> R) -> R {
+        f()
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn avx2_fma<R>(f: impl FnOnce() -> R) -> R {
+        f()
+    }
+    match simd.usable() {
+        // SAFETY: `usable` keeps only levels the CPU supports.
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx512 => unsafe { avx512(f) },
+        // SAFETY: as above.
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx2Fma => unsafe { avx2_fma(f) },
+        _ => f(),
+    }
+}
+
 /// True when this CPU runs AVX2 and FMA (detected once).
 pub fn avx2_fma() -> bool {
     static HAS: OnceLock<bool> = OnceLock::new();

@@ -346,7 +346,7 @@ impl Simulator {
                     Ok(()) => (stop - t, false),
                     Err((_, reached)) => (reached - t, true),
                 },
-                Method::Rk43 => match self.rk43.integrate(&mut self.system, t, stop, &mut self.state.y) {
+                Method::Rk43 => match self.rk43.integrate_at(self.system.simd, &mut self.system, t, stop, &mut self.state.y) {
                     Ok(()) => (stop - t, false),
                     Err(reached) => (reached - t, true),
                 },

@@ -2,7 +2,7 @@
 //! Numerical Recipes' `rk4`). Its stage buffers are allocated once.
 
 use super::{Integrator, OdeSystem, stage};
-use crate::fastmath::Simd;
+use crate::fastmath::{Simd, at_level};
 
 /// Classical RK4 with preallocated stages.
 #[derive(Debug, Clone)]
@@ -26,25 +26,7 @@ impl Rk4 {
     /// what the CPU runs): the same results at every level (Rust contracts
     /// no multiply and add into an FMA), in wider vectors.
     pub fn step_at<S: OdeSystem>(&mut self, simd: Simd, sys: &mut S, t: f64, h: f64, y: &mut [f64]) {
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx512f,avx2,fma")]
-        unsafe fn avx512<S: OdeSystem>(rk: &mut Rk4, sys: &mut S, t: f64, h: f64, y: &mut [f64]) {
-            rk.step_inline(sys, t, h, y)
-        }
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx2,fma")]
-        unsafe fn avx2_fma<S: OdeSystem>(rk: &mut Rk4, sys: &mut S, t: f64, h: f64, y: &mut [f64]) {
-            rk.step_inline(sys, t, h, y)
-        }
-        match simd.usable() {
-            // SAFETY: `usable` keeps only levels the CPU supports.
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx512 => unsafe { avx512(self, sys, t, h, y) },
-            // SAFETY: as above.
-            #[cfg(target_arch = "x86_64")]
-            Simd::Avx2Fma => unsafe { avx2_fma(self, sys, t, h, y) },
-            _ => self.step_inline(sys, t, h, y),
-        }
+        at_level(simd, #[inline(always)] || self.step_inline(sys, t, h, y))
     }
 
     #[inline(always)]

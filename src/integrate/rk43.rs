@@ -13,6 +13,7 @@
 //! (`OdeSystem::prepare_step`). It knows no physics.
 
 use super::{OdeSystem, allowed_step, landing_step, stage};
+use crate::fastmath::{Simd, at_level};
 
 /// Work counters, cumulative.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -61,6 +62,18 @@ impl Rk43 {
     /// since the last call; within the call each step's last stage is the
     /// next one's first.
     pub fn integrate<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
+        self.integrate_inline(sys, t0, t1, y)
+    }
+
+    /// [`integrate`](Self::integrate) with the stage sums and the error norm
+    /// built for `simd` (lowered to what the CPU runs): the same results at
+    /// every level, in wider vectors.
+    pub fn integrate_at<S: OdeSystem>(&mut self, simd: Simd, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
+        at_level(simd, #[inline(always)] || self.integrate_inline(sys, t0, t1, y))
+    }
+
+    #[inline(always)]
+    fn integrate_inline<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
         let n = y.len();
         let mut t = t0;
         let floor = (1e-10 * (t1 - t0).abs().max(1e-3)).max(self.min_step);
