@@ -115,8 +115,8 @@ pub struct NodeBody {
 pub struct System {
     /// Number of free nodes (the first `n_free` global nodes).
     pub n_free: usize,
-    /// Lumped bodies per global node.
-    pub bodies: Vec<NodeBody>,
+    /// Lumped bodies per global node (read once, at construction).
+    bodies: Vec<NodeBody>,
     /// Cables. Their node lists and properties are read once, at
     /// construction; their lengths at every evaluation.
     pub cables: Vec<Cable>,
@@ -163,6 +163,11 @@ pub struct System {
     rel_air: [Vec<f64>; 3],
     force: [Vec<f64>; 3],
     mass: Vec<f64>,
+    // The bodies' buoyancy and added mass per node, and (node, diameter) of
+    // every sphere: copies of `bodies` in the layouts the loops read.
+    body_buoyancy_n: Vec<f64>,
+    body_added_mass_kg: Vec<f64>,
+    spheres: Vec<(usize, f64)>,
     wind_u: Vec<f64>,
     // Mean-wind cache per node: height, its reciprocal and (z₀/h_g)^α at the last exact value.
     u_cache_key: Option<(u64, u64)>,
@@ -238,7 +243,6 @@ impl System {
         cable_first_element.push(el_share.len());
         Self {
             n_free,
-            bodies,
             cables,
             winches: Vec::new(),
             measured_node: 0,
@@ -259,6 +263,10 @@ impl System {
             rel_air: zeros3(),
             force: zeros3(),
             mass: vec![0.0; n],
+            body_buoyancy_n: bodies.iter().map(|b| b.buoyancy_n).collect(),
+            body_added_mass_kg: bodies.iter().map(|b| b.added_mass_kg).collect(),
+            spheres: bodies[..n_free].iter().enumerate().filter(|(_, b)| b.sphere_diameter_m > 0.0).map(|(i, b)| (i, b.sphere_diameter_m)).collect(),
+            bodies,
             wind_u: vec![0.0; n],
             u_cache_key: None,
             u_z0: vec![0.0; n],
@@ -597,16 +605,8 @@ impl System {
         self.mean_speeds::<A>(ug);
         self.gusts_now::<A>(t);
         {
-            let [fx, fy, fz] = &mut self.force;
-            let (fx, fy, fz, mass, bodies) = (&mut fx[..n], &mut fy[..n], &mut fz[..n], &mut self.mass[..n], &self.bodies[..n]);
-            for i in 0..n {
-                // The weight is the mass minus the inertia-only added mass.
-                let weight = mass[i] * g;
-                fx[i] = 0.0;
-                fy[i] = 0.0;
-                fz[i] = bodies[i].buoyancy_n - weight;
-                mass[i] += bodies[i].added_mass_kg;
-            }
+            // The air relative to the nodes first, so that its stores have
+            // gone out to the cache before the elements read them shifted.
             let [wx, wy, wz] = &mut self.rel_air;
             let [vx, vy, vz] = &self.vel;
             let (wx, wy, wz, vx, vy, vz, u) = (&mut wx[..n], &mut wy[..n], &mut wz[..n], &vx[..n], &vy[..n], &vz[..n], &self.wind_u[..n]);
@@ -621,17 +621,25 @@ impl System {
                 wy[i] = air[1] - vy[i];
                 wz[i] = air[2] - vz[i];
             }
+            let [fx, fy, fz] = &mut self.force;
+            let (fx, fy, fz, mass) = (&mut fx[..n], &mut fy[..n], &mut fz[..n], &mut self.mass[..n]);
+            let (buoyancy, added) = (&self.body_buoyancy_n[..n], &self.body_added_mass_kg[..n]);
+            for i in 0..n {
+                // The weight is the mass minus the inertia-only added mass.
+                let weight = mass[i] * g;
+                fx[i] = 0.0;
+                fy[i] = 0.0;
+                fz[i] = buoyancy[i] - weight;
+                mass[i] += added[i];
+            }
         }
         self.cable_forces::<A>();
         let (rho, mu) = (self.env.air_density_kg_m3, self.env.air_viscosity_pa_s);
-        for i in 0..nf {
-            let d = self.bodies[i].sphere_diameter_m;
-            if d > 0.0 {
-                let rel = Vector3::new(self.rel_air[0][i], self.rel_air[1][i], self.rel_air[2][i]);
-                let f = sphere::drag_force(&rel, d, rho, mu);
-                for k in 0..3 {
-                    self.force[k][i] += f[k];
-                }
+        for &(i, d) in &self.spheres {
+            let rel = Vector3::new(self.rel_air[0][i], self.rel_air[1][i], self.rel_air[2][i]);
+            let f = sphere::drag_force(&rel, d, rho, mu);
+            for k in 0..3 {
+                self.force[k][i] += f[k];
             }
         }
         // Accelerations in place (one division per node, vectorised), then interleaved into dy.
@@ -659,20 +667,21 @@ impl System {
         let el = &mut self.elements;
         // Along a chain run element j joins nodes a₀ + j and a₀ + j + 1: the
         // differences are of neighbouring entries of contiguous slices.
-        for &(e0, len, a0) in &self.el_runs {
-            if len == 1 {
-                let (a, b) = self.el_nodes[e0];
-                for k in 0..3 {
-                    el.dx[k][e0] = self.pos[k][b] - self.pos[k][a];
-                    el.dv[k][e0] = self.vel[k][b] - self.vel[k][a];
-                    el.rel[k][e0] = 0.5 * (self.rel_air[k][a] + self.rel_air[k][b]);
-                }
-                continue;
-            }
+        for &(e0, len, a0) in self.el_runs.iter().filter(|r| r.1 > 1) {
             for k in 0..3 {
                 let (p, v, w) = (&self.pos[k][a0..=a0 + len], &self.vel[k][a0..=a0 + len], &self.rel_air[k][a0..=a0 + len]);
                 let (dx, dv, rel) = (&mut el.dx[k][e0..e0 + len], &mut el.dv[k][e0..e0 + len], &mut el.rel[k][e0..e0 + len]);
                 in_chunks!(len, |j, W| gather_chunk::<W>(&mut dx[j..], &mut dv[j..], &mut rel[j..], &p[j..], &v[j..], &w[j..]));
+            }
+        }
+        // The lone elements (to or from a fixed node, or the payload) after
+        // the runs: their reads of single nodes come later still.
+        for &(e0, _, _) in self.el_runs.iter().filter(|r| r.1 == 1) {
+            let (a, b) = self.el_nodes[e0];
+            for k in 0..3 {
+                el.dx[k][e0] = self.pos[k][b] - self.pos[k][a];
+                el.dv[k][e0] = self.vel[k][b] - self.vel[k][a];
+                el.rel[k][e0] = 0.5 * (self.rel_air[k][a] + self.rel_air[k][b]);
             }
         }
         el.forces_with::<A>();
