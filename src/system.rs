@@ -168,6 +168,7 @@ pub struct System {
     body_buoyancy_n: Vec<f64>,
     body_added_mass_kg: Vec<f64>,
     spheres: Vec<(usize, f64)>,
+    sphere_force: Vec<[f64; 3]>,
     wind_u: Vec<f64>,
     // Mean-wind cache per node: height, its reciprocal and (z₀/h_g)^α at the last exact value.
     u_cache_key: Option<(u64, u64)>,
@@ -266,6 +267,7 @@ impl System {
             body_buoyancy_n: bodies.iter().map(|b| b.buoyancy_n).collect(),
             body_added_mass_kg: bodies.iter().map(|b| b.added_mass_kg).collect(),
             spheres: bodies[..n_free].iter().enumerate().filter(|(_, b)| b.sphere_diameter_m > 0.0).map(|(i, b)| (i, b.sphere_diameter_m)).collect(),
+            sphere_force: vec![[0.0; 3]; bodies[..n_free].iter().filter(|b| b.sphere_diameter_m > 0.0).count()],
             bodies,
             wind_u: vec![0.0; n],
             u_cache_key: None,
@@ -511,12 +513,8 @@ impl System {
         }
         for ((c, e), per_m) in self.cables.iter().zip(self.cable_first_element.windows(2)).zip(self.cable_mass_per_m.chunks_exact(n)) {
             let l = c.length_m;
-            for (lu, share) in self.elements.lu[e[0]..e[1]].iter_mut().zip(&self.el_share[e[0]..e[1]]) {
-                *lu = share * l;
-            }
-            for (m, p) in mass.iter_mut().zip(per_m) {
-                *m += p * l;
-            }
+            scale_into(&mut self.elements.lu[e[0]..e[1]], &self.el_share[e[0]..e[1]], l);
+            add_scaled(mass, per_m, l);
         }
     }
 
@@ -585,16 +583,11 @@ impl System {
         let (nf, n) = (self.n_free, self.n_nodes());
         let (np, n_i) = (3 * nf, 6 * nf);
         {
-            // Slices bound once: their pointers stay in registers through the loops.
             let [px, py, pz] = &mut self.pos;
             let [vx, vy, vz] = &mut self.vel;
             let (px, py, pz, vx, vy, vz) = (&mut px[..nf], &mut py[..nf], &mut pz[..nf], &mut vx[..nf], &mut vy[..nf], &mut vz[..nf]);
-            for (i, r) in y[..np].chunks_exact(3).enumerate() {
-                (px[i], py[i], pz[i]) = (r[0], r[1], r[2]);
-            }
-            for (i, r) in y[np..2 * np].chunks_exact(3).enumerate() {
-                (vx[i], vy[i], vz[i]) = (r[0], r[1], r[2]);
-            }
+            deinterleave(&y[..np], px, py, pz);
+            deinterleave(&y[np..2 * np], vx, vy, vz);
         }
         self.apply_winches(y, Some(&mut dy[n_i..]));
         self.element_props_and_masses();
@@ -609,53 +602,32 @@ impl System {
             // gone out to the cache before the elements read them shifted.
             let [wx, wy, wz] = &mut self.rel_air;
             let [vx, vy, vz] = &self.vel;
-            let (wx, wy, wz, vx, vy, vz, u) = (&mut wx[..n], &mut wy[..n], &mut wz[..n], &vx[..n], &vy[..n], &vz[..n], &self.wind_u[..n]);
             let [gu, gv, gw] = &self.gust_now;
-            let (gu, gv, gw) = (&gu[..n], &gv[..n], &gw[..n]);
-            for i in 0..n {
-                let (u, gh) = (u[i], [gu[i], gv[i], gw[i]]);
-                // Along-wind (1 + u'), cross-wind v' and vertical w', times the local mean speed.
-                // No branch: u is 0 below ground and in calm air, and the gusts are finite.
-                let air = [(dx * (1.0 + gh[0]) + -dyw * gh[1]) * u, (dyw * (1.0 + gh[0]) + dx * gh[1]) * u, gh[2] * u];
-                wx[i] = air[0] - vx[i];
-                wy[i] = air[1] - vy[i];
-                wz[i] = air[2] - vz[i];
-            }
+            relative_air([dx, dyw], &self.wind_u[..n], [&gu[..n], &gv[..n], &gw[..n]], [&vx[..n], &vy[..n], &vz[..n]], [&mut wx[..n], &mut wy[..n], &mut wz[..n]]);
             let [fx, fy, fz] = &mut self.force;
-            let (fx, fy, fz, mass) = (&mut fx[..n], &mut fy[..n], &mut fz[..n], &mut self.mass[..n]);
-            let (buoyancy, added) = (&self.body_buoyancy_n[..n], &self.body_added_mass_kg[..n]);
-            for i in 0..n {
-                // The weight is the mass minus the inertia-only added mass.
-                let weight = mass[i] * g;
-                fx[i] = 0.0;
-                fy[i] = 0.0;
-                fz[i] = buoyancy[i] - weight;
-                mass[i] += added[i];
-            }
+            start_forces(g, &self.body_buoyancy_n[..n], &self.body_added_mass_kg[..n], &mut self.mass[..n], [&mut fx[..n], &mut fy[..n], &mut fz[..n]]);
+        }
+        // The spheres' drag before the elements, whose long vector work
+        // then hides its chains of square roots and divisions; it is added
+        // after them, as the sums have always been made.
+        let (rho, mu) = (self.env.air_density_kg_m3, self.env.air_viscosity_pa_s);
+        for (&(i, d), f) in self.spheres.iter().zip(&mut self.sphere_force) {
+            let rel = Vector3::new(self.rel_air[0][i], self.rel_air[1][i], self.rel_air[2][i]);
+            *f = sphere::drag_force(&rel, d, rho, mu).into();
         }
         self.cable_forces::<A>();
-        let (rho, mu) = (self.env.air_density_kg_m3, self.env.air_viscosity_pa_s);
-        for &(i, d) in &self.spheres {
-            let rel = Vector3::new(self.rel_air[0][i], self.rel_air[1][i], self.rel_air[2][i]);
-            let f = sphere::drag_force(&rel, d, rho, mu);
+        for (&(i, _), f) in self.spheres.iter().zip(&self.sphere_force) {
             for k in 0..3 {
                 self.force[k][i] += f[k];
             }
         }
         // Accelerations in place (one division per node, vectorised), then interleaved into dy.
         let [fx, fy, fz] = &mut self.force;
-        let (fx, fy, fz, mass) = (&mut fx[..nf], &mut fy[..nf], &mut fz[..nf], &self.mass[..nf]);
-        for i in 0..nf {
-            let inv_m = 1.0 / mass[i];
-            fx[i] *= inv_m;
-            fy[i] *= inv_m;
-            fz[i] *= inv_m;
-        }
+        let (fx, fy, fz) = (&mut fx[..nf], &mut fy[..nf], &mut fz[..nf]);
+        accelerations(&self.mass[..nf], [&mut *fx, &mut *fy, &mut *fz]);
         let (dp, dv) = dy[..2 * np].split_at_mut(np);
         dp.copy_from_slice(&y[np..2 * np]);
-        for (i, r) in dv.chunks_exact_mut(3).enumerate() {
-            (r[0], r[1], r[2]) = (fx[i], fy[i], fz[i]);
-        }
+        interleave(fx, fy, fz, dv);
     }
 
     /// Gathers every cable element's end-node data, computes all element
@@ -878,6 +850,95 @@ impl ShiftedSolve for System {
             bx[k] += g * bv[k];
         }
         // The controller integrals are outside J: their rows of W are the identity.
+    }
+}
+
+// The node loops of the right-hand side, each its own function with every
+// slice a parameter: the compiler then knows that the slices do not overlap
+// (inside one body it cannot tell the buffers of different fields apart,
+// and leaves the loop scalar rather than check them all at run time).
+
+/// `x`, `y`, `z` of every node from interleaved `xyz`.
+#[inline(always)]
+fn deinterleave(xyz: &[f64], x: &mut [f64], y: &mut [f64], z: &mut [f64]) {
+    for (i, r) in xyz.chunks_exact(3).enumerate() {
+        (x[i], y[i], z[i]) = (r[0], r[1], r[2]);
+    }
+}
+
+/// Interleaved `xyz` from `x`, `y`, `z` of every node.
+#[inline(always)]
+fn interleave(x: &[f64], y: &[f64], z: &[f64], xyz: &mut [f64]) {
+    for (i, r) in xyz.chunks_exact_mut(3).enumerate() {
+        (r[0], r[1], r[2]) = (x[i], y[i], z[i]);
+    }
+}
+
+/// `out = a·c`.
+#[inline(always)]
+fn scale_into(out: &mut [f64], a: &[f64], c: f64) {
+    for (o, a) in out.iter_mut().zip(a) {
+        *o = a * c;
+    }
+}
+
+/// `out += a·c`.
+#[inline(always)]
+fn add_scaled(out: &mut [f64], a: &[f64], c: f64) {
+    for (o, a) in out.iter_mut().zip(a) {
+        *o += a * c;
+    }
+}
+
+/// Air velocity relative to every node `w`: the mean speed `u` along the
+/// wind direction `[dx, dy]` with the gusts over U `gust` (along-wind
+/// (1 + u'), cross-wind v', vertical w'), less the node's velocity `v`.
+#[inline(always)]
+fn relative_air([dx, dy]: [f64; 2], u: &[f64], gust: [&[f64]; 3], v: [&[f64]; 3], w: [&mut [f64]; 3]) {
+    let n = u.len();
+    let [gu, gv, gw] = gust;
+    let (gu, gv, gw) = (&gu[..n], &gv[..n], &gw[..n]);
+    let [vx, vy, vz] = v;
+    let (vx, vy, vz) = (&vx[..n], &vy[..n], &vz[..n]);
+    let [wx, wy, wz] = w;
+    let (wx, wy, wz) = (&mut wx[..n], &mut wy[..n], &mut wz[..n]);
+    for i in 0..n {
+        // No branch: u is 0 below ground and in calm air, and the gusts are finite.
+        let (u, gh) = (u[i], [gu[i], gv[i], gw[i]]);
+        let air = [(dx * (1.0 + gh[0]) + -dy * gh[1]) * u, (dy * (1.0 + gh[0]) + dx * gh[1]) * u, gh[2] * u];
+        wx[i] = air[0] - vx[i];
+        wy[i] = air[1] - vy[i];
+        wz[i] = air[2] - vz[i];
+    }
+}
+
+/// Every node's force before the cables and spheres: its buoyancy less its
+/// weight (the mass times `g`, before the inertia-only added mass is put in).
+#[inline(always)]
+fn start_forces(g: f64, buoyancy: &[f64], added: &[f64], mass: &mut [f64], f: [&mut [f64]; 3]) {
+    let n = mass.len();
+    let (buoyancy, added) = (&buoyancy[..n], &added[..n]);
+    let [fx, fy, fz] = f;
+    let (fx, fy, fz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n]);
+    for i in 0..n {
+        fx[i] = 0.0;
+        fy[i] = 0.0;
+        fz[i] = buoyancy[i] - mass[i] * g;
+        mass[i] += added[i];
+    }
+}
+
+/// Forces over masses, in place (one division per node).
+#[inline(always)]
+fn accelerations(mass: &[f64], f: [&mut [f64]; 3]) {
+    let n = mass.len();
+    let [fx, fy, fz] = f;
+    let (fx, fy, fz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n]);
+    for i in 0..n {
+        let inv_m = 1.0 / mass[i];
+        fx[i] *= inv_m;
+        fy[i] *= inv_m;
+        fz[i] *= inv_m;
     }
 }
 
