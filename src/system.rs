@@ -639,42 +639,14 @@ impl System {
         let el = &mut self.elements;
         // Along a chain run element j joins nodes a₀ + j and a₀ + j + 1: the
         // differences are of neighbouring entries of contiguous slices.
-        for &(e0, len, a0) in self.el_runs.iter().filter(|r| r.1 > 1) {
-            for k in 0..3 {
-                let (p, v, w) = (&self.pos[k][a0..=a0 + len], &self.vel[k][a0..=a0 + len], &self.rel_air[k][a0..=a0 + len]);
-                let (dx, dv, rel) = (&mut el.dx[k][e0..e0 + len], &mut el.dv[k][e0..e0 + len], &mut el.rel[k][e0..e0 + len]);
-                in_chunks!(len, |j, W| gather_chunk::<W>(&mut dx[j..], &mut dv[j..], &mut rel[j..], &p[j..], &v[j..], &w[j..]));
-            }
-        }
-        // The lone elements (to or from a fixed node, or the payload) after
-        // the runs: their reads of single nodes come later still.
-        for &(e0, _, _) in self.el_runs.iter().filter(|r| r.1 == 1) {
-            let (a, b) = self.el_nodes[e0];
-            for k in 0..3 {
-                el.dx[k][e0] = self.pos[k][b] - self.pos[k][a];
-                el.dv[k][e0] = self.vel[k][b] - self.vel[k][a];
-                el.rel[k][e0] = 0.5 * (self.rel_air[k][a] + self.rel_air[k][b]);
-            }
+        for k in 0..3 {
+            gather_runs(&self.el_runs, &self.el_nodes, [&self.pos[k], &self.vel[k], &self.rel_air[k]], [&mut el.dx[k], &mut el.dv[k], &mut el.rel[k]]);
         }
         el.forces_with::<A>();
         // In element order; along a run an inner node gets its left element's
         // B-end force, then its right element's A-end force, as element by element.
-        for &(e0, len, a0) in &self.el_runs {
-            if len == 1 {
-                let (a, b) = self.el_nodes[e0];
-                for k in 0..3 {
-                    self.force[k][a] += el.fa[k][e0];
-                    self.force[k][b] += el.fb[k][e0];
-                }
-                continue;
-            }
-            for k in 0..3 {
-                let f = &mut self.force[k][a0..=a0 + len];
-                let (fa, fb) = (&el.fa[k][e0..e0 + len], &el.fb[k][e0..e0 + len]);
-                f[0] += fa[0];
-                in_chunks!(len - 1, |j, W| scatter_chunk::<W>(&mut f[j + 1..], &fb[j..], &fa[j + 1..]));
-                f[len] += fb[len - 1];
-            }
+        for k in 0..3 {
+            scatter_runs(&self.el_runs, &self.el_nodes, &el.fa[k], &el.fb[k], &mut self.force[k]);
         }
     }
 
@@ -939,6 +911,45 @@ fn accelerations(mass: &[f64], f: [&mut [f64]; 3]) {
         fx[i] *= inv_m;
         fy[i] *= inv_m;
         fz[i] *= inv_m;
+    }
+}
+
+/// One component of every element's end-node data (see `cable_forces`):
+/// differences of positions `node[0]` and velocities `node[1]`, and the mean
+/// of the relative air `node[2]`, into `out`. The chain runs first, the lone
+/// elements after them (their reads of single nodes come later still).
+#[inline(always)]
+fn gather_runs(runs: &[(usize, usize, usize)], el_nodes: &[(usize, usize)], node: [&[f64]; 3], out: [&mut [f64]; 3]) {
+    let ([p, v, w], [dx, dv, rel]) = (node, out);
+    for &(e0, len, a0) in runs.iter().filter(|r| r.1 > 1) {
+        let (p, v, w) = (&p[a0..=a0 + len], &v[a0..=a0 + len], &w[a0..=a0 + len]);
+        let (dx, dv, rel) = (&mut dx[e0..e0 + len], &mut dv[e0..e0 + len], &mut rel[e0..e0 + len]);
+        in_chunks!(len, |j, W| gather_chunk::<W>(&mut dx[j..], &mut dv[j..], &mut rel[j..], &p[j..], &v[j..], &w[j..]));
+    }
+    for &(e0, _, _) in runs.iter().filter(|r| r.1 == 1) {
+        let (a, b) = el_nodes[e0];
+        dx[e0] = p[b] - p[a];
+        dv[e0] = v[b] - v[a];
+        rel[e0] = 0.5 * (w[a] + w[b]);
+    }
+}
+
+/// One component of the elements' end forces `fa`, `fb` added to the nodes'
+/// `f`, run by run in element order (see `cable_forces`).
+#[inline(always)]
+fn scatter_runs(runs: &[(usize, usize, usize)], el_nodes: &[(usize, usize)], fa: &[f64], fb: &[f64], f: &mut [f64]) {
+    for &(e0, len, a0) in runs {
+        if len == 1 {
+            let (a, b) = el_nodes[e0];
+            f[a] += fa[e0];
+            f[b] += fb[e0];
+            continue;
+        }
+        let f = &mut f[a0..=a0 + len];
+        let (fa, fb) = (&fa[e0..e0 + len], &fb[e0..e0 + len]);
+        f[0] += fa[0];
+        in_chunks!(len - 1, |j, W| scatter_chunk::<W>(&mut f[j + 1..], &fb[j..], &fa[j + 1..]));
+        f[len] += fb[len - 1];
     }
 }
 
