@@ -101,6 +101,64 @@ pub fn at_level<R>(simd: Simd, f: impl FnOnce() -> R) -> R {
     }
 }
 
+/// Runs `$body` over `0..len` in chunks of `$w` = 8, then 4, then 1
+/// elements from `$j`: a chain run is a few elements long, too short for
+/// the compiler's vector loops (their unrolled width is 32 under AVX-512),
+/// but a chunk of a width known at compile time becomes whole vectors. (A
+/// macro, not a closure: a closure would not take the caller's target
+/// features.)
+macro_rules! in_chunks {
+    ($len:expr, |$j:ident, $w:ident| $body:expr) => {{
+        let len: usize = $len;
+        let mut $j = 0;
+        while len - $j >= 8 {
+            {
+                const $w: usize = 8;
+                $body;
+            }
+            $j += 8;
+        }
+        if len - $j >= 4 {
+            const $w: usize = 4;
+            $body;
+            $j += 4;
+        }
+        while $j < len {
+            const $w: usize = 1;
+            $body;
+            $j += 1;
+        }
+    }};
+}
+pub(crate) use in_chunks;
+
+/// Runs the pure map `$body` over `0..len` in chunks of `$w` = 8 from
+/// `$j`, the last one ending at `len` (so that it overlaps the one before
+/// unless `len` is a multiple of 8: a pure map writes the same values
+/// twice); under 8, as [`in_chunks`]. Only for maps whose outputs at each
+/// index depend on the inputs at that index alone, none of them an output.
+macro_rules! map_chunks {
+    ($len:expr, |$j:ident, $w:ident| $body:expr) => {{
+        let len: usize = $len;
+        if len >= 8 {
+            let mut $j = 0;
+            loop {
+                {
+                    const $w: usize = 8;
+                    $body;
+                }
+                if $j + 8 == len {
+                    break;
+                }
+                $j = ($j + 8).min(len - 8);
+            }
+        } else {
+            $crate::fastmath::in_chunks!(len, |$j, $w| $body);
+        }
+    }};
+}
+pub(crate) use map_chunks;
+
 /// True when this CPU runs AVX2 and FMA (detected once).
 pub fn avx2_fma() -> bool {
     static HAS: OnceLock<bool> = OnceLock::new();

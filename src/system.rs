@@ -8,7 +8,7 @@
 //! Free nodes come first in the global node numbering, fixed nodes after.
 
 use crate::control::{self, Winch};
-use crate::fastmath::{self, Arith, Plain, Simd};
+use crate::fastmath::{self, Arith, Plain, Simd, in_chunks, map_chunks};
 #[cfg(target_arch = "x86_64")]
 use crate::fastmath::Fused;
 use crate::blocktree::{BlockTree, M3};
@@ -65,36 +65,6 @@ macro_rules! simd_builds {
             }
         }
     };
-}
-
-/// Runs `$body` over `0..len` in chunks of `$w` = 8, then 4, then 1
-/// elements from `$j`: a chain run is a few elements long, too short for
-/// the compiler's vector loops (their unrolled width is 32 under AVX-512),
-/// but a chunk of a width known at compile time becomes whole vectors. (A
-/// macro, not a closure: a closure would not take the caller's target
-/// features.)
-macro_rules! in_chunks {
-    ($len:expr, |$j:ident, $w:ident| $body:expr) => {{
-        let len: usize = $len;
-        let mut $j = 0;
-        while len - $j >= 8 {
-            {
-                const $w: usize = 8;
-                $body;
-            }
-            $j += 8;
-        }
-        if len - $j >= 4 {
-            const $w: usize = 4;
-            $body;
-            $j += 4;
-        }
-        while $j < len {
-            const $w: usize = 1;
-            $body;
-            $j += 1;
-        }
-    }};
 }
 
 /// Lumped properties of a node beyond the cable mass it receives.
@@ -605,26 +575,18 @@ impl System {
             let [gu, gv, gw] = &self.gust_now;
             relative_air([dx, dyw], &self.wind_u[..n], [&gu[..n], &gv[..n], &gw[..n]], [&vx[..n], &vy[..n], &vz[..n]], [&mut wx[..n], &mut wy[..n], &mut wz[..n]]);
             let [fx, fy, fz] = &mut self.force;
-            start_forces(g, &self.body_buoyancy_n[..n], &self.body_added_mass_kg[..n], &mut self.mass[..n], [&mut fx[..n], &mut fy[..n], &mut fz[..n]]);
-        }
-        // The spheres' drag before the elements, whose long vector work
-        // then hides its chains of square roots and divisions; it is added
-        // after them, as the sums have always been made.
-        let (rho, mu) = (self.env.air_density_kg_m3, self.env.air_viscosity_pa_s);
-        for (&(i, d), f) in self.spheres.iter().zip(&mut self.sphere_force) {
-            let rel = Vector3::new(self.rel_air[0][i], self.rel_air[1][i], self.rel_air[2][i]);
-            *f = sphere::drag_force(&rel, d, rho, mu).into();
+            start_forces(g, &self.body_buoyancy_n[..n], &self.body_added_mass_kg[..n], &mut self.mass[..n], &mut fx[..n], &mut fy[..n], &mut fz[..n]);
         }
         self.cable_forces::<A>();
         for (&(i, _), f) in self.spheres.iter().zip(&self.sphere_force) {
-            for k in 0..3 {
-                self.force[k][i] += f[k];
+            for (force, f) in self.force.iter_mut().zip(f) {
+                force[i] += f;
             }
         }
         // Accelerations in place (one division per node, vectorised), then interleaved into dy.
         let [fx, fy, fz] = &mut self.force;
         let (fx, fy, fz) = (&mut fx[..nf], &mut fy[..nf], &mut fz[..nf]);
-        accelerations(&self.mass[..nf], [&mut *fx, &mut *fy, &mut *fz]);
+        accelerations(&self.mass[..nf], fx, fy, fz);
         let (dp, dv) = dy[..2 * np].split_at_mut(np);
         dp.copy_from_slice(&y[np..2 * np]);
         interleave(fx, fy, fz, dv);
@@ -643,6 +605,14 @@ impl System {
             gather_runs(&self.el_runs, &self.el_nodes, [&self.pos[k], &self.vel[k], &self.rel_air[k]], [&mut el.dx[k], &mut el.dv[k], &mut el.rel[k]]);
         }
         el.forces_with::<A>();
+        // The spheres' drag while the elements' long chains of square roots
+        // and divisions finish; it is added after the elements, as the sums
+        // have always been made.
+        let (rho, mu) = (self.env.air_density_kg_m3, self.env.air_viscosity_pa_s);
+        for (&(i, d), f) in self.spheres.iter().zip(&mut self.sphere_force) {
+            let rel = Vector3::new(self.rel_air[0][i], self.rel_air[1][i], self.rel_air[2][i]);
+            *f = sphere::drag_force(&rel, d, rho, mu).into();
+        }
         // In element order; along a run an inner node gets its left element's
         // B-end force, then its right element's A-end force, as element by element.
         for k in 0..3 {
@@ -866,31 +836,36 @@ fn add_scaled(out: &mut [f64], a: &[f64], c: f64) {
 /// wind direction `[dx, dy]` with the gusts over U `gust` (along-wind
 /// (1 + u'), cross-wind v', vertical w'), less the node's velocity `v`.
 #[inline(always)]
-fn relative_air([dx, dy]: [f64; 2], u: &[f64], gust: [&[f64]; 3], v: [&[f64]; 3], w: [&mut [f64]; 3]) {
-    let n = u.len();
+fn relative_air(dir: [f64; 2], u: &[f64], gust: [&[f64]; 3], v: [&[f64]; 3], [wx, wy, wz]: [&mut [f64]; 3]) {
+    map_chunks!(u.len(), |i, W| relative_air_chunk::<W>(dir, i, u, gust, v, wx, wy, wz));
+}
+
+/// Nodes `i..i + W` of [`relative_air`] (the outputs as parameters of their
+/// own: the compiler knows only those do not overlap).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn relative_air_chunk<const W: usize>([dx, dy]: [f64; 2], i: usize, u: &[f64], gust: [&[f64]; 3], v: [&[f64]; 3], wx: &mut [f64], wy: &mut [f64], wz: &mut [f64]) {
+    let r = i..i + W;
+    let u = &u[r.clone()];
     let [gu, gv, gw] = gust;
-    let (gu, gv, gw) = (&gu[..n], &gv[..n], &gw[..n]);
+    let (gu, gv, gw) = (&gu[r.clone()], &gv[r.clone()], &gw[r.clone()]);
     let [vx, vy, vz] = v;
-    let (vx, vy, vz) = (&vx[..n], &vy[..n], &vz[..n]);
-    let [wx, wy, wz] = w;
-    let (wx, wy, wz) = (&mut wx[..n], &mut wy[..n], &mut wz[..n]);
-    for i in 0..n {
+    let (vx, vy, vz) = (&vx[r.clone()], &vy[r.clone()], &vz[r.clone()]);
+    let (wx, wy, wz) = (&mut wx[r.clone()], &mut wy[r.clone()], &mut wz[r]);
+    for i in 0..W {
         // No branch: u is 0 below ground and in calm air, and the gusts are finite.
-        let (u, gh) = (u[i], [gu[i], gv[i], gw[i]]);
-        let air = [(dx * (1.0 + gh[0]) + -dy * gh[1]) * u, (dy * (1.0 + gh[0]) + dx * gh[1]) * u, gh[2] * u];
-        wx[i] = air[0] - vx[i];
-        wy[i] = air[1] - vy[i];
-        wz[i] = air[2] - vz[i];
+        wx[i] = (dx * (1.0 + gu[i]) + -dy * gv[i]) * u[i] - vx[i];
+        wy[i] = (dy * (1.0 + gu[i]) + dx * gv[i]) * u[i] - vy[i];
+        wz[i] = gw[i] * u[i] - vz[i];
     }
 }
 
 /// Every node's force before the cables and spheres: its buoyancy less its
 /// weight (the mass times `g`, before the inertia-only added mass is put in).
 #[inline(always)]
-fn start_forces(g: f64, buoyancy: &[f64], added: &[f64], mass: &mut [f64], f: [&mut [f64]; 3]) {
+fn start_forces(g: f64, buoyancy: &[f64], added: &[f64], mass: &mut [f64], fx: &mut [f64], fy: &mut [f64], fz: &mut [f64]) {
     let n = mass.len();
     let (buoyancy, added) = (&buoyancy[..n], &added[..n]);
-    let [fx, fy, fz] = f;
     let (fx, fy, fz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n]);
     for i in 0..n {
         fx[i] = 0.0;
@@ -902,9 +877,8 @@ fn start_forces(g: f64, buoyancy: &[f64], added: &[f64], mass: &mut [f64], f: [&
 
 /// Forces over masses, in place (one division per node).
 #[inline(always)]
-fn accelerations(mass: &[f64], f: [&mut [f64]; 3]) {
+fn accelerations(mass: &[f64], fx: &mut [f64], fy: &mut [f64], fz: &mut [f64]) {
     let n = mass.len();
-    let [fx, fy, fz] = f;
     let (fx, fy, fz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n]);
     for i in 0..n {
         let inv_m = 1.0 / mass[i];
@@ -924,7 +898,7 @@ fn gather_runs(runs: &[(usize, usize, usize)], el_nodes: &[(usize, usize)], node
     for &(e0, len, a0) in runs.iter().filter(|r| r.1 > 1) {
         let (p, v, w) = (&p[a0..=a0 + len], &v[a0..=a0 + len], &w[a0..=a0 + len]);
         let (dx, dv, rel) = (&mut dx[e0..e0 + len], &mut dv[e0..e0 + len], &mut rel[e0..e0 + len]);
-        in_chunks!(len, |j, W| gather_chunk::<W>(&mut dx[j..], &mut dv[j..], &mut rel[j..], &p[j..], &v[j..], &w[j..]));
+        map_chunks!(len, |j, W| gather_chunk::<W>(&mut dx[j..], &mut dv[j..], &mut rel[j..], &p[j..], &v[j..], &w[j..]));
     }
     for &(e0, _, _) in runs.iter().filter(|r| r.1 == 1) {
         let (a, b) = el_nodes[e0];

@@ -19,6 +19,7 @@
 
 #[cfg(target_arch = "x86_64")]
 use crate::fastmath::Fused;
+use crate::fastmath::map_chunks;
 use crate::fastmath::{Arith, Plain, Simd};
 use serde::{Deserialize, Serialize};
 
@@ -223,11 +224,25 @@ fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], position: &[f64
         let k = |k: usize| &run(sum, k, n3)[c * n..][..n];
         let (c0, c1, c2, c3, x0, x1, h0, h1) = (k(0), k(1), k(2), k(3), k(4), k(5), k(6), k(7));
         let out = &mut out[..n];
-        for i in 0..n {
-            let (dxi, dh) = (xi[i] - xi_ref[i], h[i] - h_ref[i]);
-            let at_reference = A::fma(A::fma(A::fma(c3[i], s, c2[i]), s, c1[i]), s, c0[i]);
-            out[i] = A::fma(A::fma(h1[i], s, h0[i]), dh, A::fma(A::fma(x1[i], s, x0[i]), dxi, at_reference));
-        }
+        map_chunks!(n, |i, W| eval_chunk::<A, W>(s, i, [c0, c1, c2, c3, x0, x1, h0, h1], [xi, h, xi_ref, h_ref], out));
+    }
+}
+
+/// Nodes `i..i + W` of [`eval_kernel`]: coefficients `k`, position and
+/// reference `p` (ξ, h, ξ_ref, h_ref).
+#[inline(always)]
+fn eval_chunk<A: Arith, const W: usize>(s: f64, i: usize, k: [&[f64]; 8], p: [&[f64]; 4], out: &mut [f64]) {
+    // (No array `map`: a closure would not take the caller's target features.)
+    let [c0, c1, c2, c3, x0, x1, h0, h1] = k;
+    let r = i..i + W;
+    let (c0, c1, c2, c3) = (&c0[r.clone()], &c1[r.clone()], &c2[r.clone()], &c3[r.clone()]);
+    let (x0, x1, h0, h1) = (&x0[r.clone()], &x1[r.clone()], &h0[r.clone()], &h1[r.clone()]);
+    let [xi, h, xi_ref, h_ref] = p;
+    let (xi, h, xi_ref, h_ref, out) = (&xi[r.clone()], &h[r.clone()], &xi_ref[r.clone()], &h_ref[r.clone()], &mut out[r]);
+    for i in 0..W {
+        let (dxi, dh) = (xi[i] - xi_ref[i], h[i] - h_ref[i]);
+        let at_reference = A::fma(A::fma(A::fma(c3[i], s, c2[i]), s, c1[i]), s, c0[i]);
+        out[i] = A::fma(A::fma(h1[i], s, h0[i]), dh, A::fma(A::fma(x1[i], s, x0[i]), dxi, at_reference));
     }
 }
 
