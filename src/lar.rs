@@ -2,8 +2,11 @@
 //! from ground winches to the payload node, a leash from the payload up to the
 //! aerostat node, both spheres lumped at their nodes, one winch per tether.
 //!
-//! Node numbering: 0 payload, 1 aerostat, then each tether's internal nodes
-//! (winch side first), then the leash's internal nodes; the fixed winch nodes last.
+//! Node numbering: the leash from the payload (0) up to the aerostat (the
+//! number of leash elements), then each tether's internal nodes (winch side
+//! first); the fixed winch nodes last. The leash and the tethers' insides are
+//! then chains of consecutive nodes, which the right-hand side handles as
+//! whole vectors (only the elements at a winch or the payload are apart).
 
 use crate::control::Winch;
 use crate::params::Params;
@@ -15,8 +18,6 @@ use nalgebra::Vector3;
 
 /// Global index of the payload node.
 pub const PAYLOAD: usize = 0;
-/// Global index of the aerostat node.
-pub const AEROSTAT: usize = 1;
 
 /// The antenna's system, its equilibrium state and its equilibrium.
 #[derive(Debug, Clone)]
@@ -29,6 +30,8 @@ pub struct Antenna {
     pub equilibrium: Equilibrium,
     /// Index of the leash cable in `system.cables` (the tethers are 0..N).
     pub leash: usize,
+    /// Global index of the aerostat node.
+    pub aerostat: usize,
 }
 
 /// Builds the antenna of `params` at its still-air equilibrium.
@@ -47,13 +50,19 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
         buoyancy_n: s.buoyancy_n,
         sphere_diameter_m: s.diameter_m,
     };
+    let aerostat = nl;
     bodies[PAYLOAD] = sphere_body(&params.payload);
-    bodies[AEROSTAT] = sphere_body(&params.aerostat);
+    bodies[aerostat] = sphere_body(&params.aerostat);
 
     let mut pos = vec![Vector3::zeros(); n_nodes];
+    pos[PAYLOAD] = eq.payload;
+    pos[aerostat] = eq.leash_positions[nl];
+    for k in 1..nl {
+        pos[PAYLOAD + k] = eq.leash_positions[k];
+    }
     let tp = ElementProps::from_rope(&params.tether, rho);
     let mut cables = Vec::with_capacity(nt + 1);
-    let mut next = 2;
+    let mut next = aerostat + 1;
     for j in 0..nt {
         let winch_node = n_free + j;
         let mut nodes = vec![winch_node];
@@ -66,18 +75,9 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
         pos[winch_node] = eq.tethers[j].positions[0];
         cables.push(Cable::uniform(nodes, tp, eq.tether_length_m[j]));
     }
-    let mut nodes = vec![PAYLOAD];
-    for k in 1..nl {
-        nodes.push(next);
-        pos[next] = eq.leash_positions[k];
-        next += 1;
-    }
-    nodes.push(AEROSTAT);
-    pos[PAYLOAD] = eq.payload;
-    pos[AEROSTAT] = eq.leash_positions[nl];
-    let leash = cables.len();
-    cables.push(Cable::uniform(nodes, ElementProps::from_rope(&params.leash, rho), geo.leash_length_m));
     debug_assert_eq!(next, n_free);
+    let leash = cables.len();
+    cables.push(Cable::uniform((PAYLOAD..=aerostat).collect(), ElementProps::from_rope(&params.leash, rho), geo.leash_length_m));
 
     let mut system = System::new(n_free, bodies, &pos[n_free..], cables, params.environment.clone());
     system.winches = (0..nt)
@@ -99,5 +99,5 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     for i in 0..n_free {
         y0[3 * i..3 * i + 3].copy_from_slice(pos[i].as_slice());
     }
-    Ok(Antenna { system, y0, equilibrium: eq, leash })
+    Ok(Antenna { system, y0, equilibrium: eq, leash, aerostat })
 }

@@ -4,7 +4,7 @@
 //! guards against divergence, and computes the outputs. No FFI here.
 
 use crate::integrate::{Rk4, Rk43, Ros2};
-use crate::lar::{self, AEROSTAT, PAYLOAD};
+use crate::lar::{self, PAYLOAD};
 use crate::params::{Controller, Method, Params, Wind};
 use crate::system::{System, node};
 use crate::wind::schedule::GustPieces;
@@ -135,6 +135,7 @@ pub struct Simulator {
     params: Params,
     system: System,
     leash: usize,
+    aerostat: usize,
     integrator: Rk4,
     ros2: Ros2,
     rk43: Rk43,
@@ -171,6 +172,7 @@ impl Simulator {
         Ok(Self {
             system: antenna.system,
             leash: antenna.leash,
+            aerostat: antenna.aerostat,
             integrator: Rk4::new(dim),
             ros2,
             rk43,
@@ -491,7 +493,7 @@ impl Simulator {
             winch_tension_n: winches.iter().map(|w| force(self.system.cables[w.cable].tension_n[0])).collect(),
             tether_length_m: winches.iter().map(|w| self.system.cables[w.cable].length_m).collect(),
             winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
-            aerostat_m: node(y, AEROSTAT),
+            aerostat_m: node(y, self.aerostat),
             leash_tension_n: force(self.system.cables[self.leash].tension_n[0]),
             has_forces: forces,
         }

@@ -97,8 +97,9 @@ pub enum Category {
 }
 
 /// Version of the serialised FMU-state format (3: the gust pieces keep the
-/// finest group's previous piece).
-pub const STATE_FORMAT: u32 = 3;
+/// finest group's previous piece; 4: the free nodes are numbered along the
+/// leash first, so the state's node order changed).
+pub const STATE_FORMAT: u32 = 4;
 
 /// Where in its life an instance was when its state was saved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
