@@ -55,11 +55,8 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     bodies[aerostat] = sphere_body(&params.aerostat);
 
     let mut pos = vec![Vector3::zeros(); n_nodes];
+    pos[PAYLOAD..=aerostat].copy_from_slice(&eq.leash_positions[..=nl]);
     pos[PAYLOAD] = eq.payload;
-    pos[aerostat] = eq.leash_positions[nl];
-    for k in 1..nl {
-        pos[PAYLOAD + k] = eq.leash_positions[k];
-    }
     let tp = ElementProps::from_rope(&params.tether, rho);
     let mut cables = Vec::with_capacity(nt + 1);
     let mut next = aerostat + 1;
