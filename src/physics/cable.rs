@@ -206,9 +206,9 @@ impl ElementBatch {
             let (cos_eta, sin_eta) = (along.abs() * inv_speed, normal_speed * inv_speed);
             let k = df[e] * lu[e] * speed2;
             let live = !(speed2 == 0.0 || df[e] == 0.0);
-            let sn = if live && normal_speed > 1e-12 * speed { k * loading::normal_from_cos_sin(cos_eta, sin_eta) / normal_speed } else { 0.0 };
+            let sn = if live && normal_speed > 1e-12 * speed { k * loading::normal_from_cos_sin_with::<A>(cos_eta, sin_eta) / normal_speed } else { 0.0 };
             let eta = fastmath::atan2_first_quadrant::<A>(sin_eta, cos_eta);
-            let st = if live { k * loading::tangential(eta) * 1.0f64.copysign(along) } else { 0.0 };
+            let st = if live { k * loading::tangential_with::<A>(eta) * 1.0f64.copysign(along) } else { 0.0 };
             let (hx, hy, hz) = (0.5 * (nx * sn + ax * st), 0.5 * (ny * sn + ay * st), 0.5 * (nz * sn + az * st));
             let (tx, ty, tz) = (ax * t, ay * t, az * t);
             fax[e] = tx + hx;

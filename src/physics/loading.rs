@@ -1,14 +1,25 @@
 //! Cable loading functions f_p(η), f_q(η) (Driscoll & Nahon's synthesis, paper eq. 9).
 //!
 //! η is the angle between the element and the relative flow, folded into [0, π/2].
+//! The `_with` forms take the rounding of [`Arith`] (fused in the FMA builds
+//! of the right-hand side: half the latency); with [`Plain`] they are the
+//! plain forms bit for bit.
+
+use crate::fastmath::{Arith, Plain};
 
 /// Normal loading function from cos η and sin η (both ≥ 0):
 /// f_p = 0.5 − 0.1 cos η + 0.1 sin η − 0.4 cos 2η − 0.011 sin 2η.
 #[inline]
 pub fn normal_from_cos_sin(c: f64, s: f64) -> f64 {
-    let cos2 = c * c - s * s;
+    normal_from_cos_sin_with::<Plain>(c, s)
+}
+
+/// [`normal_from_cos_sin`] in the rounding of `A`.
+#[inline(always)]
+pub fn normal_from_cos_sin_with<A: Arith>(c: f64, s: f64) -> f64 {
+    let cos2 = A::fma(c, c, -(s * s));
     let sin2 = 2.0 * s * c;
-    0.5 - 0.1 * c + 0.1 * s - 0.4 * cos2 - 0.011 * sin2
+    A::fma(-0.011, sin2, A::fma(-0.4, cos2, A::fma(0.1, s, A::fma(-0.1, c, 0.5))))
 }
 
 /// Normal loading function f_p(η), η in radians.
@@ -22,7 +33,14 @@ pub fn normal(eta: f64) -> f64 {
 /// drag against the tangential flow would be unphysical.
 #[inline]
 pub fn tangential(eta: f64) -> f64 {
-    (0.01 * (2.008 + eta * (-0.3858 + eta * (1.9159 + eta * (-4.16147 + eta * (3.5064 - 1.187299 * eta)))))).max(0.0)
+    tangential_with::<Plain>(eta)
+}
+
+/// [`tangential`] in the rounding of `A` (Horner's scheme).
+#[inline(always)]
+pub fn tangential_with<A: Arith>(eta: f64) -> f64 {
+    let p = A::fma(A::fma(A::fma(A::fma(A::fma(-1.187299, eta, 3.5064), eta, -4.16147), eta, 1.9159), eta, -0.3858), eta, 2.008);
+    (0.01 * p).max(0.0)
 }
 
 /// Folds an angle between a line and a flow into [0, π/2] (a line has no sense).
