@@ -93,8 +93,10 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     system.gust_interval_s = params.turbulence.sample_interval_s;
 
     let mut y0 = vec![0.0; 6 * n_free + nt];
-    for i in 0..n_free {
-        y0[3 * i..3 * i + 3].copy_from_slice(pos[i].as_slice());
+    for (i, p) in pos[..n_free].iter().enumerate() {
+        for k in 0..3 {
+            y0[k * n_free + i] = p[k];
+        }
     }
     Ok(Antenna { system, y0, equilibrium: eq, leash, aerostat })
 }

@@ -216,7 +216,7 @@ impl Simulator {
     /// before the gusts start).
     pub fn gust_over_u(&self, i: usize) -> [f64; 3] {
         let [dx, dy] = crate::wind::mean::direction(&self.state.wind);
-        let r = node(&self.state.y, i);
+        let r = node(&self.state.y, self.system.n_free, i);
         self.state.gusts.at_node(i, self.state.t, r.x * dx + r.y * dy, r.z)
     }
 
@@ -480,9 +480,8 @@ impl Simulator {
         }
         let force = |v: f64| if forces { v } else { f64::NAN };
         let y = &self.state.y;
-        let np = 3 * self.system.n_free;
-        let p = node(y, PAYLOAD);
-        let v = Vector3::new(y[np], y[np + 1], y[np + 2]);
+        let p = node(y, self.system.n_free, PAYLOAD);
+        let v = crate::system::node_velocity(y, self.system.n_free, PAYLOAD);
         let (fp, oop) = focal_plane_error(&p, &self.p_d, &self.normal);
         let winches = &self.system.winches;
         Outputs {
@@ -493,7 +492,7 @@ impl Simulator {
             winch_tension_n: winches.iter().map(|w| force(self.system.cables[w.cable].tension_n[0])).collect(),
             tether_length_m: winches.iter().map(|w| self.system.cables[w.cable].length_m).collect(),
             winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
-            aerostat_m: node(y, self.aerostat),
+            aerostat_m: node(y, self.system.n_free, self.aerostat),
             leash_tension_n: force(self.system.cables[self.leash].tension_n[0]),
             has_forces: forces,
         }

@@ -4,7 +4,9 @@
 //! plus one integral state per winch controller. All buffers are made at set-up;
 //! `rhs` allocates nothing.
 //!
-//! State layout: `y = [positions (3·n_free) | velocities (3·n_free) | ∫(L_d − L) dt (per winch)]`.
+//! State layout: `y = [x | y | z | v_x | v_y | v_z | ∫(L_d − L) dt (per winch)]`, each
+//! of the first six a run over the free nodes (structure of arrays, as the
+//! evaluation's own arrays are: copies, not shuffles).
 //! Free nodes come first in the global node numbering, fixed nodes after.
 
 use crate::control::{self, Winch};
@@ -176,6 +178,7 @@ pub struct System {
     jac_mass: Vec<f64>,
     jac_g: f64,
     jac_sx: Vec<f64>,
+    jac_bv: Vec<f64>,
 }
 
 impl System {
@@ -261,6 +264,7 @@ impl System {
             jac_mass: vec![0.0; n_free],
             jac_g: 0.0,
             jac_sx: vec![0.0; 3 * n_free],
+            jac_bv: vec![0.0; 3 * n_free],
         }
     }
 
@@ -276,7 +280,7 @@ impl System {
 
     /// Positions of all nodes in state `y` (fixed ones included) [m].
     pub fn node_positions(&self, y: &[f64]) -> Vec<Vector3<f64>> {
-        (0..self.n_nodes()).map(|i| if i < self.n_free { node(y, i) } else { self.fixed_position(i) }).collect()
+        (0..self.n_nodes()).map(|i| if i < self.n_free { node(y, self.n_free, i) } else { self.fixed_position(i) }).collect()
     }
 
     /// Sets each winch-driven cable's length from the payout, the controller
@@ -288,9 +292,9 @@ impl System {
     /// Sets each winch-driven cable's length from the payout, the controller and
     /// the state; returns nothing but writes the integral rates when asked.
     fn apply_winches(&mut self, y: &[f64], mut integral_rate: Option<&mut [f64]>) {
-        let (np, n_i) = (3 * self.n_free, 6 * self.n_free);
+        let n_i = 6 * self.n_free;
         let m = self.measured_node;
-        let (p, v) = (node(y, m), Vector3::new(y[np + 3 * m], y[np + 3 * m + 1], y[np + 3 * m + 2]));
+        let (p, v) = (node(y, self.n_free, m), node_velocity(y, self.n_free, m));
         for (j, w) in self.winches.iter().enumerate() {
             let (l, ldot) = control::distance_and_rate(&w.position, &p, &v);
             let e = w.desired_distance_m - l;
@@ -335,7 +339,7 @@ impl System {
             let [dx, dy] = self.wind_direction();
             let (np, lead) = (3 * nf, lead_s);
             for i in 0..nf {
-                let at = |k: usize| y[3 * i + k] + lead * y[np + 3 * i + k];
+                let at = |k: usize| y[k * nf + i] + lead * y[np + k * nf + i];
                 (self.gust_ref[i], self.gust_ref[nf + i]) = (at(0) * dx + at(1) * dy, at(2));
             }
             let ug = self.gradient_speed();
@@ -376,9 +380,9 @@ impl System {
         let (nf, np) = (self.n_free, 3 * self.n_free);
         let mut sweep: f64 = 0.0;
         for i in 0..nf {
-            let (h, u) = (y[3 * i + 2], self.gust_u[i]);
+            let (h, u) = (y[2 * nf + i], self.gust_u[i]);
             if u > 0.0 {
-                let v = [y[np + 3 * i], y[np + 3 * i + 1], y[np + 3 * i + 2]];
+                let v = [y[np + i], y[np + nf + i], y[np + 2 * nf + i]];
                 sweep = sweep.max((v[0] * dx + v[1] * dy - self.travel_shear(h, u / ug) * run_m * v[2]).abs());
             }
         }
@@ -556,8 +560,10 @@ impl System {
             let [px, py, pz] = &mut self.pos;
             let [vx, vy, vz] = &mut self.vel;
             let (px, py, pz, vx, vy, vz) = (&mut px[..nf], &mut py[..nf], &mut pz[..nf], &mut vx[..nf], &mut vy[..nf], &mut vz[..nf]);
-            deinterleave(&y[..np], px, py, pz);
-            deinterleave(&y[np..2 * np], vx, vy, vz);
+            for (k, (p, v)) in [px, py, pz].into_iter().zip([vx, vy, vz]).enumerate() {
+                p.copy_from_slice(&y[k * nf..][..nf]);
+                v.copy_from_slice(&y[np + k * nf..][..nf]);
+            }
         }
         self.apply_winches(y, Some(&mut dy[n_i..]));
         self.element_props_and_masses();
@@ -584,12 +590,12 @@ impl System {
             }
         }
         // Accelerations in place (one division per node, vectorised), then interleaved into dy.
-        let [fx, fy, fz] = &mut self.force;
-        let (fx, fy, fz) = (&mut fx[..nf], &mut fy[..nf], &mut fz[..nf]);
-        accelerations(&self.mass[..nf], fx, fy, fz);
         let (dp, dv) = dy[..2 * np].split_at_mut(np);
         dp.copy_from_slice(&y[np..2 * np]);
-        interleave(fx, fy, fz, dv);
+        let (ax, rest) = dv.split_at_mut(nf);
+        let (ay, az) = rest.split_at_mut(nf);
+        let [fx, fy, fz] = &self.force;
+        accelerations(&self.mass[..nf], &fx[..nf], &fy[..nf], &fz[..nf], ax, ay, az);
     }
 
     /// Gathers every cable element's end-node data, computes all element
@@ -637,13 +643,12 @@ impl System {
     pub fn static_residual(&mut self, y: &[f64]) -> Vec<Vector3<f64>> {
         let mut dy = vec![0.0; self.dim()];
         let mut y0 = y.to_vec();
-        y0[3 * self.n_free..6 * self.n_free].fill(0.0);
+        y0[3 * self.n_free..6 * self.n_free].fill(0.0); // the velocities
         let saved = self.wind_active;
         self.wind_active = false;
         self.evaluate(0.0, &y0, &mut dy);
         self.wind_active = saved;
-        let np = 3 * self.n_free;
-        (0..self.n_free).map(|i| Vector3::new(dy[np + 3 * i], dy[np + 3 * i + 1], dy[np + 3 * i + 2]) * self.mass[i]).collect()
+        (0..self.n_free).map(|i| node_velocity(&dy, self.n_free, i) * self.mass[i]).collect()
     }
 
     /// Total mechanical energy [J]: kinetic (with added mass) + elastic +
@@ -651,7 +656,6 @@ impl System {
     pub fn mechanical_energy_j(&mut self, y: &[f64]) -> f64 {
         self.apply_winches(y, None);
         self.element_props_and_masses();
-        let np = 3 * self.n_free;
         let g = self.env.gravity_m_s2;
         let pos = self.node_positions(y);
         let mut e = 0.0;
@@ -659,7 +663,8 @@ impl System {
             let z = pos[i].z;
             e += (self.mass[i] * g - self.bodies[i].buoyancy_n) * z;
             if i < self.n_free {
-                let v2 = y[np + 3 * i].powi(2) + y[np + 3 * i + 1].powi(2) + y[np + 3 * i + 2].powi(2);
+                let v = node_velocity(y, self.n_free, i);
+                let v2 = v.x.powi(2) + v.y.powi(2) + v.z.powi(2);
                 e += 0.5 * (self.mass[i] + self.bodies[i].added_mass_kg) * v2;
             }
         }
@@ -696,10 +701,16 @@ impl OdeSystem for System {
     }
 }
 
-/// Position of free node `i` in state `y`.
+/// Position of free node `i` in state `y` of a system of `n_free` free nodes.
 #[inline]
-pub fn node(y: &[f64], i: usize) -> Vector3<f64> {
-    Vector3::new(y[3 * i], y[3 * i + 1], y[3 * i + 2])
+pub fn node(y: &[f64], n_free: usize, i: usize) -> Vector3<f64> {
+    Vector3::new(y[i], y[n_free + i], y[2 * n_free + i])
+}
+
+/// Velocity of free node `i` in state `y` of a system of `n_free` free nodes.
+#[inline]
+pub fn node_velocity(y: &[f64], n_free: usize, i: usize) -> Vector3<f64> {
+    node(&y[3 * n_free..], n_free, i)
 }
 
 /// The stiff part of the system is the axial elasticity and damping of the
@@ -720,7 +731,7 @@ impl ShiftedSolve for System {
             self.jac_mass[i] = m;
             tree.add_diag(i, &[m, 0.0, 0.0, 0.0, m, 0.0, 0.0, 0.0, m]);
         }
-        let at = |i: usize| -> Vector3<f64> { if i < nf { Vector3::new(y[3 * i], y[3 * i + 1], y[3 * i + 2]) } else { Vector3::new(self.pos[0][i], self.pos[1][i], self.pos[2][i]) } };
+        let at = |i: usize| -> Vector3<f64> { if i < nf { node(y, nf, i) } else { Vector3::new(self.pos[0][i], self.pos[1][i], self.pos[2][i]) } };
         let mut e = 0;
         for c in &self.cables {
             for (j, props) in c.props.iter().enumerate() {
@@ -762,13 +773,14 @@ impl ShiftedSolve for System {
         let nf = self.n_free;
         let np = 3 * nf;
         let g = self.jac_g;
-        // S b_x, element by element (fixed nodes have no displacement).
+        // S b_x, element by element (fixed nodes have no displacement), node
+        // by node as the tree's blocks are.
         let sx = &mut self.jac_sx;
         sx.fill(0.0);
         for (e, &(a, bn)) in self.el_nodes.iter().enumerate() {
             let k = &self.jac_k[e];
-            let xa = if a < nf { [b[3 * a], b[3 * a + 1], b[3 * a + 2]] } else { [0.0; 3] };
-            let xb = if bn < nf { [b[3 * bn], b[3 * bn + 1], b[3 * bn + 2]] } else { [0.0; 3] };
+            let xa = if a < nf { [b[a], b[nf + a], b[2 * nf + a]] } else { [0.0; 3] };
+            let xb = if bn < nf { [b[bn], b[nf + bn], b[2 * nf + bn]] } else { [0.0; 3] };
             let d = [xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]];
             for r in 0..3 {
                 let f = k[3 * r] * d[0] + k[3 * r + 1] * d[1] + k[3 * r + 2] * d[2];
@@ -780,16 +792,18 @@ impl ShiftedSolve for System {
                 }
             }
         }
-        let (bx, rest) = b.split_at_mut(np);
-        let bv = &mut rest[..np];
+        let bv = &mut self.jac_bv;
         for i in 0..nf {
             for r in 0..3 {
-                bv[3 * i + r] = self.jac_mass[i] * bv[3 * i + r] - g * sx[3 * i + r];
+                bv[3 * i + r] = self.jac_mass[i] * b[np + r * nf + i] - g * sx[3 * i + r];
             }
         }
         self.tree.as_ref().expect("factored").solve(bv);
-        for k in 0..np {
-            bx[k] += g * bv[k];
+        for i in 0..nf {
+            for r in 0..3 {
+                b[np + r * nf + i] = bv[3 * i + r];
+                b[r * nf + i] += g * bv[3 * i + r];
+            }
         }
         // The controller integrals are outside J: their rows of W are the identity.
     }
@@ -799,22 +813,6 @@ impl ShiftedSolve for System {
 // slice a parameter: the compiler then knows that the slices do not overlap
 // (inside one body it cannot tell the buffers of different fields apart,
 // and leaves the loop scalar rather than check them all at run time).
-
-/// `x`, `y`, `z` of every node from interleaved `xyz`.
-#[inline(always)]
-fn deinterleave(xyz: &[f64], x: &mut [f64], y: &mut [f64], z: &mut [f64]) {
-    for (i, r) in xyz.chunks_exact(3).enumerate() {
-        (x[i], y[i], z[i]) = (r[0], r[1], r[2]);
-    }
-}
-
-/// Interleaved `xyz` from `x`, `y`, `z` of every node.
-#[inline(always)]
-fn interleave(x: &[f64], y: &[f64], z: &[f64], xyz: &mut [f64]) {
-    for (i, r) in xyz.chunks_exact_mut(3).enumerate() {
-        (r[0], r[1], r[2]) = (x[i], y[i], z[i]);
-    }
-}
 
 /// `out = a·c`.
 #[inline(always)]
@@ -875,16 +873,16 @@ fn start_forces(g: f64, buoyancy: &[f64], added: &[f64], mass: &mut [f64], fx: &
     }
 }
 
-/// Forces over masses, in place (one division per node).
+/// Forces over masses into `a` (one division per node).
 #[inline(always)]
-fn accelerations(mass: &[f64], fx: &mut [f64], fy: &mut [f64], fz: &mut [f64]) {
+fn accelerations(mass: &[f64], fx: &[f64], fy: &[f64], fz: &[f64], ax: &mut [f64], ay: &mut [f64], az: &mut [f64]) {
     let n = mass.len();
-    let (fx, fy, fz) = (&mut fx[..n], &mut fy[..n], &mut fz[..n]);
+    let (fx, fy, fz, ax, ay, az) = (&fx[..n], &fy[..n], &fz[..n], &mut ax[..n], &mut ay[..n], &mut az[..n]);
     for i in 0..n {
         let inv_m = 1.0 / mass[i];
-        fx[i] *= inv_m;
-        fy[i] *= inv_m;
-        fz[i] *= inv_m;
+        ax[i] = fx[i] * inv_m;
+        ay[i] = fy[i] * inv_m;
+        az[i] = fz[i] * inv_m;
     }
 }
 

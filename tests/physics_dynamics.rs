@@ -42,7 +42,7 @@ fn taut_tether() -> (System, Vec<f64>, f64) {
     let sys = System::new(n_free, vec![NodeBody::default(); N + 1], &fixed, vec![cable], vacuum());
     let mut y = vec![0.0; 6 * n_free];
     for i in 0..n_free {
-        y[3 * i] = (i + 1) as f64 * L / N as f64;
+        y[i] = (i + 1) as f64 * L / N as f64; // x of node i (the state holds all x, then all y, ...)
     }
     (sys, y, l0)
 }
@@ -56,7 +56,7 @@ fn measured_first_mode_period(axis: usize, amplitude: f64, t_end: f64, h: f64) -
     // sin(π i/N) is an exact eigenvector of the uniform fixed-fixed chain, so
     // the release excites this mode alone.
     for i in 0..n_free {
-        y[3 * i + axis] += amplitude * (PI * (i + 1) as f64 / N as f64).sin();
+        y[axis * n_free + i] += amplitude * (PI * (i + 1) as f64 / N as f64).sin();
     }
     let mid = N / 2 - 1; // free node at s = L/2
     let rest = if axis == 0 { L / 2.0 } else { 0.0 };
@@ -66,7 +66,7 @@ fn measured_first_mode_period(axis: usize, amplitude: f64, t_end: f64, h: f64) -
     for k in 0..steps {
         rk.step(&mut sys, k as f64 * h, h, &mut y);
         t.push((k + 1) as f64 * h);
-        x.push(y[3 * mid + axis] - rest);
+        x.push(y[axis * n_free + mid] - rest);
     }
     common::period_from_zero_crossings(&t, &x)
 }
@@ -141,7 +141,7 @@ fn energy_drift(d: Vector3<f64>, h: f64, t_end: f64) -> (f64, f64) {
     let mut y = a.y0.clone();
     let e_eq = sys.mechanical_energy_j(&y);
     for k in 0..3 {
-        y[3 * lar::PAYLOAD + k] += d[k];
+        y[k * sys.n_free + lar::PAYLOAD] += d[k];
     }
     let e0 = sys.mechanical_energy_j(&y);
     let de = e0 - e_eq;

@@ -126,7 +126,9 @@ fn dynamic_force_model_is_in_equilibrium_at_the_static_shape() {
         let mut sys = System::new(n_free, bodies, &fixed, vec![cable], Environment::default());
         let mut y = vec![0.0; 6 * n_free];
         for i in 0..n_free {
-            y[3 * i..3 * i + 3].copy_from_slice(cab.positions[i + 1].as_slice());
+            for k in 0..3 {
+                y[k * n_free + i] = cab.positions[i + 1][k]; // all x, then all y, then all z
+            }
         }
         let r = sys.static_residual(&y);
         let worst = r.iter().map(|f| f.norm()).fold(0.0, f64::max);

@@ -98,7 +98,7 @@ pub enum Category {
 
 /// Version of the serialised FMU-state format (3: the gust pieces keep the
 /// finest group's previous piece; 4: the free nodes are numbered along the
-/// leash first, so the state's node order changed).
+/// leash first, and the state holds all x, then all y, ... of the nodes).
 pub const STATE_FORMAT: u32 = 4;
 
 /// Where in its life an instance was when its state was saved.
