@@ -659,9 +659,8 @@ impl System {
         let g = self.env.gravity_m_s2;
         let pos = self.node_positions(y);
         let mut e = 0.0;
-        for i in 0..self.n_nodes() {
-            let z = pos[i].z;
-            e += (self.mass[i] * g - self.bodies[i].buoyancy_n) * z;
+        for (i, p) in pos.iter().enumerate() {
+            e += (self.mass[i] * g - self.bodies[i].buoyancy_n) * p.z;
             if i < self.n_free {
                 let v = node_velocity(y, self.n_free, i);
                 let v2 = v.x.powi(2) + v.y.powi(2) + v.z.powi(2);
