@@ -41,8 +41,9 @@ fn taut_tether() -> (System, Vec<f64>, f64) {
     let cable = Cable::uniform(nodes, props, l0);
     let sys = System::new(n_free, vec![NodeBody::default(); N + 1], &fixed, vec![cable], vacuum());
     let mut y = vec![0.0; 6 * n_free];
-    for i in 0..n_free {
-        y[i] = (i + 1) as f64 * L / N as f64; // x of node i (the state holds all x, then all y, ...)
+    // The x of every node: the state holds all x, then all y, ...
+    for (i, x) in y[..n_free].iter_mut().enumerate() {
+        *x = (i + 1) as f64 * L / N as f64;
     }
     (sys, y, l0)
 }
