@@ -14,6 +14,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::ffi::{CString, c_int, c_void};
 use std::hint::black_box;
 use tethered_aerostat::fmi2::export::*;
+use tethered_aerostat::fmi2::instance::Instance;
 use tethered_aerostat::fmi2::types::*;
 use tethered_aerostat::fmi2::variables::{self, Causality};
 use tethered_aerostat::{Params, Simulator};
@@ -68,6 +69,17 @@ impl Fmu {
             f.step();
         }
         f
+    }
+
+    /// The same step on the instance's own simulator, no FMI call: its
+    /// advance and its outputs, as `fmi2DoStep` and `fmi2GetReal` ask them.
+    fn step_direct(&mut self) {
+        // SAFETY: a component this library returned from fmi2Instantiate is its Instance.
+        let inst = unsafe { &mut *(self.inst as *mut Instance) };
+        let sim = inst.simulator_mut().expect("built at initialisation");
+        sim.advance_to(self.t + H).expect("runs");
+        self.t += H;
+        black_box(sim.outputs());
     }
 
     /// One communication step and a read of every output.
@@ -127,6 +139,8 @@ fn bench(c: &mut Criterion) {
     g.finish();
     // The same difference without criterion's separate sampling periods: per
     // step, time both sides back to back and keep the median of the gaps.
+    // (Two instances differ in speed by where their buffers lie; the
+    // same-memory figure below is the layer's own.)
     let mut gaps = Vec::with_capacity(3000);
     let mut sims = Vec::with_capacity(3000);
     for _ in 0..3000 {
@@ -174,6 +188,30 @@ fn bench(c: &mut Criterion) {
     // The same work on both sides, so the same state (a sliver step on one
     // side once put them 1e-8 m apart; the accumulated time leaves ~1e-15 m).
     assert!((o.payload_m.x - fmu.values[0]).abs() < 1e-9, "the two sides drifted apart: the gap is not the FMU layer alone");
+    // On the same memory: the FMU instance's own simulator, stepped directly
+    // and through the FMI calls by turns (each step's work is the same on
+    // average: the gust renewals every third step fall on both sides).
+    let (mut direct, mut through) = (Vec::with_capacity(3000), Vec::with_capacity(3000));
+    for j in 0..6000 {
+        let t0 = std::time::Instant::now();
+        if j % 2 == 0 {
+            fmu.step_direct();
+            direct.push(t0.elapsed().as_secs_f64());
+        } else {
+            fmu.step();
+            through.push(t0.elapsed().as_secs_f64());
+        }
+    }
+    direct.sort_by(f64::total_cmp);
+    through.sort_by(f64::total_cmp);
+    let (d, f) = (direct[direct.len() / 2], through[through.len() / 2]);
+    println!(
+        "same instance, 3000 steps each way: median {:.2} us direct, {:.2} us through fmi2DoStep + fmi2GetReal: the FMU layer {:.2} us = {:.1} % of the step",
+        d * 1e6,
+        f * 1e6,
+        (f - d) * 1e6,
+        100.0 * (f - d) / d
+    );
 }
 
 criterion_group! {
