@@ -71,25 +71,42 @@ impl Fmu {
         f
     }
 
-    /// The same step on the instance's own simulator, no FMI call: its
-    /// advance and its outputs, as `fmi2DoStep` and `fmi2GetReal` ask them.
-    fn step_direct(&mut self) {
+    /// The instance's own simulator, no FMI call: the advance `fmi2DoStep`
+    /// makes; returns when it is done.
+    fn advance_direct(&mut self) -> std::time::Instant {
         // SAFETY: a component this library returned from fmi2Instantiate is its Instance.
         let inst = unsafe { &mut *(self.inst as *mut Instance) };
-        let sim = inst.simulator_mut().expect("built at initialisation");
-        sim.advance_to(self.t + H).expect("runs");
+        inst.simulator_mut().expect("built at initialisation").advance_to(self.t + H).expect("runs");
         self.t += H;
-        black_box(sim.outputs());
+        std::time::Instant::now()
+    }
+
+    /// The instance's own simulator's outputs, as `fmi2GetReal` of every output makes them.
+    fn read_direct(&mut self) {
+        // SAFETY: as in `advance_direct`.
+        let inst = unsafe { &mut *(self.inst as *mut Instance) };
+        black_box(inst.simulator_mut().expect("built at initialisation").outputs());
+    }
+
+    /// `fmi2DoStep`; returns when it is done.
+    fn advance(&mut self) -> std::time::Instant {
+        assert_eq!(fmi2DoStep(self.inst, self.t, H, 1), Fmi2Status::Ok);
+        // Accumulated, as many importers do (it drifts off the k·H grid).
+        self.t += H;
+        std::time::Instant::now()
+    }
+
+    /// `fmi2GetReal` of every output.
+    fn read(&mut self) {
+        // SAFETY: arrays of the given length.
+        assert_eq!(unsafe { fmi2GetReal(self.inst, self.outputs.as_ptr(), self.outputs.len(), self.values.as_mut_ptr()) }, Fmi2Status::Ok);
+        black_box(&self.values);
     }
 
     /// One communication step and a read of every output.
     fn step(&mut self) {
-        assert_eq!(fmi2DoStep(self.inst, self.t, H, 1), Fmi2Status::Ok);
-        // Accumulated, as many importers do (it drifts off the k·H grid).
-        self.t += H;
-        // SAFETY: arrays of the given length.
-        assert_eq!(unsafe { fmi2GetReal(self.inst, self.outputs.as_ptr(), self.outputs.len(), self.values.as_mut_ptr()) }, Fmi2Status::Ok);
-        black_box(&self.values);
+        self.advance();
+        self.read();
     }
 }
 
@@ -189,28 +206,34 @@ fn bench(c: &mut Criterion) {
     // side once put them 1e-8 m apart; the accumulated time leaves ~1e-15 m).
     assert!((o.payload_m.x - fmu.values[0]).abs() < 1e-9, "the two sides drifted apart: the gap is not the FMU layer alone");
     // On the same memory: the FMU instance's own simulator, stepped directly
-    // and through the FMI calls by turns (each step's work is the same on
-    // average: the gust renewals every third step fall on both sides).
-    let (mut direct, mut through) = (Vec::with_capacity(3000), Vec::with_capacity(3000));
-    for j in 0..6000 {
+    // or through the FMI calls, the side drawn at random for each step (the
+    // gust renewals come every second or third step, with the pieces'
+    // interval: turns would put them all on one side), the advance and the
+    // read of every output timed apart.
+    let mut t: [Vec<f64>; 4] = Default::default();
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    for _ in 0..6000 {
+        seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+        let side = (seed >> 63) as usize;
         let t0 = std::time::Instant::now();
-        if j % 2 == 0 {
-            fmu.step_direct();
-            direct.push(t0.elapsed().as_secs_f64());
-        } else {
-            fmu.step();
-            through.push(t0.elapsed().as_secs_f64());
-        }
+        let t1 = if side == 0 { fmu.advance_direct() } else { fmu.advance() };
+        if side == 0 { fmu.read_direct() } else { fmu.read() };
+        let t2 = std::time::Instant::now();
+        t[2 * side].push((t1 - t0).as_secs_f64());
+        t[2 * side + 1].push((t2 - t1).as_secs_f64());
     }
-    direct.sort_by(f64::total_cmp);
-    through.sort_by(f64::total_cmp);
-    let (d, f) = (direct[direct.len() / 2], through[through.len() / 2]);
+    // Means of the fastest 90 % (the steps' times are two modes, with and
+    // without a renewal, so a median jumps between them; the slowest tenth
+    // holds the interrupts).
+    let [advance, outputs, do_step, get_real] = t.map(|mut v| {
+        v.sort_by(f64::total_cmp);
+        let kept = &v[..v.len() * 9 / 10];
+        kept.iter().sum::<f64>() / kept.len() as f64 * 1e6
+    });
     println!(
-        "same instance, 3000 steps each way: median {:.2} us direct, {:.2} us through fmi2DoStep + fmi2GetReal: the FMU layer {:.2} us = {:.1} % of the step",
-        d * 1e6,
-        f * 1e6,
-        (f - d) * 1e6,
-        100.0 * (f - d) / d
+        "same instance, 6000 steps, each side drawn at random, means of the fastest 90 % [us]: advance_to {advance:.2} / fmi2DoStep {do_step:.2}, outputs {outputs:.2} / fmi2GetReal {get_real:.2}: the FMU layer {:.2} us = {:.1} % of the step",
+        do_step + get_real - advance - outputs,
+        100.0 * (do_step + get_real - advance - outputs) / (advance + outputs)
     );
 }
 

@@ -417,10 +417,18 @@ impl Simulator {
     /// True when `p` differs from the construction parameters only in the
     /// tunables (wind, controller), which [`SimState`] carries.
     pub fn same_structure(&self, p: &Params) -> bool {
-        let mut q = p.clone();
-        q.wind.clone_from(&self.params.wind);
-        q.controller.clone_from(&self.params.controller);
-        q == self.params
+        // Field by field, without a copy (it runs at every fmi2DoStep); the
+        // pattern names every field, so a new one must be placed here.
+        let Params { geometry, tether, leash, payload, aerostat, environment, wind: _, turbulence, controller: _, solver } = p;
+        let s = &self.params;
+        *geometry == s.geometry
+            && *tether == s.tether
+            && *leash == s.leash
+            && *payload == s.payload
+            && *aerostat == s.aerostat
+            && *environment == s.environment
+            && *turbulence == s.turbulence
+            && *solver == s.solver
     }
 
     /// Checks a payout for winch `j` without applying it.
