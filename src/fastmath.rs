@@ -344,6 +344,28 @@ pub fn sincos<A: Arith>(theta: f64) -> (f64, f64) {
 mod tests {
     use super::*;
 
+    /// `in_chunks!` visits every index once, in order, in chunks of 8, 4
+    /// and 1; `map_chunks!` covers every index, in chunks of 8 only from a
+    /// length of 8 on, none past the end.
+    #[test]
+    fn chunks_cover_every_index() {
+        for len in 0..40 {
+            let mut seen = Vec::new();
+            in_chunks!(len, |j, W| {
+                assert!(W == 8 || W == 4 || W == 1);
+                seen.extend(j..j + W);
+            });
+            assert_eq!(seen, (0..len).collect::<Vec<_>>(), "in_chunks, length {len}");
+            let mut hits = vec![0; len];
+            map_chunks!(len, |j, W| {
+                assert!(len < 8 || W == 8, "length {len}: a chunk of {W}");
+                hits[j..j + W].iter_mut().for_each(|h| *h += 1);
+            });
+            assert!(hits.iter().all(|&h| h == 1 || h == 2), "map_chunks, length {len}: {hits:?}");
+            assert!(len % 8 != 0 || hits.iter().all(|&h| h == 1), "map_chunks, length {len}: overlaps at a multiple of 8");
+        }
+    }
+
     fn ulps(a: f64, b: f64) -> f64 {
         (a - b).abs() / (f64::EPSILON * b.abs().max(f64::MIN_POSITIVE))
     }

@@ -215,6 +215,7 @@ impl System {
             cable_mass_per_m.extend(per_m);
         }
         cable_first_element.push(el_share.len());
+        let spheres: Vec<(usize, f64)> = bodies[..n_free].iter().enumerate().filter(|(_, b)| b.sphere_diameter_m > 0.0).map(|(i, b)| (i, b.sphere_diameter_m)).collect();
         Self {
             n_free,
             cables,
@@ -239,8 +240,8 @@ impl System {
             mass: vec![0.0; n],
             body_buoyancy_n: bodies.iter().map(|b| b.buoyancy_n).collect(),
             body_added_mass_kg: bodies.iter().map(|b| b.added_mass_kg).collect(),
-            spheres: bodies[..n_free].iter().enumerate().filter(|(_, b)| b.sphere_diameter_m > 0.0).map(|(i, b)| (i, b.sphere_diameter_m)).collect(),
-            sphere_force: vec![[0.0; 3]; bodies[..n_free].iter().filter(|b| b.sphere_diameter_m > 0.0).count()],
+            sphere_force: vec![[0.0; 3]; spheres.len()],
+            spheres,
             bodies,
             wind_u: vec![0.0; n],
             u_cache_key: None,
@@ -574,8 +575,6 @@ impl System {
         self.mean_speeds::<A>(ug);
         self.gusts_now::<A>(t);
         {
-            // The air relative to the nodes first, so that its stores have
-            // gone out to the cache before the elements read them shifted.
             let [wx, wy, wz] = &mut self.rel_air;
             let [vx, vy, vz] = &self.vel;
             let [gu, gv, gw] = &self.gust_now;
@@ -589,7 +588,7 @@ impl System {
                 force[i] += f;
             }
         }
-        // Accelerations in place (one division per node, vectorised), then interleaved into dy.
+        // dy: the velocities, and the accelerations written straight into it.
         let (dp, dv) = dy[..2 * np].split_at_mut(np);
         dp.copy_from_slice(&y[np..2 * np]);
         let (ax, rest) = dv.split_at_mut(nf);
@@ -872,7 +871,7 @@ fn start_forces(g: f64, buoyancy: &[f64], added: &[f64], mass: &mut [f64], fx: &
     }
 }
 
-/// Forces over masses into `a` (one division per node).
+/// Forces over masses into `ax`, `ay`, `az` (one division per node).
 #[inline(always)]
 fn accelerations(mass: &[f64], fx: &[f64], fy: &[f64], fz: &[f64], ax: &mut [f64], ay: &mut [f64], az: &mut [f64]) {
     let n = mass.len();
@@ -887,8 +886,8 @@ fn accelerations(mass: &[f64], fx: &[f64], fy: &[f64], fz: &[f64], ax: &mut [f64
 
 /// One component of every element's end-node data (see `cable_forces`):
 /// differences of positions `node[0]` and velocities `node[1]`, and the mean
-/// of the relative air `node[2]`, into `out`. The chain runs first, the lone
-/// elements after them (their reads of single nodes come later still).
+/// of the relative air `node[2]`, into `out`: the chain runs, then the lone
+/// elements.
 #[inline(always)]
 fn gather_runs(runs: &[(usize, usize, usize)], el_nodes: &[(usize, usize)], node: [&[f64]; 3], out: [&mut [f64]; 3]) {
     let ([p, v, w], [dx, dv, rel]) = (node, out);

@@ -213,8 +213,8 @@ fn shifts(new: &[f64], old: &[f64], n: usize, d: &mut [f64]) {
 /// `out` (u, v, w). Its own function with every slice a parameter of its
 /// own, so that the compiler knows they do not overlap and vectorises the
 /// loops; one build per instruction-set level. The displacements from the
-/// references are formed in the loop, not stored first: a run just stored in
-/// chunks of another size and read back at once would wait on the stores.
+/// references are formed in the loop (no scratch), and every component's
+/// run of nodes goes in whole vectors (`map_chunks!`).
 #[inline(always)]
 fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], position: &[f64], out: [&mut [f64]; 3]) {
     let n = position.len() / 2;
