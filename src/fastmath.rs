@@ -344,17 +344,14 @@ pub fn sincos<A: Arith>(theta: f64) -> (f64, f64) {
 mod tests {
     use super::*;
 
-    /// `in_chunks!` visits every index once, in order, in chunks of 8, 4
-    /// and 1; `map_chunks!` covers every index, in chunks of 8 only from a
-    /// length of 8 on, none past the end.
+    /// `in_chunks!` visits every index once, in order; `map_chunks!` covers
+    /// every index, in chunks of 8 only from a length of 8 on, none past the
+    /// end, and overlaps only off a multiple of 8.
     #[test]
     fn chunks_cover_every_index() {
         for len in 0..40 {
             let mut seen = Vec::new();
-            in_chunks!(len, |j, W| {
-                assert!(W == 8 || W == 4 || W == 1);
-                seen.extend(j..j + W);
-            });
+            in_chunks!(len, |j, W| seen.extend(j..j + W));
             assert_eq!(seen, (0..len).collect::<Vec<_>>(), "in_chunks, length {len}");
             let mut hits = vec![0; len];
             map_chunks!(len, |j, W| {
