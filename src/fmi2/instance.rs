@@ -273,15 +273,15 @@ impl Instance {
         Fmi2Status::Ok
     }
 
-    /// Builds the simulator if there is none or a structural (fixed) parameter
-    /// changed, then pushes the tunables and inputs in force into it.
     /// The simulator, once built: the overhead benchmark times the FMI calls
-    /// against it on the same memory (two instances' speeds differ by up to
-    /// 10 % with where their buffers happen to lie).
+    /// against it on the same memory (a second simulator stepped beside the
+    /// instance differed in speed by more than the layer costs).
     pub fn simulator_mut(&mut self) -> Option<&mut Simulator> {
         self.sim.as_mut()
     }
 
+    /// Builds the simulator if there is none or a structural (fixed) parameter
+    /// changed, then pushes the tunables and inputs in force into it.
     fn ensure_sim(&mut self) -> Result<&mut Simulator, String> {
         if self.sim.as_ref().is_none_or(|s| !s.same_structure(&self.params)) {
             let mut sim = Simulator::new(self.params.clone()).map_err(|e| format!("cannot build the model: {e}"))?;
