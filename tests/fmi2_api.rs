@@ -13,7 +13,7 @@ use fmi2_common::*;
 use std::ffi::{CString, c_int};
 use std::ptr::{null, null_mut};
 use tethered_aerostat::fmi2::export::*;
-use tethered_aerostat::fmi2::instance::mask;
+use tethered_aerostat::fmi2::instance::{STATE_FORMAT, mask};
 use tethered_aerostat::fmi2::types::*;
 use tethered_aerostat::fmi2::variables;
 
@@ -1051,7 +1051,8 @@ fn a_corrupted_or_foreign_fmu_state_is_rejected() {
         ("garbage", vec![0xff, 0x00, 0x13, 0x37, b'{', 0x80], "not a TetheredAerostat state"),
         ("other JSON", br#"{"model": "Other", "answer": 42}"#.to_vec(), "not a TetheredAerostat state"),
         ("another GUID", edit(|j| j["guid"] = "{00000000-0000-0000-0000-000000000000}".into()), "another model or version"),
-        ("an older format", edit(|j| j["format"] = 1.into()), "another model or version"),
+        // The previous format (3) held the nodes interleaved and in another order.
+        ("the previous format", edit(|j| j["format"] = (STATE_FORMAT - 1).into()), "another model or version"),
         ("another model", edit(|j| j["model"] = "BouncingBall".into()), "another model or version"),
     ];
     for (what, data, needle) in &header {
