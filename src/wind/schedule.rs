@@ -219,30 +219,43 @@ fn shifts(new: &[f64], old: &[f64], n: usize, d: &mut [f64]) {
 fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], position: &[f64], out: [&mut [f64]; 3]) {
     let n = position.len() / 2;
     let n3 = 3 * n;
-    let (xi, h, xi_ref, h_ref) = (&position[..n], &position[n..2 * n], &reference[..n], &reference[n..2 * n]);
-    for (c, out) in out.into_iter().enumerate() {
-        let k = |k: usize| &run(sum, k, n3)[c * n..][..n];
-        let (c0, c1, c2, c3, x0, x1, h0, h1) = (k(0), k(1), k(2), k(3), k(4), k(5), k(6), k(7));
-        let out = &mut out[..n];
-        map_chunks!(n, |i, W| eval_chunk::<A, W>(s, i, [c0, c1, c2, c3, x0, x1, h0, h1], [xi, h, xi_ref, h_ref], out));
-    }
+    let p = [&position[..n], &position[n..2 * n], &reference[..n], &reference[n..2 * n]];
+    let k = [run(sum, 0, n3), run(sum, 1, n3), run(sum, 2, n3), run(sum, 3, n3), run(sum, 4, n3), run(sum, 5, n3), run(sum, 6, n3), run(sum, 7, n3)];
+    let [u, v, w] = out;
+    let (u, v, w) = (&mut u[..n], &mut v[..n], &mut w[..n]);
+    map_chunks!(n, |i, W| eval_chunk::<A, W>(s, i, n, k, p, u, v, w));
 }
 
-/// Nodes `i..i + W` of [`eval_kernel`]: coefficients `k`, position and
-/// reference `p` (ξ, h, ξ_ref, h_ref).
+/// Nodes `i..i + W` of [`eval_kernel`], all three components: the
+/// coefficient runs `k` (component c of node i at `c·n + i`), position and
+/// reference `p` (ξ, h, ξ_ref, h_ref); the displacements are formed once.
+/// (No closures: they would not take the caller's target features.)
 #[inline(always)]
-fn eval_chunk<A: Arith, const W: usize>(s: f64, i: usize, k: [&[f64]; 8], p: [&[f64]; 4], out: &mut [f64]) {
-    // (No array `map`: a closure would not take the caller's target features.)
-    let [c0, c1, c2, c3, x0, x1, h0, h1] = k;
-    let r = i..i + W;
-    let (c0, c1, c2, c3) = (&c0[r.clone()], &c1[r.clone()], &c2[r.clone()], &c3[r.clone()]);
-    let (x0, x1, h0, h1) = (&x0[r.clone()], &x1[r.clone()], &h0[r.clone()], &h1[r.clone()]);
+#[allow(clippy::too_many_arguments)]
+fn eval_chunk<A: Arith, const W: usize>(s: f64, i: usize, n: usize, k: [&[f64]; 8], p: [&[f64]; 4], u: &mut [f64], v: &mut [f64], w: &mut [f64]) {
     let [xi, h, xi_ref, h_ref] = p;
-    let (xi, h, xi_ref, h_ref, out) = (&xi[r.clone()], &h[r.clone()], &xi_ref[r.clone()], &h_ref[r.clone()], &mut out[r]);
-    for i in 0..W {
-        let (dxi, dh) = (xi[i] - xi_ref[i], h[i] - h_ref[i]);
-        let at_reference = A::fma(A::fma(A::fma(c3[i], s, c2[i]), s, c1[i]), s, c0[i]);
-        out[i] = A::fma(A::fma(h1[i], s, h0[i]), dh, A::fma(A::fma(x1[i], s, x0[i]), dxi, at_reference));
+    let (xi, h, xi_ref, h_ref) = (&xi[i..i + W], &h[i..i + W], &xi_ref[i..i + W], &h_ref[i..i + W]);
+    let mut dxi = [0.0; W];
+    let mut dh = [0.0; W];
+    for j in 0..W {
+        dxi[j] = xi[j] - xi_ref[j];
+        dh[j] = h[j] - h_ref[j];
+    }
+    eval_component::<A, W>(s, i, k, &dxi, &dh, &mut u[i..i + W]);
+    eval_component::<A, W>(s, n + i, k, &dxi, &dh, &mut v[i..i + W]);
+    eval_component::<A, W>(s, 2 * n + i, k, &dxi, &dh, &mut w[i..i + W]);
+}
+
+/// One component of [`eval_chunk`]: its coefficients from `at` in every run.
+#[inline(always)]
+fn eval_component<A: Arith, const W: usize>(s: f64, at: usize, k: [&[f64]; 8], dxi: &[f64; W], dh: &[f64; W], out: &mut [f64]) {
+    let [c0, c1, c2, c3, x0, x1, h0, h1] = k;
+    let (c0, c1, c2, c3) = (&c0[at..at + W], &c1[at..at + W], &c2[at..at + W], &c3[at..at + W]);
+    let (x0, x1, h0, h1) = (&x0[at..at + W], &x1[at..at + W], &h0[at..at + W], &h1[at..at + W]);
+    let out = &mut out[..W];
+    for j in 0..W {
+        let at_reference = A::fma(A::fma(A::fma(c3[j], s, c2[j]), s, c1[j]), s, c0[j]);
+        out[j] = A::fma(A::fma(h1[j], s, h0[j]), dh[j], A::fma(A::fma(x1[j], s, x0[j]), dxi[j], at_reference));
     }
 }
 
