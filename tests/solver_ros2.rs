@@ -193,3 +193,31 @@ fn regression_a_run_away_is_reported_soon_and_the_run_can_go_on() {
         sim.advance_to(last + 0.01).unwrap_or_else(|e| panic!("{method:?}: cannot go on from the last good state: {e}"));
     }
 }
+
+/// Regression (review): a communication step under the adaptive schemes'
+/// floor (an importer's event iteration, say) left that tiny landing step as
+/// the next advance's first step, which then counted as a full-length step
+/// under the floor: the next ordinary step reported a divergence. After any
+/// tiny advance the run goes on, and close to the run without it: well
+/// inside each scheme's error against RK4 over scenario A (RK4(3) 3e-6 m,
+/// ROS2 5e-4 m), which its steps, restarted small, may reshuffle.
+#[test]
+fn regression_a_tiny_advance_is_not_a_divergence() {
+    for (method, bound) in [(Method::Rk43, 1e-6), (Method::Ros2, 2e-5)] {
+        let mut p = Params::scenario_a();
+        p.solver.method = method;
+        let mut sim = Simulator::new(p.clone()).expect("builds");
+        let mut plain = Simulator::new(p).expect("builds");
+        sim.advance_to(6.0).expect("runs");
+        plain.advance_to(6.0).expect("runs");
+        for dt in [3e-7, 1e-9] {
+            let t = sim.time() + dt;
+            sim.advance_to(t).unwrap_or_else(|e| panic!("{method:?}: the tiny advance to {t}: {e}"));
+        }
+        let t = sim.time() + 0.5;
+        sim.advance_to(t).unwrap_or_else(|e| panic!("{method:?}: the advance after a tiny one: {e}"));
+        plain.advance_to(t).expect("runs");
+        let gap = (sim.outputs().payload_m - plain.outputs().payload_m).norm();
+        assert!(gap < bound, "{method:?}: {gap:e} m from the run without the tiny advances");
+    }
+}

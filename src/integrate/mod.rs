@@ -30,6 +30,20 @@ pub(crate) fn landing_step(left: f64, h_try: f64) -> f64 {
     }
 }
 
+/// The adaptive schemes' next step after an accepted step `h` of the
+/// `h_try` they meant to take, whose error asks for `h·fac`: at most twice
+/// `h_try`, at least a fifth of `h`, never over `max_step`. After a step
+/// shortened to land on the interval's end or on the system's limit, not
+/// under the divergence `floor` either: a tiny landing step (an importer's
+/// sub-microsecond communication step) must not make the next step look
+/// like a run-away driven under the floor by the error control.
+#[inline]
+pub(crate) fn next_step(h: f64, h_try: f64, fac: f64, max_step: f64, floor: f64) -> f64 {
+    let next = (h * fac).min(2.0 * h_try).max(0.2 * h);
+    let next = if h < h_try { next.max(floor) } else { next };
+    next.min(max_step)
+}
+
 /// A first-order ODE system whose right-hand side writes into a caller buffer
 /// (`call_inplace` style: nothing is allocated per evaluation).
 pub trait OdeSystem {

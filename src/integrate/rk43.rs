@@ -12,7 +12,7 @@
 //! of the forcing there), nor the limit the system sets before each step
 //! (`OdeSystem::prepare_step`). It knows no physics.
 
-use super::{OdeSystem, allowed_step, landing_step, stage};
+use super::{OdeSystem, allowed_step, landing_step, next_step, stage};
 use crate::fastmath::{Simd, at_level};
 
 /// Work counters, cumulative.
@@ -125,8 +125,7 @@ impl Rk43 {
                 let fac = fac.min(if rejected_last { 1.0 } else { 2.0 });
                 self.err_prev = err;
                 rejected_last = false;
-                // From a shortened landing step h·fac is still the estimate for the next.
-                self.h = (h * fac).min(2.0 * h_try).max(0.2 * h).min(self.max_step);
+                self.h = next_step(h, h_try, fac, self.max_step, floor);
                 // A full-length step (not one shortened to land) under the
                 // floor: the solution runs away faster than any physics here.
                 if h >= h_try && h < floor {

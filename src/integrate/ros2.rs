@@ -14,7 +14,7 @@
 //! the forcing there), nor the limit the system sets before each step
 //! (`OdeSystem::prepare_step`). It knows no physics.
 
-use super::{ShiftedSolve, allowed_step, landing_step, stage};
+use super::{ShiftedSolve, allowed_step, landing_step, next_step, stage};
 
 /// Why an interval could not be integrated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -153,7 +153,7 @@ impl Ros2 {
                 t += h;
                 self.age += 1;
                 self.stats.steps += 1;
-                self.h = (h * raw).min(2.0 * h_try).max(0.2 * h).min(self.max_step);
+                self.h = next_step(h, h_try, raw, self.max_step, floor);
                 // A full-length step (not one shortened to land) under the
                 // floor: the solution runs away faster than any physics here.
                 if h >= h_try && h < floor {
