@@ -156,7 +156,7 @@ fn bench(c: &mut Criterion) {
     g.finish();
     // The same difference without criterion's separate sampling periods: per
     // step, time both sides back to back and keep the median of the gaps.
-    // (Two instances differ in speed by where their buffers lie; the
+    // (Two instances' gap also moves with when the gust renewals fall; the
     // same-memory figure below is the layer's own.)
     let mut gaps = Vec::with_capacity(3000);
     let mut sims = Vec::with_capacity(3000);

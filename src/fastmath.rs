@@ -308,7 +308,7 @@ pub fn sincos<A: Arith>(theta: f64) -> (f64, f64) {
     let k = q - ROUND;
     let r = A::fma(-k, 0.5 * PI_C, A::fma(-k, 0.5 * PI_B, A::fma(-k, 0.5 * PI_A, theta))); // |r| ≤ π/4
     let z = r * r;
-    // Taylor to r¹⁶ and r¹⁷: truncation < 3e-18 and < 5e-17 on |r| ≤ π/4.
+    // Taylor to r¹⁶ and r¹⁵: truncation < 3e-18 and < 5e-17 on |r| ≤ π/4.
     const C: [f64; 9] = [
         1.0 / 20_922_789_888_000.0,
         -1.0 / 87_178_291_200.0,

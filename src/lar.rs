@@ -55,8 +55,8 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     bodies[aerostat] = sphere_body(&params.aerostat);
 
     let mut pos = vec![Vector3::zeros(); n_nodes];
-    pos[PAYLOAD..=aerostat].copy_from_slice(&eq.leash_positions[..=nl]);
     pos[PAYLOAD] = eq.payload;
+    pos[PAYLOAD + 1..=aerostat].copy_from_slice(&eq.leash_positions[1..=nl]);
     let tp = ElementProps::from_rope(&params.tether, rho);
     let mut cables = Vec::with_capacity(nt + 1);
     let mut next = aerostat + 1;

@@ -317,7 +317,7 @@ pub struct Turbulence {
     /// rad/m) turns by at most `system::GUST_TURN_RAD` per interval in the
     /// gradient wind and moves by at most `system::GUST_SHIFT_RAD` past a
     /// node (`System::finest_gust_interval_s`). 30 ms:
-    /// 1.37 rad at 10 m/s; the payload then stays within 0.1 mm of the
+    /// 1.37 rad at 10 m/s; the payload then stays within 0.11 mm of the
     /// continuous field over scenario A (benches/README.md).
     pub sample_interval_s: f64,
 }

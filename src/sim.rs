@@ -6,7 +6,7 @@
 use crate::integrate::{Rk4, Rk43, Ros2};
 use crate::lar::{self, PAYLOAD};
 use crate::params::{Controller, Method, Params, Wind};
-use crate::system::{System, node};
+use crate::system::{System, node, node_velocity};
 use crate::wind::schedule::GustPieces;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -489,7 +489,7 @@ impl Simulator {
         let force = |v: f64| if forces { v } else { f64::NAN };
         let y = &self.state.y;
         let p = node(y, self.system.n_free, PAYLOAD);
-        let v = crate::system::node_velocity(y, self.system.n_free, PAYLOAD);
+        let v = node_velocity(y, self.system.n_free, PAYLOAD);
         let (fp, oop) = focal_plane_error(&p, &self.p_d, &self.normal);
         let winches = &self.system.winches;
         Outputs {

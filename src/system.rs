@@ -10,9 +10,7 @@
 //! Free nodes come first in the global node numbering, fixed nodes after.
 
 use crate::control::{self, Winch};
-use crate::fastmath::{self, Arith, Plain, Simd, in_chunks, map_chunks};
-#[cfg(target_arch = "x86_64")]
-use crate::fastmath::Fused;
+use crate::fastmath::{self, Arith, Fused, Plain, Simd, at_level, in_chunks, map_chunks};
 use crate::blocktree::{BlockTree, M3};
 use crate::integrate::{OdeSystem, ShiftedSolve};
 use crate::params::{Controller, Environment, Turbulence, Wind};
@@ -40,30 +38,16 @@ pub const GUST_TURN_RAD: f64 = 1.5;
 pub const GUST_SHIFT_RAD: f64 = 0.4;
 
 /// A method `$name` that runs `$with::<Plain>`, or `$with::<Fused>` compiled
-/// for AVX2+FMA or for AVX-512F: the best level `self.simd` allows and the CPU
-/// runs. `$with` is inlined into each build, so its loops take the features.
+/// for AVX2+FMA or for AVX-512F (`fastmath::at_level`): the best level
+/// `self.simd` allows and the CPU runs. `$with` is inlined into each build,
+/// so its loops take the features.
 macro_rules! simd_builds {
     ($(#[$doc:meta])* $vis:vis fn $name:ident(&mut self, $($arg:ident: $ty:ty),*) => $with:ident) => {
         $(#[$doc])*
         $vis fn $name(&mut self, $($arg: $ty),*) {
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2,fma")]
-            unsafe fn avx2_fma(s: &mut System, $($arg: $ty),*) {
-                s.$with::<Fused>($($arg),*)
-            }
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx512f,avx2,fma")]
-            unsafe fn avx512(s: &mut System, $($arg: $ty),*) {
-                s.$with::<Fused>($($arg),*)
-            }
             match self.simd.usable() {
-                // SAFETY: `usable` keeps only levels the CPU supports.
-                #[cfg(target_arch = "x86_64")]
-                Simd::Avx512 => unsafe { avx512(self, $($arg),*) },
-                // SAFETY: as above.
-                #[cfg(target_arch = "x86_64")]
-                Simd::Avx2Fma => unsafe { avx2_fma(self, $($arg),*) },
-                _ => self.$with::<Plain>($($arg),*),
+                Simd::Baseline => self.$with::<Plain>($($arg),*),
+                level => at_level(level, #[inline(always)] || self.$with::<Fused>($($arg),*)),
             }
         }
     };
@@ -87,8 +71,6 @@ pub struct NodeBody {
 pub struct System {
     /// Number of free nodes (the first `n_free` global nodes).
     pub n_free: usize,
-    /// Lumped bodies per global node (read once, at construction).
-    bodies: Vec<NodeBody>,
     /// Cables. Their node lists and properties are read once, at
     /// construction; their lengths at every evaluation.
     pub cables: Vec<Cable>,
@@ -135,8 +117,10 @@ pub struct System {
     rel_air: [Vec<f64>; 3],
     force: [Vec<f64>; 3],
     mass: Vec<f64>,
-    // The bodies' buoyancy and added mass per node, and (node, diameter) of
-    // every sphere: copies of `bodies` in the layouts the loops read.
+    // The lumped bodies per node (structural mass, buoyancy, added mass), and
+    // (node, diameter) of every sphere: the `bodies` given to `new`, in the
+    // layouts the loops read.
+    body_mass_kg: Vec<f64>,
     body_buoyancy_n: Vec<f64>,
     body_added_mass_kg: Vec<f64>,
     spheres: Vec<(usize, f64)>,
@@ -149,11 +133,11 @@ pub struct System {
     u_r0: Vec<f64>,
     direction_cache: (Option<u64>, [f64; 2]),
     // Gust over U per node at the evaluation's time (zero at the fixed
-    // ones), from the free nodes' positions (all ξ, all h); mean speeds,
+    // ones), from the free nodes' positions along the wind ξ; mean speeds,
     // references and starting samples of the free nodes at a renewal of
     // the pieces.
     gust_now: [Vec<f64>; 3],
-    gust_position: Vec<f64>,
+    gust_xi: Vec<f64>,
     gust_u: Vec<f64>,
     gust_scratch: Scratch,
     gust_ref: Vec<f64>,
@@ -238,11 +222,11 @@ impl System {
             rel_air: zeros3(),
             force: zeros3(),
             mass: vec![0.0; n],
+            body_mass_kg: bodies.iter().map(|b| b.mass_kg).collect(),
             body_buoyancy_n: bodies.iter().map(|b| b.buoyancy_n).collect(),
             body_added_mass_kg: bodies.iter().map(|b| b.added_mass_kg).collect(),
             sphere_force: vec![[0.0; 3]; spheres.len()],
             spheres,
-            bodies,
             wind_u: vec![0.0; n],
             u_cache_key: None,
             u_z0: vec![0.0; n],
@@ -250,7 +234,7 @@ impl System {
             u_r0: vec![0.0; n],
             direction_cache: (None, [1.0, 0.0]),
             gust_now: zeros3(),
-            gust_position: vec![0.0; 2 * n_free],
+            gust_xi: vec![0.0; n_free],
             gust_u: vec![0.0; n_free],
             gust_scratch: Scratch::new(n_free),
             gust_ref: vec![0.0; 2 * n_free],
@@ -271,7 +255,7 @@ impl System {
 
     /// Total number of nodes, free and fixed.
     pub fn n_nodes(&self) -> usize {
-        self.bodies.len()
+        self.mass.len()
     }
 
     /// Position of fixed node `i` (i ≥ n_free) [m].
@@ -338,9 +322,9 @@ impl System {
             // by the acceleration's lead²/2 otherwise), so that the pieces
             // hardly depend on where the steps happen to start.
             let [dx, dy] = self.wind_direction();
-            let (np, lead) = (3 * nf, lead_s);
+            let np = 3 * nf;
             for i in 0..nf {
-                let at = |k: usize| y[k * nf + i] + lead * y[np + k * nf + i];
+                let at = |k: usize| y[k * nf + i] + lead_s * y[np + k * nf + i];
                 (self.gust_ref[i], self.gust_ref[nf + i]) = (at(0) * dx + at(1) * dy, at(2));
             }
             let ug = self.gradient_speed();
@@ -449,12 +433,10 @@ impl System {
             }
             Some(_) if self.wind_active => {
                 let (px, py, pz) = (&self.pos[0][..nf], &self.pos[1][..nf], &self.pos[2][..nf]);
-                let (xi, h) = self.gust_position.split_at_mut(nf);
-                for (xi, (x, y)) in xi.iter_mut().zip(px.iter().zip(py)) {
+                for (xi, (x, y)) in self.gust_xi.iter_mut().zip(px.iter().zip(py)) {
                     *xi = x * dx + y * dy;
                 }
-                h.copy_from_slice(pz);
-                self.gust_pieces.eval(self.simd.usable(), t, &self.gust_position, self.gust_now.each_mut().map(|g| &mut g[..nf]));
+                self.gust_pieces.eval(self.simd.usable(), t, [&self.gust_xi, pz], self.gust_now.each_mut().map(|g| &mut g[..nf]));
             }
             _ => self.gust_now.iter_mut().for_each(|g| g[..nf].fill(0.0)),
         }
@@ -483,9 +465,7 @@ impl System {
     fn element_props_and_masses(&mut self) {
         let n = self.n_nodes();
         let mass = &mut self.mass[..n];
-        for (m, b) in mass.iter_mut().zip(&self.bodies) {
-            *m = b.mass_kg;
-        }
+        mass.copy_from_slice(&self.body_mass_kg);
         for ((c, e), per_m) in self.cables.iter().zip(self.cable_first_element.windows(2)).zip(self.cable_mass_per_m.chunks_exact(n)) {
             let l = c.length_m;
             scale_into(&mut self.elements.lu[e[0]..e[1]], &self.el_share[e[0]..e[1]], l);
@@ -659,11 +639,11 @@ impl System {
         let pos = self.node_positions(y);
         let mut e = 0.0;
         for (i, p) in pos.iter().enumerate() {
-            e += (self.mass[i] * g - self.bodies[i].buoyancy_n) * p.z;
+            e += (self.mass[i] * g - self.body_buoyancy_n[i]) * p.z;
             if i < self.n_free {
                 let v = node_velocity(y, self.n_free, i);
                 let v2 = v.x.powi(2) + v.y.powi(2) + v.z.powi(2);
-                e += 0.5 * (self.mass[i] + self.bodies[i].added_mass_kg) * v2;
+                e += 0.5 * (self.mass[i] + self.body_added_mass_kg[i]) * v2;
             }
         }
         e + self.cables.iter().map(|c| c.elastic_energy_j(&pos)).sum::<f64>()
@@ -725,7 +705,7 @@ impl ShiftedSolve for System {
         let Some(tree) = self.tree.as_mut() else { return false };
         tree.clear();
         for i in 0..nf {
-            let m = self.mass[i] + self.bodies[i].added_mass_kg;
+            let m = self.mass[i] + self.body_added_mass_kg[i];
             self.jac_mass[i] = m;
             tree.add_diag(i, &[m, 0.0, 0.0, 0.0, m, 0.0, 0.0, 0.0, m]);
         }

@@ -276,7 +276,9 @@ impl Instance {
     /// The simulator, once built: the overhead benchmark times the FMI calls
     /// against it on the same memory (a second simulator stepped beside the
     /// instance differed in speed by more than the layer costs).
+    /// The cached outputs are dropped: the caller may advance it.
     pub fn simulator_mut(&mut self) -> Option<&mut Simulator> {
+        self.outputs = None;
         self.sim.as_mut()
     }
 

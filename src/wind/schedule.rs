@@ -216,10 +216,10 @@ fn shifts(new: &[f64], old: &[f64], n: usize, d: &mut [f64]) {
 /// references are formed in the loop (no scratch), and every component's
 /// run of nodes goes in whole vectors (`map_chunks!`).
 #[inline(always)]
-fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], position: &[f64], out: [&mut [f64]; 3]) {
-    let n = position.len() / 2;
+fn eval_kernel<A: Arith>(s: f64, sum: &[f64], reference: &[f64], [xi, h]: [&[f64]; 2], out: [&mut [f64]; 3]) {
+    let n = xi.len();
     let n3 = 3 * n;
-    let p = [&position[..n], &position[n..2 * n], &reference[..n], &reference[n..2 * n]];
+    let p = [xi, &h[..n], &reference[..n], &reference[n..2 * n]];
     let k = [run(sum, 0, n3), run(sum, 1, n3), run(sum, 2, n3), run(sum, 3, n3), run(sum, 4, n3), run(sum, 5, n3), run(sum, 6, n3), run(sum, 7, n3)];
     let [u, v, w] = out;
     let (u, v, w) = (&mut u[..n], &mut v[..n], &mut w[..n]);
@@ -263,7 +263,7 @@ macro_rules! eval_build {
     ($(#[$attr:meta])* $name:ident, $arith:ty) => {
         $(#[$attr])*
         #[inline(never)]
-        fn $name(s: f64, sum: &[f64], reference: &[f64], position: &[f64], out: [&mut [f64]; 3]) {
+        fn $name(s: f64, sum: &[f64], reference: &[f64], position: [&[f64]; 2], out: [&mut [f64]; 3]) {
             eval_kernel::<$arith>(s, sum, reference, position, out);
         }
     };
@@ -393,12 +393,12 @@ impl GustPieces {
         }
     }
 
-    /// Gust over U at time `t` of every node at `position` (all ξ along the
-    /// wind, then all heights h [m]) into `out` (all u, then all v, then all
-    /// w, one slice each; zero without pieces), in the arithmetic of `simd`
-    /// (lowered to what the CPU runs).
-    pub fn eval(&self, simd: Simd, t: f64, position: &[f64], out: [&mut [f64]; 3]) {
-        let n = position.len() / 2;
+    /// Gust over U at time `t` of every node at `position` (ξ along the
+    /// wind and height h of each [m]) into `out` (u, v, w of each; zero
+    /// without pieces), in the arithmetic of `simd` (lowered to what the CPU
+    /// runs).
+    pub fn eval(&self, simd: Simd, t: f64, position: [&[f64]; 2], out: [&mut [f64]; 3]) {
+        let n = position[0].len();
         let Some(p) = self.piece_at(t) else {
             out.into_iter().for_each(|o| o[..n].fill(0.0));
             return;
@@ -539,7 +539,8 @@ mod tests {
         renew(&mut pieces, 0.013, dt, &groups);
         let at = |pieces: &GustPieces, t: f64| {
             let mut out = [0.0; 3];
-            pieces.eval(Simd::Baseline, t, &path(t), out.each_mut().map(std::slice::from_mut));
+            let p = path(t);
+            pieces.eval(Simd::Baseline, t, [&p[..1], &p[1..]], out.each_mut().map(std::slice::from_mut));
             out[0]
         };
         let (mut worst, mut jump) = (0.0f64, 0.0f64);
@@ -580,7 +581,7 @@ mod tests {
         let mut before: Option<f64> = None;
         let at = |pieces: &GustPieces, t: f64, out: &mut [f64; 3]| {
             let p = path(t);
-            pieces.eval(Simd::Baseline, t, &p, out.each_mut().map(std::slice::from_mut));
+            pieces.eval(Simd::Baseline, t, [&p[..1], &p[1..]], out.each_mut().map(std::slice::from_mut));
             out[0]
         };
         while t < 4.0 {
