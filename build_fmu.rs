@@ -1,14 +1,42 @@
 //! Packager: builds the cdylib, writes modelDescription.xml from the variable
 //! table, and zips `target/fmu/TetheredAerostat.fmu`.
 //!
-//! `cargo run --release --bin build_fmu` builds the FMU;
-//! `cargo run --release --bin build_fmu -- --update-model-description` also
-//! rewrites the checked-in `modelDescription/modelDescription.xml`.
+//! `cargo run --release --bin build_fmu` builds the paper's three-tether FMU;
+//! `-- --tethers N` the FMU of N tethers (3 to 64), `TetheredAerostatN.fmu`,
+//! from the same table and the same library (an instance knows its number of
+//! tethers from the GUID it is given);
+//! `-- --update-model-description` also rewrites the checked-in
+//! `modelDescription/modelDescription.xml` (the paper's).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use tethered_aerostat::fmi2::{MODEL_IDENTIFIER, model_description, variables};
+use tethered_aerostat::fmu::{Variant, model_description};
+
+/// What the command line asks for.
+struct Options {
+    variant: Variant,
+    update_model_description: bool,
+}
+
+fn options() -> Result<Options, String> {
+    let mut o = Options { variant: Variant::PAPER, update_model_description: false };
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--update-model-description" => o.update_model_description = true,
+            "--tethers" => {
+                let n = args.next().ok_or("--tethers needs a number")?;
+                o.variant = Variant::new(n.parse().map_err(|_| format!("--tethers {n}: not a number"))?)?;
+            }
+            other => return Err(format!("unknown argument {other} (use --tethers N, --update-model-description)")),
+        }
+    }
+    if o.update_model_description && o.variant != Variant::PAPER {
+        return Err("--update-model-description writes the paper's three-tether XML; leave out --tethers".into());
+    }
+    Ok(o)
+}
 
 fn main() {
     if let Err(e) = run() {
@@ -18,10 +46,10 @@ fn main() {
 }
 
 fn run() -> Result<(), String> {
-    let update = std::env::args().any(|a| a == "--update-model-description");
+    let opts = options()?;
     let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let xml = model_description::xml();
-    if update {
+    let xml = model_description::xml(opts.variant);
+    if opts.update_model_description {
         let path = manifest.join("modelDescription/modelDescription.xml");
         std::fs::write(&path, &xml).map_err(|e| format!("{}: {e}", path.display()))?;
         println!("{}", path.display());
@@ -45,21 +73,22 @@ fn run() -> Result<(), String> {
     let target = profile_dir.parent().ok_or("no target directory")?;
     let out_dir = target.join("fmu");
     std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
-    let fmu = out_dir.join(format!("{MODEL_IDENTIFIER}.fmu"));
-    write_fmu(&fmu, &xml, &so)?;
+    let fmu = out_dir.join(format!("{}.fmu", opts.variant.model_identifier()));
+    write_fmu(opts.variant, &fmu, &xml, &so)?;
     println!("{}", fmu.display());
     Ok(())
 }
 
-fn write_fmu(path: &Path, xml: &str, so: &Path) -> Result<(), String> {
+fn write_fmu(variant: Variant, path: &Path, xml: &str, so: &Path) -> Result<(), String> {
+    let id = variant.model_identifier();
     let lib = std::fs::read(so).map_err(|e| format!("{}: {e}", so.display()))?;
     let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     let entries: [(String, Vec<u8>); 3] = [
         ("modelDescription.xml".into(), xml.as_bytes().to_vec()),
-        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), lib),
-        ("documentation/index.html".into(), documentation().into_bytes()),
+        (format!("binaries/linux64/{id}.so"), lib),
+        ("documentation/index.html".into(), documentation(variant).into_bytes()),
     ];
     for (name, data) in entries {
         zip.start_file(name, opts).map_err(|e| e.to_string())?;
@@ -70,9 +99,12 @@ fn write_fmu(path: &Path, xml: &str, so: &Path) -> Result<(), String> {
 }
 
 /// `documentation/index.html`: the model, its variables, the paper's scenarios.
-fn documentation() -> String {
+fn documentation(variant: Variant) -> String {
+    let id = variant.model_identifier();
+    let n = variant.tethers();
+    let (count, spacing) = (if n == 3 { "three".to_string() } else { n.to_string() }, format!("{:.4}", 360.0 / n as f64).trim_end_matches('0').trim_end_matches('.').to_string());
     let mut rows = String::new();
-    for (vr, v) in variables::table().iter().enumerate() {
+    for (vr, v) in variant.table().iter().enumerate() {
         rows += &format!(
             "<tr><td><code>{}</code></td><td>{vr}</td><td>{:?}</td><td>{:?}</td><td>{:?}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             quick_xml::escape::escape(v.name),
@@ -86,11 +118,11 @@ fn documentation() -> String {
     }
     format!(
         r#"<!DOCTYPE html>
-<html><head><meta charset="utf-8"><title>{MODEL_IDENTIFIER}</title></head>
+<html><head><meta charset="utf-8"><title>{id}</title></head>
 <body>
-<h1>{MODEL_IDENTIFIER}: triple-tethered aerostat of the Large Adaptive Reflector</h1>
-<p>The receiver of a large radio telescope is held 500 m up, on a hemisphere above the reflector, by three
-elastic tethers from ground winches 1200 m from the centre, 120&deg; apart; a leash ties it to a spherical
+<h1>{id}: {count}-tethered aerostat of the Large Adaptive Reflector</h1>
+<p>The receiver of a large radio telescope is held 500 m up, on a hemisphere above the reflector, by {count}
+elastic tethers from ground winches 1200 m from the centre, {spacing}&deg; apart; a leash ties it to a spherical
 aerostat overhead (Nahon et al., "Dynamics and control of a novel radio telescope antenna").
 Tethers and leash are lumped-mass elements with axial stiffness, internal damping, gravity and
 aerodynamic drag (normal and tangential loading functions). The payload and aerostat are spheres with

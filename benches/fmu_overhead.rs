@@ -14,9 +14,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use std::ffi::{CString, c_int, c_void};
 use std::hint::black_box;
 use tethered_aerostat::fmi2::export::*;
-use tethered_aerostat::fmi2::instance::Instance;
 use tethered_aerostat::fmi2::types::*;
-use tethered_aerostat::fmi2::variables::{self, Causality};
+use tethered_aerostat::fmu::Instance;
+use tethered_aerostat::fmu::variables::{Causality, Variant};
 use tethered_aerostat::{Params, Simulator};
 
 const T0: f64 = 10.0;
@@ -55,15 +55,18 @@ struct Fmu {
 impl Fmu {
     fn new() -> Self {
         let outputs: Vec<Fmi2ValueReference> =
-            variables::table().iter().enumerate().filter(|(_, v)| v.causality == Causality::Output).map(|(i, _)| i as Fmi2ValueReference).collect();
-        let (name, guid, res) = (CString::new("bench").unwrap(), CString::new(variables::guid()).unwrap(), CString::new("").unwrap());
+            Variant::PAPER.table().iter().enumerate().filter(|(_, v)| v.causality == Causality::Output).map(|(i, _)| i as Fmi2ValueReference).collect();
+        let (name, guid, res) = (CString::new("bench").unwrap(), CString::new(Variant::PAPER.guid()).unwrap(), CString::new("").unwrap());
         let cb = callbacks();
         // SAFETY: valid strings and callbacks, as the FMI standard requires.
         let inst = unsafe { fmi2Instantiate(name.as_ptr(), Fmi2Type::CoSimulation as c_int, guid.as_ptr(), res.as_ptr(), &cb, 0, 0) };
         assert!(!inst.is_null());
-        assert_eq!(fmi2SetupExperiment(inst, 0, 0.0, 0.0, 0, 0.0), Fmi2Status::Ok);
-        assert_eq!(fmi2EnterInitializationMode(inst), Fmi2Status::Ok);
-        assert_eq!(fmi2ExitInitializationMode(inst), Fmi2Status::Ok);
+        // SAFETY (here and below): a live instance from fmi2Instantiate.
+        unsafe {
+            assert_eq!(fmi2SetupExperiment(inst, 0, 0.0, 0.0, 0, 0.0), Fmi2Status::Ok);
+            assert_eq!(fmi2EnterInitializationMode(inst), Fmi2Status::Ok);
+            assert_eq!(fmi2ExitInitializationMode(inst), Fmi2Status::Ok);
+        }
         let mut f = Fmu { inst, t: 0.0, values: vec![0.0; outputs.len()], outputs };
         while f.t < T0 - 1e-9 {
             f.step();
@@ -90,7 +93,7 @@ impl Fmu {
 
     /// `fmi2DoStep`; returns when it is done.
     fn advance(&mut self) -> std::time::Instant {
-        assert_eq!(fmi2DoStep(self.inst, self.t, H, 1), Fmi2Status::Ok);
+        assert_eq!(unsafe { fmi2DoStep(self.inst, self.t, H, 1) }, Fmi2Status::Ok);
         // Accumulated, as many importers do (it drifts off the k·H grid).
         self.t += H;
         std::time::Instant::now()
@@ -112,7 +115,8 @@ impl Fmu {
 
 impl Drop for Fmu {
     fn drop(&mut self) {
-        fmi2FreeInstance(self.inst);
+        // SAFETY: freed once, here.
+        unsafe { fmi2FreeInstance(self.inst) };
     }
 }
 
@@ -178,7 +182,7 @@ fn bench(c: &mut Criterion) {
             let t1 = std::time::Instant::now();
             black_box(sim.outputs());
             let t2 = std::time::Instant::now();
-            assert_eq!(fmi2DoStep(fmu.inst, fmu.t, H, 1), Fmi2Status::Ok);
+            assert_eq!(unsafe { fmi2DoStep(fmu.inst, fmu.t, H, 1) }, Fmi2Status::Ok);
             fmu.t += H;
             let t3 = std::time::Instant::now();
             // SAFETY: arrays of the given length.

@@ -9,8 +9,10 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
+use tethered_aerostat::forcing::WindClock;
 use tethered_aerostat::integrate::{Integrator, OdeSystem, Rk4};
 use tethered_aerostat::lar;
+use tethered_aerostat::plant::Plant;
 use tethered_aerostat::{Params, Simulator};
 
 const T: f64 = 10.0;
@@ -21,38 +23,36 @@ fn params(elements: usize) -> Params {
     p
 }
 
-/// The antenna with the wind on and gust pieces started at its equilibrium.
-fn windy(elements: usize) -> lar::Antenna {
-    let mut a = lar::build(&params(elements)).expect("builds");
-    a.system.wind_active = true;
-    let y = a.y0.clone();
-    (a.system.wind_run_m, a.system.wind_run_t_s) = (10.0 * (T - 5.0), T);
-    a.system.renew_gusts(T, &y, 0.0, 1e-12);
-    a
+/// The antenna with the wind on and gust pieces started at its
+/// equilibrium, and that state.
+fn windy(elements: usize) -> (Plant, Vec<f64>) {
+    let a = lar::build(&params(elements)).expect("builds");
+    let mut p = a.plant;
+    p.clock = WindClock { active: true, run_m: 10.0 * (T - 5.0), run_t_s: T };
+    p.prepare_step(T, T, &a.y0);
+    (p, a.y0)
 }
 
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("rhs");
     for n in [10usize, 20, 40, 80, 160] {
-        let mut a = windy(n);
-        let y = a.y0.clone();
-        let mut dy = vec![0.0; a.system.dim()];
+        let (mut a, y) = windy(n);
+        let mut dy = vec![0.0; a.dim()];
         g.throughput(Throughput::Elements((3 * n + 2) as u64));
-        g.bench_with_input(BenchmarkId::new("eval", n), &n, |b, _| b.iter(|| a.system.rhs(black_box(T), black_box(&y), &mut dy)));
+        g.bench_with_input(BenchmarkId::new("eval", n), &n, |b, _| b.iter(|| a.rhs().evaluate(black_box(T), black_box(&y), &mut dy)));
     }
     g.finish();
 
     let mut g = c.benchmark_group("rk4_step_1ms");
     for n in [10usize, 20, 40, 80, 160] {
-        let mut a = windy(n);
-        let y0 = a.y0.clone();
-        let mut rk = Rk4::new(a.system.dim());
+        let (mut a, y0) = windy(n);
+        let mut rk = Rk4::new(a.dim());
         let mut y = y0.clone();
         g.throughput(Throughput::Elements((3 * n + 2) as u64));
         g.bench_with_input(BenchmarkId::new("step", n), &n, |b, _| {
             b.iter(|| {
                 y.copy_from_slice(&y0);
-                rk.step(&mut a.system, black_box(T), 1e-3, &mut y)
+                rk.step(&mut a, black_box(T), 1e-3, &mut y)
             })
         });
     }
@@ -60,22 +60,22 @@ fn bench(c: &mut Criterion) {
 
     let mut g = c.benchmark_group("gusts");
     for n in [10usize, 40, 160] {
-        let mut a = windy(n);
-        let y = a.y0.clone();
+        let (mut a, y) = windy(n);
         // The renewal at the end of the finest piece (the coarser ones end
-        // later): only that piece changes, and only it is put back each time.
-        let finest = a.system.gust_pieces.groups.last().expect("pieces").clone();
+        // later), through the same step preparation a run makes: only that
+        // piece changes, and only it is put back each time.
+        let finest = a.pieces.groups.last().expect("pieces").clone();
         let end = finest.end_s;
         g.bench_with_input(BenchmarkId::new("renew_finest", n), &n, |b, _| {
             b.iter(|| {
-                a.system.gust_pieces.groups.last_mut().expect("pieces").clone_from(&finest);
-                a.system.renew_gusts(black_box(end), black_box(&y), 0.0, 1e-12)
+                a.pieces.groups.last_mut().expect("pieces").clone_from(&finest);
+                a.prepare_step(black_box(end), end + 1e-3, black_box(&y))
             })
         });
         g.bench_with_input(BenchmarkId::new("start_all", n), &n, |b, _| {
             b.iter(|| {
-                a.system.gust_pieces.clear();
-                a.system.renew_gusts(black_box(T), black_box(&y), 0.0, 1e-12)
+                a.pieces.clear();
+                a.prepare_step(black_box(T), T, black_box(&y))
             })
         });
     }

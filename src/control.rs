@@ -6,21 +6,6 @@
 use crate::params::Controller;
 use nalgebra::Vector3;
 
-/// One winch: the tether it drives, where it stands and what it aims for.
-#[derive(Debug, Clone)]
-pub struct Winch {
-    /// Index of the driven cable in the system.
-    pub cable: usize,
-    /// Ground position of the winch drum [m].
-    pub position: Vector3<f64>,
-    /// Desired payload-to-winch distance L_d = |p_d − w| [m].
-    pub desired_distance_m: f64,
-    /// Unstretched tether length of the initial equilibrium l_u0 [m].
-    pub base_length_m: f64,
-    /// Payout commanded from outside since the equilibrium [m] (positive lengthens).
-    pub payout_m: f64,
-}
-
 /// Distance L = |p − w| [m] and its rate L̇ [m/s] of a payload at `p` moving at `v`.
 #[inline]
 pub fn distance_and_rate(winch: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>) -> (f64, f64) {

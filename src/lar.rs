@@ -8,27 +8,27 @@
 //! then chains of consecutive nodes, which the right-hand side handles as
 //! whole vectors (only the elements at a winch or the payload are apart).
 
-use crate::control::Winch;
+use crate::forcing::Gusts;
+use crate::model::{Model, ModelBuilder, NodeBody, Winch};
 use crate::params::Params;
 use crate::physics::cable::{Cable, ElementProps};
+use crate::plant::Plant;
 use crate::statics::{self, Equilibrium};
-use crate::system::{NodeBody, System};
-use crate::wind::turbulence::GustField;
 use nalgebra::Vector3;
 
 /// Global index of the payload node.
 pub const PAYLOAD: usize = 0;
 
-/// The antenna's system, its equilibrium state and its equilibrium.
+/// The antenna's model with its forcing, its equilibrium state and its equilibrium.
 #[derive(Debug, Clone)]
 pub struct Antenna {
-    /// The assembled system (controller, wind and gusts set from the parameters).
-    pub system: System,
+    /// The model with the parameters' controller, wind and gusts (the wind not yet on).
+    pub plant: Plant,
     /// The state at rest with the payload at p_d.
     pub y0: Vec<f64>,
     /// The static solution it came from.
     pub equilibrium: Equilibrium,
-    /// Index of the leash cable in `system.cables` (the tethers are 0..N).
+    /// Index of the leash cable in the model's cables (the tethers are 0..N).
     pub leash: usize,
     /// Global index of the aerostat node.
     pub aerostat: usize,
@@ -76,27 +76,17 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     let leash = cables.len();
     cables.push(Cable::uniform((PAYLOAD..=aerostat).collect(), ElementProps::from_rope(&params.leash, rho), geo.leash_length_m));
 
-    let mut system = System::new(n_free, bodies, &pos[n_free..], cables, params.environment.clone());
-    system.winches = (0..nt)
-        .map(|j| Winch {
-            cable: j,
-            position: pos[n_free + j],
-            desired_distance_m: (eq.payload - pos[n_free + j]).norm(),
-            base_length_m: eq.tether_length_m[j],
-            payout_m: 0.0,
-        })
-        .collect();
-    system.measured_node = PAYLOAD;
-    system.controller = params.controller.clone();
-    system.wind = params.wind.clone();
-    system.gusts = params.turbulence.enabled.then(|| Box::new(GustField::new(params.turbulence.seed, params.wind.gradient_height_m)));
-    system.gust_interval_s = params.turbulence.sample_interval_s;
-
-    let mut y0 = vec![0.0; 6 * n_free + nt];
-    for (i, p) in pos[..n_free].iter().enumerate() {
-        for k in 0..3 {
-            y0[k * n_free + i] = p[k];
+    let mut builder = ModelBuilder::new(n_free, bodies, &pos[n_free..], params.environment.clone()).measured_node(PAYLOAD);
+    for (j, c) in cables.into_iter().enumerate() {
+        if j < nt {
+            let w = pos[n_free + j];
+            builder = builder.winch(Winch { cable: j, position: w, desired_distance_m: (eq.payload - w).norm(), base_length_m: eq.tether_length_m[j] });
         }
+        builder = builder.cable(c);
     }
-    Ok(Antenna { system, y0, equilibrium: eq, leash, aerostat })
+    let model: Model = builder.build();
+    let gusts = Gusts::new(&params.turbulence, params.wind.gradient_height_m, n_free);
+    let y0 = model.layout.state_at(&pos[..n_free]);
+    let plant = Plant::with_forcing(model, gusts, params.wind.clone(), params.controller.clone());
+    Ok(Antenna { plant, y0, equilibrium: eq, leash, aerostat })
 }

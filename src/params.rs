@@ -314,9 +314,9 @@ pub struct Turbulence {
     /// (longer waves are sampled 4, 16 and 64 times less often), between
     /// which the gusts follow cubic pieces in time (see `wind::schedule`);
     /// shortened to whole milliseconds so that the shortest wave (Ω ≈ 4.5
-    /// rad/m) turns by at most `system::GUST_TURN_RAD` per interval in the
-    /// gradient wind and moves by at most `system::GUST_SHIFT_RAD` past a
-    /// node (`System::finest_gust_interval_s`). 30 ms:
+    /// rad/m) turns by at most `forcing::gusts::GUST_TURN_RAD` per interval in the
+    /// gradient wind and moves by at most `forcing::gusts::GUST_SHIFT_RAD` past a
+    /// node (`Gusts::prepare_step`). 30 ms:
     /// 1.37 rad at 10 m/s; the payload then stays within 0.11 mm of the
     /// continuous field over scenario A (benches/README.md).
     pub sample_interval_s: f64,
@@ -388,28 +388,11 @@ pub enum Method {
     /// `solver.tolerance` (explicit: its step stays below the stiffest
     /// element's stability limit, so it suits coarse meshes).
     Rk43,
-    /// An FMI code that names no scheme (rejected by validation).
-    Invalid(i32),
 }
 
 impl Method {
-    /// Every scheme, in the order of their FMI codes.
+    /// Every scheme.
     pub const ALL: [Method; 3] = [Method::Rk4, Method::Ros2, Method::Rk43];
-
-    /// Code of the scheme in the FMI parameter `solver.method`: 0 = RK4, 1 = ROS2, 2 = RK4(3).
-    pub fn code(self) -> i32 {
-        match self {
-            Method::Rk4 => 0,
-            Method::Ros2 => 1,
-            Method::Rk43 => 2,
-            Method::Invalid(c) => c,
-        }
-    }
-
-    /// The scheme of FMI code `code` ([`Method::Invalid`] if none).
-    pub fn from_code(code: i32) -> Method {
-        Method::ALL.into_iter().find(|m| m.code() == code).unwrap_or(Method::Invalid(code))
-    }
 
     /// Short human-readable name.
     pub fn label(self) -> &'static str {
@@ -417,7 +400,6 @@ impl Method {
             Method::Rk4 => "RK4, fixed step",
             Method::Ros2 => "ROS2, adaptive (W-method)",
             Method::Rk43 => "RK4(3), adaptive explicit",
-            Method::Invalid(_) => "invalid",
         }
     }
 }
@@ -445,9 +427,6 @@ impl Default for Solver {
 
 impl Solver {
     fn validate(&self) -> Result<(), ParamError> {
-        if let Method::Invalid(c) = self.method {
-            return Err(err("solver.method", format!("unknown scheme {c} (0 = RK4, 1 = ROS2, 2 = RK4(3))")));
-        }
         positive("solver.tolerance", self.tolerance)?;
         if !(1e-12..=1.0).contains(&self.tolerance) {
             return Err(err("solver.tolerance", format!("must be in [1e-12, 1], got {}", self.tolerance)));

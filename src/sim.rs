@@ -1,13 +1,18 @@
-//! The simulator: the antenna's system, an integrator and the clock. It
-//! sub-steps to any requested time, lends the system the gust pieces the
-//! state carries (the system renews them before the steps that need it),
-//! guards against divergence, and computes the outputs. No FFI here.
+//! The simulator: the antenna's model, its forcing (in the state), one
+//! stepper and the clock. It sub-steps to any requested time, passes the
+//! right-hand side the forcing of each step, guards against divergence, and
+//! computes the outputs. No FFI here.
 
-use crate::integrate::{Rk4, Rk43, Ros2};
+use crate::fastmath::Simd;
+use crate::forcing::{Forcing, Gusts, WindClock};
+use crate::integrate::stepper::Reached;
+use crate::integrate::{Scheme, StepStats, Stepper};
 use crate::lar::{self, PAYLOAD};
+use crate::model::Model;
 use crate::params::{Controller, Method, Params, Wind};
-use crate::system::{System, node, node_velocity};
+use crate::rhs::Rhs;
 use crate::wind::schedule::GustPieces;
+use crate::workspace::Workspace;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -133,18 +138,34 @@ pub fn focal_plane_error(p: &Vector3<f64>, p_d: &Vector3<f64>, n: &Vector3<f64>)
 #[derive(Debug, Clone)]
 pub struct Simulator {
     params: Params,
-    system: System,
+    model: Model,
+    gusts: Gusts,
+    ws: Workspace,
+    stepper: Stepper,
     leash: usize,
     aerostat: usize,
-    integrator: Rk4,
-    ros2: Ros2,
-    rk43: Rk43,
     state: SimState,
     initial: SimState,
     y_good: Vec<f64>,
     scratch: Vec<f64>,
     p_d: Vector3<f64>,
     normal: Vector3<f64>,
+    simd: Simd,
+}
+
+/// The right-hand side over the simulator's parts with the state's forcing
+/// and `clock` (a macro, so that the borrows stay field by field).
+macro_rules! rhs {
+    ($s:ident, $clock:expr) => {
+        Rhs {
+            model: &$s.model,
+            forcing: Forcing { wind: &$s.state.wind, controller: &$s.state.controller, payout_m: &$s.state.payout_m, clock: $clock },
+            gusts: &mut $s.gusts,
+            pieces: &mut $s.state.gusts,
+            ws: &mut $s.ws,
+            simd: $s.simd,
+        }
+    };
 }
 
 impl Simulator {
@@ -164,18 +185,19 @@ impl Simulator {
             wind: params.wind.clone(),
             controller: params.controller.clone(),
         };
-        let (mut ros2, mut rk43) = (
-            Ros2::new(dim, params.solver.tolerance, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MAX_STEP_S),
-            Rk43::new(dim, params.solver.tolerance, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MAX_STEP_S),
-        );
-        (ros2.min_step, rk43.min_step) = (ADAPTIVE_MIN_STEP_S, ADAPTIVE_MIN_STEP_S);
+        let scheme = match params.solver.method {
+            Method::Rk4 => Scheme::Rk4 { step_s: params.solver.step_s },
+            Method::Ros2 => Scheme::Ros2 { tolerance: params.solver.tolerance },
+            Method::Rk43 => Scheme::Rk43 { tolerance: params.solver.tolerance },
+        };
+        let plant = antenna.plant;
         Ok(Self {
-            system: antenna.system,
+            stepper: Stepper::new(scheme, dim, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MIN_STEP_S),
+            model: plant.model,
+            gusts: plant.gusts,
+            ws: plant.ws,
             leash: antenna.leash,
             aerostat: antenna.aerostat,
-            integrator: Rk4::new(dim),
-            ros2,
-            rk43,
             initial: state.clone(),
             y_good: vec![0.0; dim],
             scratch: vec![0.0; dim],
@@ -183,6 +205,7 @@ impl Simulator {
             p_d,
             state,
             params,
+            simd: Simd::detect(),
         })
     }
 
@@ -201,22 +224,38 @@ impl Simulator {
         self.p_d
     }
 
-    /// The assembled system (read-only).
-    pub fn system(&self) -> &System {
-        &self.system
+    /// The model (read-only).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// Index of the leash in the model's cables.
+    pub fn leash_cable(&self) -> usize {
+        self.leash
+    }
+
+    /// Tension of every element of cable `c` at the last outputs with
+    /// forces ([`outputs`](Self::outputs)) [N], from its A end.
+    pub fn element_tensions_n(&self, c: usize) -> &[f64] {
+        let e = &self.model.cable_first_element;
+        &self.ws.element_tensions_n()[e[c]..e[c + 1]]
+    }
+
+    /// Current unstretched length of every cable at the last outputs [m].
+    pub fn cable_lengths_m(&self) -> &[f64] {
+        self.ws.cable_lengths_m()
     }
 
     /// Work counters of the adaptive schemes (zero under RK4; RK4(3) has no factorisations).
-    pub fn solver_stats(&self) -> crate::integrate::ros2::Ros2Stats {
-        let (r, e) = (self.ros2.stats, self.rk43.stats);
-        crate::integrate::ros2::Ros2Stats { steps: r.steps + e.steps, rejected: r.rejected + e.rejected, evaluations: r.evaluations + e.evaluations, factorizations: r.factorizations }
+    pub fn solver_stats(&self) -> StepStats {
+        self.stepper.stats()
     }
 
     /// Gust velocity over the local mean speed at free node `i` now (zero
     /// before the gusts start).
     pub fn gust_over_u(&self, i: usize) -> [f64; 3] {
         let [dx, dy] = crate::wind::mean::direction(&self.state.wind);
-        let r = node(&self.state.y, self.system.n_free, i);
+        let r = self.model.layout.position(&self.state.y, i);
         self.state.gusts.at_node(i, self.state.t, r.x * dx + r.y * dy, r.z)
     }
 
@@ -224,13 +263,19 @@ impl Simulator {
     /// following the cubic pieces: the continuous field, several times slower;
     /// for studies of the pieces' accuracy, not a model option.
     pub fn set_exact_gusts(&mut self, exact: bool) {
-        self.system.gust_exact = exact;
+        self.gusts.set_exact(exact);
     }
 
     /// Lowers the instruction-set level of the hot loops (for benchmarks and
     /// the tests of the paths' agreement; the best the CPU runs by default).
-    pub fn limit_simd(&mut self, level: crate::fastmath::Simd) {
-        self.system.simd = level.usable();
+    pub fn limit_simd(&mut self, level: Simd) {
+        self.simd = level.usable();
+    }
+
+    /// Drops the scratch and caches and makes them anew (they never change a
+    /// result between advances: a test shows it).
+    pub fn rebuild_workspace(&mut self) {
+        self.ws = Workspace::new(&self.model);
     }
 
     /// The current state.
@@ -240,7 +285,7 @@ impl Simulator {
 
     /// Number of tethers.
     pub fn tethers(&self) -> usize {
-        self.system.winches.len()
+        self.model.winches.len()
     }
 
     /// Sets the payout of winch `j` (0-based) [m]: unstretched length paid out since
@@ -270,26 +315,10 @@ impl Simulator {
         Ok(())
     }
 
-    /// Pushes the state's inputs and tunables into the system.
-    fn load_inputs(&mut self) {
-        for (w, &p) in self.system.winches.iter_mut().zip(&self.state.payout_m) {
-            w.payout_m = p;
-        }
-        self.system.wind.clone_from(&self.state.wind);
-        self.system.controller.clone_from(&self.state.controller);
-    }
-
-    /// Tells the system whether the wind blows at time `t` (from `eps` before
-    /// the onset, as the events are taken) and how far it has run by then.
-    fn set_wind_clock(&mut self, t: f64, eps: f64) {
-        self.system.wind_active = t >= self.state.wind.onset_s - eps;
-        (self.system.wind_run_m, self.system.wind_run_t_s) = (self.state.wind_run_m, t);
-    }
-
-    /// Lends the state's gust pieces to the system, or takes them back: a
-    /// swap, not a copy (they are tens of kB).
-    fn swap_gust_pieces(&mut self) {
-        std::mem::swap(&mut self.system.gust_pieces, &mut self.state.gusts);
+    /// The wind's clock at time `t` (it blows from `eps` before the onset,
+    /// as the events are taken).
+    fn wind_clock(&self, t: f64, eps: f64) -> WindClock {
+        WindClock { active: t >= self.state.wind.onset_s - eps, run_m: self.state.wind_run_m, run_t_s: t }
     }
 
     /// Integrates to time `t_end` [s] with `solver.method`: fixed steps of
@@ -299,69 +328,42 @@ impl Simulator {
         if !t_end.is_finite() || t_end < self.state.t {
             return Err(SimError::BadTime(format!("cannot advance from t = {} s to t = {t_end} s", self.state.t)));
         }
-        self.load_inputs();
-        self.swap_gust_pieces();
-        let result = self.advance_with_pieces(t_end);
-        self.swap_gust_pieces();
+        // The scheme starts every call from the state (a fresh factorisation,
+        // the step and error the state carries), and the workspace's series
+        // afresh, so a rollback re-steps bit for bit.
+        self.stepper.begin(self.state.adaptive_step_s, self.state.adaptive_error);
+        self.ws.begin();
+        let result = self.advance_steps(t_end);
         // After a divergence the schemes' step is under their floor: the
         // state then says "none chosen", so that going on from it (with
         // better gains, say) starts from the largest step.
-        (self.state.adaptive_step_s, self.state.adaptive_error) = match (self.params.solver.method, &result) {
-            (_, Err(_)) => (0.0, 1.0),
-            (Method::Ros2, _) => (self.ros2.h, 1.0),
-            (Method::Rk43, _) => (self.rk43.h, self.rk43.err_prev),
-            _ => (0.0, 1.0),
-        };
+        (self.state.adaptive_step_s, self.state.adaptive_error) = if result.is_err() { (0.0, 1.0) } else { self.stepper.memory() };
         result
     }
 
-    /// [`advance_to`](Self::advance_to) with the gust pieces lent to the system.
-    fn advance_with_pieces(&mut self, t_end: f64) -> Result<(), SimError> {
-        // The adaptive scheme starts every call from the state (a fresh
-        // factorisation, the step and error the state carries), so a rollback
-        // re-steps bit for bit.
-        self.ros2.invalidate();
-        let h0 = if self.state.adaptive_step_s > 0.0 { self.state.adaptive_step_s } else { ADAPTIVE_MAX_STEP_S };
-        (self.ros2.h, self.rk43.h, self.rk43.err_prev) = (h0, h0, self.state.adaptive_error);
-        self.system.reset_caches();
-        let dt = self.params.solver.step_s;
+    fn advance_steps(&mut self, t_end: f64) -> Result<(), SimError> {
         let eps = 1e-12 * t_end.abs().max(1.0);
         let mut t = self.state.t;
         while t_end - t > eps {
             // The wind onset, a jump in the forcing, falls on a step boundary,
             // whatever the communication grid. The gust pieces are C¹ at
-            // their ends: steps go across them, and the system renews them
+            // their ends: steps go across them, and the gusts are renewed
             // before the step that would pass the finest one's end.
-            let onset = self.state.wind.onset_s;
-            self.set_wind_clock(t, eps);
-            let mut stop = t_end;
-            if !self.system.wind_active && onset < stop {
-                stop = onset;
-            }
-            let h = if stop - t < dt * (1.0 + 1e-9) { stop - t } else { dt };
+            let clock = self.wind_clock(t, eps);
+            let stop = if !clock.active && self.state.wind.onset_s < t_end { self.state.wind.onset_s } else { t_end };
             self.y_good.copy_from_slice(&self.state.y);
             // Adaptive steps go up to the onset or the end; their failure (the
             // step fell below its floor) is a divergence, with the state left
             // at the last accepted step.
-            let (h, failed) = match self.params.solver.method {
-                Method::Ros2 => match self.ros2.integrate(&mut self.system, t, stop, &mut self.state.y) {
-                    Ok(()) => (stop - t, false),
-                    Err((_, reached)) => (reached - t, true),
-                },
-                Method::Rk43 => match self.rk43.integrate_at(self.system.simd, &mut self.system, t, stop, &mut self.state.y) {
-                    Ok(()) => (stop - t, false),
-                    Err(reached) => (reached - t, true),
-                },
-                _ => {
-                    let h = crate::integrate::allowed_step(&mut self.system, t, h, &self.state.y);
-                    self.integrator.step_at(self.system.simd, &mut self.system, t, h, &mut self.state.y);
-                    (h, false)
-                }
+            let mut rhs = rhs!(self, clock);
+            let (h, failed) = match self.stepper.advance(self.simd, &mut rhs, t, stop, &mut self.state.y) {
+                Reached::Stepped(h) => (h, false),
+                Reached::Failed(h) => (h, true),
             };
             if failed || !self.state_is_sane() {
-                return Err(self.diverged(t, h, failed));
+                return Err(self.diverged(t, h, failed, clock.active));
             }
-            if self.system.wind_active {
+            if clock.active {
                 self.state.wind_run_m += self.state.wind.speed_m_s * h;
             }
             t += h;
@@ -379,9 +381,9 @@ impl Simulator {
     /// gust pieces renewed ahead of it within the interval are dropped if
     /// they no longer cover it (the next advance starts them afresh), so the
     /// state is one a restore accepts.
-    fn diverged(&mut self, t: f64, h: f64, failed: bool) -> SimError {
+    fn diverged(&mut self, t: f64, h: f64, failed: bool, wind_active: bool) -> SimError {
         let last_good = if failed && h > 0.0 && self.state_is_sane() {
-            if self.system.wind_active {
+            if wind_active {
                 self.state.wind_run_m += self.state.wind.speed_m_s * h;
             }
             t + h
@@ -389,9 +391,8 @@ impl Simulator {
             self.state.y.copy_from_slice(&self.y_good);
             t
         };
-        let groups = self.system.gusts.as_ref().map_or(0, |g| g.groups().len());
-        if self.system.gust_pieces.check(groups, self.system.n_free, last_good).is_err() {
-            self.system.gust_pieces.clear();
+        if self.state.gusts.check(self.gusts.groups(), self.model.n_free(), last_good).is_err() {
+            self.state.gusts.clear();
         }
         self.state.t = last_good;
         SimError::Diverged { last_good_s: last_good }
@@ -401,8 +402,8 @@ impl Simulator {
     /// every step, so without early exits: one vectorised pass (NaN fails
     /// both comparisons; ±∞ fails the first).
     fn state_is_sane(&self) -> bool {
-        let np = 3 * self.system.n_free;
-        let (pos, rest) = self.state.y.split_at(np);
+        let layout = &self.model.layout;
+        let (pos, rest) = self.state.y.split_at(layout.positions().end);
         let near = pos.iter().fold(true, |ok, v| ok & (v.abs() < 1e5));
         near & rest.iter().fold(true, |ok, v| ok & v.is_finite())
     }
@@ -433,11 +434,11 @@ impl Simulator {
 
     /// Checks a payout for winch `j` without applying it.
     pub fn check_payout(&self, j: usize, payout_m: f64) -> Result<(), String> {
-        let w = self.system.winches.get(j).ok_or_else(|| format!("no winch {}", j + 1))?;
+        let w = self.model.winches.get(j).ok_or_else(|| format!("no winch {}", j + 1))?;
         if !payout_m.is_finite() {
             return Err(format!("winch{}.payout must be finite, got {payout_m}", j + 1));
         }
-        let min = -(1.0 - self.system.min_length_fraction) * w.base_length_m;
+        let min = -(1.0 - self.model.min_length_fraction) * w.base_length_m;
         if payout_m <= min {
             return Err(format!("winch{}.payout = {payout_m} m would shorten the tether below {:.1} m", j + 1, w.base_length_m + min));
         }
@@ -454,8 +455,7 @@ impl Simulator {
         if s.y.len() != self.state.y.len() || s.payout_m.len() != self.state.payout_m.len() {
             return Err("the state belongs to a model of another size".into());
         }
-        let groups = self.system.gusts.as_ref().map_or(0, |g| g.groups().len());
-        s.gusts.check(groups, self.system.n_free, s.t)?;
+        s.gusts.check(self.gusts.groups(), self.model.n_free(), s.t)?;
         if !s.t.is_finite() || s.y.iter().any(|v| !v.is_finite()) {
             return Err("the state holds non-finite values".into());
         }
@@ -477,37 +477,40 @@ impl Simulator {
     /// evaluation of every force, a few per cent of a 10 ms RK4 interval)
     /// only when `forces`, NaN otherwise.
     pub fn outputs_with(&mut self, forces: bool) -> Outputs {
-        self.load_inputs();
-        if forces {
-            self.set_wind_clock(self.state.t, 1e-12 * self.state.t.abs().max(1.0));
-            self.swap_gust_pieces();
-            self.system.observe(self.state.t, &self.state.y, &mut self.scratch);
-            self.swap_gust_pieces();
-        } else {
-            self.system.set_winch_lengths(&self.state.y);
+        let t = self.state.t;
+        let clock = self.wind_clock(t, 1e-12 * t.abs().max(1.0));
+        {
+            let mut rhs = rhs!(self, clock);
+            if forces {
+                rhs.observe(t, &self.state.y, &mut self.scratch);
+            } else {
+                rhs.set_cable_lengths(&self.state.y);
+            }
         }
         let force = |v: f64| if forces { v } else { f64::NAN };
-        let y = &self.state.y;
-        let p = node(y, self.system.n_free, PAYLOAD);
-        let v = node_velocity(y, self.system.n_free, PAYLOAD);
+        let (model, y) = (&self.model, &self.state.y);
+        let layout = &model.layout;
+        let p = layout.position(y, PAYLOAD);
+        let v = layout.velocity(y, PAYLOAD);
         let (fp, oop) = focal_plane_error(&p, &self.p_d, &self.normal);
-        let winches = &self.system.winches;
+        let (tensions, lengths, first) = (self.ws.element_tensions_n(), self.ws.cable_lengths_m(), &model.cable_first_element);
+        let winches = &model.winches;
         Outputs {
             payload_m: p,
             payload_velocity_m_s: v,
             focal_plane_error_m: fp,
             out_of_plane_error_m: oop,
-            winch_tension_n: winches.iter().map(|w| force(self.system.cables[w.cable].tension_n[0])).collect(),
-            tether_length_m: winches.iter().map(|w| self.system.cables[w.cable].length_m).collect(),
+            winch_tension_n: winches.iter().map(|w| force(tensions[first[w.cable]])).collect(),
+            tether_length_m: winches.iter().map(|w| lengths[w.cable]).collect(),
             winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
-            aerostat_m: node(y, self.system.n_free, self.aerostat),
-            leash_tension_n: force(self.system.cables[self.leash].tension_n[0]),
+            aerostat_m: layout.position(y, self.aerostat),
+            leash_tension_n: force(tensions[first[self.leash]]),
             has_forces: forces,
         }
     }
 
     /// Positions of every node, fixed winch nodes included [m].
     pub fn node_positions(&self) -> Vec<Vector3<f64>> {
-        self.system.node_positions(&self.state.y)
+        self.model.node_positions(&self.state.y)
     }
 }

@@ -12,10 +12,10 @@ mod fmi2_common;
 use fmi2_common::*;
 use std::ffi::{CString, c_int};
 use std::ptr::{null, null_mut};
-use tethered_aerostat::fmi2::export::*;
-use tethered_aerostat::fmi2::instance::{STATE_FORMAT, mask};
+use tethered_aerostat::fmu::Status;
+use tethered_aerostat::fmu::instance::{STATE_FORMAT, mask};
 use tethered_aerostat::fmi2::types::*;
-use tethered_aerostat::fmi2::variables;
+use tethered_aerostat::fmu::variables::{self, Variant};
 
 const H: f64 = 0.01;
 
@@ -106,10 +106,13 @@ fn instantiate_copies_the_instance_name_and_resource_location() {
     assert!(!rec.lines().is_empty());
     assert!(rec.lines().iter().all(|l| l.instance == "copied-name"), "{:?}", rec.lines());
     let mut seen = None;
-    let s = guarded(c, "fmi2TestInspect", mask::RESET, |inst| {
-        seen = Some((inst.name.clone(), inst.resource_location.clone()));
-        Fmi2Status::Ok
-    });
+    // SAFETY: a live instance.
+    let s = unsafe {
+        guarded(c, "fmi2TestInspect", mask::RESET, |inst| {
+            seen = Some((inst.name.clone(), inst.resource_location.clone()));
+            Status::Ok
+        })
+    };
     assert_eq!(s, Fmi2Status::Ok);
     assert_eq!(seen, Some(("copied-name".to_string(), "file:///some/where/resources".to_string())));
     fmi2FreeInstance(c);
@@ -531,7 +534,7 @@ fn a_null_component_is_an_error_for_every_function() {
 
 #[test]
 fn value_references_out_of_range_or_of_the_wrong_kind_are_errors() {
-    let n = variables::table().len() as Fmi2ValueReference;
+    let n = Variant::PAPER.table().len() as Fmi2ValueReference;
     for bad in [n, 9999, u32::MAX] {
         let r = [bad];
         let needle = format!("unknown value reference {bad}");
@@ -674,7 +677,7 @@ fn parameters_outside_their_range_are_rejected_and_named() {
         assert_eq!(f.set1(name, bad), Fmi2Status::Error, "{name} = {bad:?}");
         // The log line names the FMI variable the importer set, not only an internal field.
         f.assert_logged(Fmi2Status::Error, &[name]);
-        let default = variables::table()[vr(name) as usize].start_text().unwrap();
+        let default = Variant::PAPER.table()[vr(name) as usize].start_text().unwrap();
         let now = match bad {
             Val::R(_) => variables::fmt_real(f.real(name)),
             Val::I(_) => f.integer(name).to_string(),
@@ -1171,7 +1174,8 @@ fn a_panic_becomes_fmi2fatal_and_only_free_instance_remains() {
     let f = Fmu::new("panicky");
     f.init();
     f.clear_log();
-    let s = guarded(f.c, "fmi2Test", mask::RESET, |_| panic!("boom {}", 42));
+    // SAFETY: a live instance.
+    let s = unsafe { guarded(f.c, "fmi2Test", mask::RESET, |_| panic!("boom {}", 42)) };
     assert_eq!(s, Fmi2Status::Fatal);
     f.assert_logged(Fmi2Status::Fatal, &["fmi2Test", "panic", "boom 42"]);
     assert!(f.lines().iter().all(|l| l.category == "logStatusError" || l.status != Fmi2Status::Fatal as c_int));
@@ -1198,7 +1202,8 @@ fn a_panic_becomes_fmi2fatal_and_only_free_instance_remains() {
         f.assert_illegal(name);
     }
     // A second panic does not crash either.
-    assert_eq!(guarded(f.c, "fmi2Test", u32::MAX, |_| panic!("again")), Fmi2Status::Fatal);
+    // SAFETY: a live instance.
+    assert_eq!(unsafe { guarded(f.c, "fmi2Test", u32::MAX, |_| panic!("again")) }, Fmi2Status::Fatal);
     drop(after);
     drop(f); // fmi2FreeInstance
 }
@@ -1399,7 +1404,7 @@ fn variable_and_fixed_communication_steps_agree_closely() {
         }
     }
     let (a, b) = (fixed.outputs(), var.outputs());
-    let names: Vec<&str> = output_vrs().iter().map(|&r| variables::table()[r as usize].name).collect();
+    let names: Vec<&str> = output_vrs().iter().map(|&r| Variant::PAPER.table()[r as usize].name).collect();
     for ((x, y), name) in a.iter().zip(&b).zip(names) {
         assert!((x - y).abs() <= 1e-8 * x.abs().max(1.0), "{name}: fixed steps {x}, variable steps {y}");
     }
@@ -1453,9 +1458,9 @@ fn unsupported_functions_return_error_and_say_why() {
 
 #[test]
 fn declared_min_and_max_are_what_the_fmu_enforces() {
-    use tethered_aerostat::fmi2::variables::{VarType, table};
+    use tethered_aerostat::fmu::variables::VarType;
     let mut checked = 0;
-    for v in table() {
+    for v in Variant::PAPER.table() {
         let (lo, hi) = v.range;
         let as_val = |x: f64| if v.var_type() == VarType::Integer { Val::I(x as i32) } else { Val::R(x) };
         let step = |x: f64| if v.var_type() == VarType::Integer { 1.0 } else { (x.abs() * 1e-6).max(1e-15) };

@@ -10,7 +10,8 @@ use tethered_aerostat::integrate::{Integrator, Rk4};
 use tethered_aerostat::lar;
 use tethered_aerostat::params::{Environment, Params, Rope};
 use tethered_aerostat::physics::cable::{Cable, ElementProps};
-use tethered_aerostat::system::{NodeBody, System};
+use tethered_aerostat::model::{ModelBuilder, NodeBody};
+use tethered_aerostat::plant::Plant;
 
 /// Stretched length and pretension of the free-vibration tether.
 const L: f64 = 1200.0;
@@ -30,7 +31,7 @@ fn undamped_rope() -> Rope {
 /// A straight tether of `N` elements along x from (0,0,0) to (L,0,0) at tension
 /// T0, its unstretched length L0 = L / (1 + T0/EA); returns the system, the
 /// equilibrium state and L0. Free nodes 0..N-1 are the internal nodes.
-fn taut_tether() -> (System, Vec<f64>, f64) {
+fn taut_tether() -> (Plant, Vec<f64>, f64) {
     let props = ElementProps::from_rope(&undamped_rope(), 0.0);
     let l0 = L / (1.0 + T0 / common::ea());
     let n_free = N - 1;
@@ -39,7 +40,7 @@ fn taut_tether() -> (System, Vec<f64>, f64) {
     nodes.extend(0..n_free);
     nodes.push(n_free + 1);
     let cable = Cable::uniform(nodes, props, l0);
-    let sys = System::new(n_free, vec![NodeBody::default(); N + 1], &fixed, vec![cable], vacuum());
+    let sys = Plant::new(ModelBuilder::new(n_free, vec![NodeBody::default(); N + 1], &fixed, vacuum()).cable(cable).build());
     let mut y = vec![0.0; 6 * n_free];
     // The x of every node: the state holds all x, then all y, ...
     for (i, x) in y[..n_free].iter_mut().enumerate() {
@@ -138,13 +139,13 @@ fn conservative_antenna() -> lar::Antenna {
 /// as a fraction of the perturbation energy E(0) − E_equilibrium.
 fn energy_drift(d: Vector3<f64>, h: f64, t_end: f64) -> (f64, f64) {
     let a = conservative_antenna();
-    let mut sys = a.system;
+    let mut sys = a.plant;
     let mut y = a.y0.clone();
-    let e_eq = sys.mechanical_energy_j(&y);
+    let e_eq = sys.rhs().mechanical_energy_j(&y);
     for k in 0..3 {
-        y[k * sys.n_free + lar::PAYLOAD] += d[k];
+        y[sys.model.layout.position_index(lar::PAYLOAD, k)] += d[k];
     }
-    let e0 = sys.mechanical_energy_j(&y);
+    let e0 = sys.rhs().mechanical_energy_j(&y);
     let de = e0 - e_eq;
     let mut rk = Rk4::new(y.len());
     let steps = (t_end / h).round() as usize;
@@ -153,7 +154,7 @@ fn energy_drift(d: Vector3<f64>, h: f64, t_end: f64) -> (f64, f64) {
     for k in 0..steps {
         rk.step(&mut sys, k as f64 * h, h, &mut y);
         if (k + 1) % every == 0 {
-            worst = worst.max((sys.mechanical_energy_j(&y) - e0).abs());
+            worst = worst.max((sys.rhs().mechanical_energy_j(&y) - e0).abs());
         }
     }
     (worst / de, de)

@@ -162,10 +162,10 @@ fn large_payout_does_not_break_the_mesh() {
             moved = moved.max((o.payload_m - p_d).norm());
             max_tension = o.winch_tension_n.iter().fold(max_tension, |m, &w| m.max(w));
             let pos: Vec<Vector3<f64>> = sim.node_positions();
-            for c in &sim.system().cables {
+            for (c, &length) in sim.model().cables.iter().zip(sim.cable_lengths_m()) {
                 for e in 0..c.elements() {
                     let l = (pos[c.nodes[e + 1]] - pos[c.nodes[e]]).norm();
-                    let r = l / c.element_length_m(e);
+                    let r = l / c.element_length_m(e, length);
                     assert!(l > 0.0 && r.is_finite());
                     min_ratio = min_ratio.min(r);
                     max_ratio = max_ratio.max(r);
@@ -173,10 +173,10 @@ fn large_payout_does_not_break_the_mesh() {
             }
         }
         // The payout went where it was asked, shared equally by the elements.
-        let tether = &sim.system().cables[0];
-        assert!((tether.length_m - (base + payout)).abs() < 1e-9, "tether 1 length {}", tether.length_m);
+        let (tether, length) = (&sim.model().cables[0], sim.cable_lengths_m()[0]);
+        assert!((length - (base + payout)).abs() < 1e-9, "tether 1 length {length}");
         for e in 0..n_t {
-            assert!((tether.element_length_m(e) - (base + payout) / n_t as f64).abs() < 1e-9);
+            assert!((tether.element_length_m(e, length) - (base + payout) / n_t as f64).abs() < 1e-9);
         }
         println!(
             "payout {payout:+} m ({}): element length / unstretched in [{min_ratio:.4}, {max_ratio:.4}], payload moved up to {moved:.1} m, max winch tension {max_tension:.0} N",

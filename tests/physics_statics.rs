@@ -10,7 +10,8 @@ use nalgebra::Vector3;
 use tethered_aerostat::params::{Environment, Rope};
 use tethered_aerostat::physics::cable::{Cable, ElementProps};
 use tethered_aerostat::statics::{self, HangingCable};
-use tethered_aerostat::system::{NodeBody, System};
+use tethered_aerostat::model::{ModelBuilder, NodeBody};
+use tethered_aerostat::plant::Plant;
 
 /// The single-cable case: 1200 m span, 500 m rise. An unstretched length of
 /// 1295.5 m puts the closed-form top tension at 20.0 kN.
@@ -123,14 +124,14 @@ fn dynamic_force_model_is_in_equilibrium_at_the_static_shape() {
         nodes.extend(0..n_free);
         nodes.push(n_free + 1);
         let cable = Cable::uniform(nodes, rope_props(), L0);
-        let mut sys = System::new(n_free, bodies, &fixed, vec![cable], Environment::default());
+        let mut sys = Plant::new(ModelBuilder::new(n_free, bodies, &fixed, Environment::default()).cable(cable).build());
         let mut y = vec![0.0; 6 * n_free];
         for i in 0..n_free {
             for k in 0..3 {
                 y[k * n_free + i] = cab.positions[i + 1][k]; // all x, then all y, then all z
             }
         }
-        let r = sys.static_residual(&y);
+        let r = sys.rhs().static_residual(&y);
         let worst = r.iter().map(|f| f.norm()).fold(0.0, f64::max);
         let t_top = cab.tension_n[n - 1];
         println!("n = {n}: worst static residual {worst:.3e} N = {:.2e} of the top tension", worst / t_top);

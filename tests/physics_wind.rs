@@ -174,9 +174,9 @@ fn gust_pieces_shorten_in_a_strong_wind() {
     // whole milliseconds of 1.5 rad / (Ω_max · 25 m/s) = 13.2 ms.
     let mut a = lar::build(&p).unwrap();
     let y = a.y0.clone();
-    a.system.wind_active = true;
-    a.system.prepare_step(5.0, 5.0, &y);
-    let finest = a.system.gust_pieces.groups.last().expect("pieces started");
+    a.plant.clock.active = true;
+    a.plant.prepare_step(5.0, 5.0, &y);
+    let finest = a.plant.pieces.groups.last().expect("pieces started");
     let limit = 1.5 / (GustField::new(1, H_G).max_wave_number() * 25.0);
     assert_eq!(((finest.end_s - finest.start_s) * 1e3).round(), (limit * 1e3).floor(), "a piece of {} s for a limit of {limit} s", finest.end_s - finest.start_s);
     let gap = pieces_against_continuous(p.clone(), 8.0);
@@ -268,23 +268,23 @@ fn a_step_from_inside_the_previous_piece_does_not_renew() {
     use tethered_aerostat::{Params, lar};
     let mut a = lar::build(&Params::scenario_a()).unwrap();
     let y = a.y0.clone();
-    let sys = &mut a.system;
-    (sys.wind_active, sys.wind_run_m, sys.wind_run_t_s) = (true, 50.0, 10.0);
+    let sys = &mut a.plant;
+    sys.clock = tethered_aerostat::forcing::WindClock { active: true, run_m: 50.0, run_t_s: 10.0 };
     sys.prepare_step(10.0, 10.0, &y); // starts the pieces
-    let end = sys.gust_pieces.next_event_s();
+    let end = sys.pieces.next_event_s();
     // From 5 ms before the end, a step past it renews ahead.
     let limit = sys.prepare_step(end - 0.005, end + 0.001, &y);
-    assert_eq!(sys.gust_pieces.previous_end_s(), end);
-    let (finest_start, finest_end) = (sys.gust_pieces.groups.last().unwrap().start_s, sys.gust_pieces.next_event_s());
+    assert_eq!(sys.pieces.previous_end_s(), end);
+    let (finest_start, finest_end) = (sys.pieces.groups.last().unwrap().start_s, sys.pieces.next_event_s());
     assert!((limit - finest_end).abs() < 1e-9 && finest_start == end);
     // A later attempt from inside the previous piece wanting to pass the new
     // end: no renewal, and held to that end.
     let limit = sys.prepare_step(end - 0.002, finest_end + 0.02, &y);
-    assert_eq!(sys.gust_pieces.previous_end_s(), end, "renewed while the previous piece was still needed");
+    assert_eq!(sys.pieces.previous_end_s(), end, "renewed while the previous piece was still needed");
     assert!((limit - finest_end).abs() < 1e-9, "{limit} vs {finest_end}");
     // From inside the finest piece it renews.
     sys.prepare_step(finest_start + 0.001, finest_end + 0.001, &y);
-    assert_eq!(sys.gust_pieces.previous_end_s(), finest_end);
+    assert_eq!(sys.pieces.previous_end_s(), finest_end);
 }
 
 /// Regression (review): the travel U(h)/U_g·run shears the frozen field

@@ -67,16 +67,15 @@ fn ros2_steps_over_the_axial_stiffness() {
 
 #[test]
 fn unknown_method_codes_and_bad_tolerances_are_rejected() {
-    let mut p = Params::default();
-    p.solver.method = Method::from_code(7);
-    assert_eq!(p.validate().unwrap_err().name, "solver.method");
+    use tethered_aerostat::fmu::variables::{method_code, method_from_code};
+    assert!(method_from_code(7).unwrap_err().contains("unknown scheme 7"));
     let mut p = Params::default();
     p.solver.tolerance = 0.0;
     assert_eq!(p.validate().unwrap_err().name, "solver.tolerance");
-    assert_eq!(Method::from_code(1), Method::Ros2);
-    assert_eq!(Method::Ros2.code(), 1);
-    assert_eq!(Method::Rk4.code(), 0);
-    assert_eq!(Method::from_code(2), Method::Rk43);
+    assert_eq!(method_from_code(1), Ok(Method::Ros2));
+    assert_eq!(method_code(Method::Ros2), 1);
+    assert_eq!(method_code(Method::Rk4), 0);
+    assert_eq!(method_from_code(2), Ok(Method::Rk43));
 }
 
 #[test]

@@ -4,42 +4,43 @@
 //! back to the ones it has, so on an old CPU these compare a path with itself.)
 
 use tethered_aerostat::fastmath::{Fused, Plain, Simd};
-use tethered_aerostat::integrate::{Integrator, OdeSystem, Rk4};
+use tethered_aerostat::forcing::WindClock;
+use tethered_aerostat::integrate::stepper::Reached;
+use tethered_aerostat::integrate::{OdeSystem, Scheme, Stepper};
 use tethered_aerostat::lar;
 use tethered_aerostat::params::Params;
+use tethered_aerostat::plant::Plant;
 use tethered_aerostat::wind::turbulence::GustField;
 
-/// The default antenna, wind on, gusts sampled, displaced from rest so every
-/// element stretches, moves and feels drag.
-fn windy(simd: Simd) -> (lar::Antenna, Vec<f64>) {
-    let mut a = lar::build(&Params::scenario_a()).expect("builds");
-    a.system.simd = simd;
-    a.system.wind_active = true;
+/// The default antenna, wind on (its gradient wind has run 70 m by t = 12 s),
+/// gusts started through the plant's step preparation, displaced from rest
+/// so every element stretches, moves and feels drag.
+fn windy(simd: Simd) -> (Plant, Vec<f64>) {
+    let a = lar::build(&Params::scenario_a()).expect("builds");
+    let mut p = a.plant;
+    p.simd = simd;
+    p.clock = WindClock { active: true, run_m: 70.0, run_t_s: 12.0 };
     let mut y = a.y0.clone();
-    let np = 3 * a.system.n_free;
-    for (i, v) in y[..2 * np].iter_mut().enumerate() {
+    for (i, v) in y[..p.model.layout.velocities().end].iter_mut().enumerate() {
         *v += 0.05 * ((i as f64) * 0.37).sin();
     }
-    (a.system.wind_run_m, a.system.wind_run_t_s) = (70.0, 12.0);
-    a.system.renew_gusts(12.0, &y, 0.0, 1e-12);
-    (a, y)
+    p.prepare_step(12.0, 12.0, &y);
+    (p, y)
 }
 
 #[test]
 fn rhs_fast_and_baseline_agree_to_rounding() {
     let (mut fast, y) = windy(Simd::Avx2Fma);
     let (mut base, _) = windy(Simd::Baseline);
-    let mut d1 = vec![0.0; fast.system.dim()];
+    let mut d1 = vec![0.0; fast.dim()];
     let mut d2 = d1.clone();
-    fast.system.observe(12.0, &y, &mut d1);
-    base.system.observe(12.0, &y, &mut d2);
+    fast.rhs().observe(12.0, &y, &mut d1);
+    base.rhs().observe(12.0, &y, &mut d2);
     let scale = d2.iter().map(|v| v.abs()).fold(0.0, f64::max);
     let worst = d1.iter().zip(&d2).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
     assert!(worst <= 1e-13 * scale, "paths differ by {worst:e} (scale {scale:e})");
-    for (c1, c2) in fast.system.cables.iter().zip(&base.system.cables) {
-        for (t1, t2) in c1.tension_n.iter().zip(&c2.tension_n) {
-            assert!((t1 - t2).abs() <= 1e-12 * t2.abs().max(1.0), "tension {t1} vs {t2}");
-        }
+    for (t1, t2) in fast.ws.element_tensions_n().iter().zip(base.ws.element_tensions_n()) {
+        assert!((t1 - t2).abs() <= 1e-12 * t2.abs().max(1.0), "tension {t1} vs {t2}");
     }
 }
 
@@ -62,16 +63,18 @@ fn gusts_fast_baseline_and_libm_agree() {
 
 #[test]
 fn trajectories_of_both_paths_agree() {
+    // The simulator's own stepper: the gusts are renewed ahead of the steps
+    // as in a run (the renewal's lead included).
     let run = |simd: Simd| {
-        let (mut a, mut y) = windy(simd);
-        let mut rk = Rk4::new(a.system.dim());
-        for k in 0..2000 {
-            let t = 12.0 + k as f64 * 1e-3;
-            if t >= a.system.gust_pieces.next_event_s() - 1e-12 {
-                (a.system.wind_run_m, a.system.wind_run_t_s) = (70.0 + 10.0 * (t - 12.0), t);
-                a.system.renew_gusts(t, &y, 0.0, 1e-12);
+        let (mut p, mut y) = windy(simd);
+        let mut stepper = Stepper::new(Scheme::Rk4 { step_s: 1e-3 }, p.dim(), 0.05, 1e-6);
+        let mut t = 12.0;
+        while t < 14.0 - 1e-9 {
+            p.clock = WindClock { active: true, run_m: 70.0 + 10.0 * (t - 12.0), run_t_s: t };
+            match stepper.advance(simd, &mut p, t, 14.0, &mut y) {
+                Reached::Stepped(h) => t += h,
+                Reached::Failed(h) => panic!("failed {h} s after {t} s"),
             }
-            rk.step(&mut a.system, t, 1e-3, &mut y);
         }
         y
     };

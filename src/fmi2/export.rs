@@ -1,14 +1,63 @@
-//! The exported FMI 2.0 functions. Each body runs under `catch_unwind` (a panic
-//! becomes fmi2Fatal with its message logged), checks its pointers and the
+//! The exported FMI 2.0 functions: a thin layer over the FMU core
+//! ([`crate::fmu`]). Each body runs under `catch_unwind` (a panic becomes
+//! fmi2Fatal with its message logged), checks its pointers and the
 //! state-machine mask, then calls the instance. This is the only file that
-//! dereferences raw pointers.
+//! dereferences raw pointers; every export that does is an `unsafe extern "C" fn`.
 #![allow(non_snake_case)]
 
-use super::instance::{Category, FmuState, Instance, Mask, State, mask};
 use super::types::*;
-use super::variables;
-use std::ffi::{CStr, c_char, c_int};
+use crate::fmu::{Category, FmuState, Instance, Logger, Mask, State, Status, Variant, mask};
+use std::ffi::{CStr, CString, c_char, c_int};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// The FMI 2.0 status of a core status.
+fn to_c(s: Status) -> Fmi2Status {
+    match s {
+        Status::Ok => Fmi2Status::Ok,
+        Status::Warning => Fmi2Status::Warning,
+        Status::Discard => Fmi2Status::Discard,
+        Status::Error => Fmi2Status::Error,
+        Status::Fatal => Fmi2Status::Fatal,
+    }
+}
+
+/// The importer's logger callback, for the core's [`Logger`].
+struct CallbackLogger {
+    callbacks: Fmi2CallbackFunctions,
+    name: CString,
+}
+
+/// A C string of `msg` the logger may take: its message is a printf format,
+/// so never a raw '%'; no NUL inside.
+fn sanitize(msg: &str) -> CString {
+    let clean: String = msg.replace('%', " percent").chars().filter(|&c| c != '\0').collect();
+    CString::new(clean).unwrap_or_default()
+}
+
+impl Logger for CallbackLogger {
+    fn log(&self, status: Status, category: &str, msg: &str) {
+        if let Some(logger) = self.callbacks.logger {
+            let (cat, m) = (sanitize(category), sanitize(msg));
+            // SAFETY: the importer's logger, called with valid NUL-terminated strings.
+            unsafe { logger(self.callbacks.component_environment, self.name.as_ptr(), to_c(status), cat.as_ptr(), m.as_ptr()) };
+        }
+    }
+}
+
+/// `f` as the body of an export (gives its closure its argument's type).
+fn instance_body<F: FnOnce(&mut Instance) -> Status>(f: F) -> F {
+    f
+}
+
+/// [`guarded`] in an unsafe block: the caller is an `unsafe extern "C" fn`
+/// whose contract makes `c` null or an instance of this library.
+macro_rules! guard {
+    ($c:expr, $name:expr, $mask:expr, $body:expr) => {{
+        let body = instance_body($body);
+        // SAFETY: the export's contract: `c` is null or from fmi2Instantiate.
+        unsafe { guarded($c, $name, $mask, body) }
+    }};
+}
 
 /// Text of a panic payload.
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -22,30 +71,34 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 /// Runs `body` on the instance behind `c` if `function` is allowed in its state:
 /// the one wrapper of every exported function that takes an instance.
 /// fmi2Error moves the instance to the Error state, fmi2Fatal (or a panic) to Fatal.
-pub fn guarded(c: Fmi2Component, function: &str, allowed: Mask, body: impl FnOnce(&mut Instance) -> Fmi2Status) -> Fmi2Status {
+///
+/// # Safety
+/// `c` must be null or a component this library returned from fmi2Instantiate
+/// and not yet freed, used by one thread at a time.
+pub unsafe fn guarded(c: Fmi2Component, function: &str, allowed: Mask, body: impl FnOnce(&mut Instance) -> Status) -> Fmi2Status {
     if c.is_null() {
         return Fmi2Status::Error;
     }
-    // SAFETY: a non-null fmi2Component is one this library returned from fmi2Instantiate.
+    // SAFETY: the caller's contract.
     let inst = unsafe { &mut *(c as *mut Instance) };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         if !inst.allowed(function, allowed) {
-            return Fmi2Status::Error;
+            return Status::Error;
         }
         body(inst)
     }));
     match outcome {
         Ok(status) => {
             match status {
-                Fmi2Status::Error if inst.state != State::Fatal => inst.state = State::Error,
-                Fmi2Status::Fatal => inst.state = State::Fatal,
+                Status::Error if inst.state != State::Fatal => inst.state = State::Error,
+                Status::Fatal => inst.state = State::Fatal,
                 _ => {}
             }
-            status
+            to_c(status)
         }
         Err(payload) => {
             let msg = format!("{function}: internal error (panic): {}", panic_message(payload.as_ref()));
-            let _ = catch_unwind(AssertUnwindSafe(|| inst.log(Fmi2Status::Fatal, Category::Error, &msg)));
+            let _ = catch_unwind(AssertUnwindSafe(|| inst.log(Status::Fatal, Category::Error, &msg)));
             inst.state = State::Fatal;
             Fmi2Status::Fatal
         }
@@ -53,7 +106,7 @@ pub fn guarded(c: Fmi2Component, function: &str, allowed: Mask, body: impl FnOnc
 }
 
 /// Borrows a C array, or reports a null pointer.
-unsafe fn slice<'a, T>(inst: &mut Instance, function: &str, what: &str, ptr: *const T, n: usize) -> Result<&'a [T], Fmi2Status> {
+unsafe fn slice<'a, T>(inst: &mut Instance, function: &str, what: &str, ptr: *const T, n: usize) -> Result<&'a [T], Status> {
     if n == 0 {
         return Ok(&[]);
     }
@@ -65,7 +118,7 @@ unsafe fn slice<'a, T>(inst: &mut Instance, function: &str, what: &str, ptr: *co
 }
 
 /// Mutable variant of [`slice`].
-unsafe fn slice_mut<'a, T>(inst: &mut Instance, function: &str, what: &str, ptr: *mut T, n: usize) -> Result<&'a mut [T], Fmi2Status> {
+unsafe fn slice_mut<'a, T>(inst: &mut Instance, function: &str, what: &str, ptr: *mut T, n: usize) -> Result<&'a mut [T], Status> {
     if n == 0 {
         return Ok(&mut []);
     }
@@ -129,9 +182,14 @@ pub unsafe extern "C" fn fmi2Instantiate(
         // SAFETY: strings from the importer.
         let name = unsafe { c_str(instance_name) }.unwrap_or_default();
         let resources = unsafe { c_str(resource_location) }.unwrap_or_default();
-        let inst = Instance::new(if name.is_empty() { "TetheredAerostat" } else { &name }, &resources, callbacks, logging_on != 0);
+        // SAFETY: string from the importer.
+        let given = unsafe { c_str(guid) }.unwrap_or_default();
+        let variant = Variant::from_guid(&given);
+        let shown = if name.is_empty() { "TetheredAerostat" } else { &name };
+        let logger = Box::new(CallbackLogger { callbacks, name: sanitize(shown) });
+        let inst = Instance::new(variant.unwrap_or(Variant::PAPER), shown, &resources, logger, logging_on != 0);
         let fail = |msg: String| {
-            inst.log(Fmi2Status::Error, Category::Error, &msg);
+            inst.log(Status::Error, Category::Error, &msg);
             std::ptr::null_mut()
         };
         if name.is_empty() {
@@ -140,21 +198,21 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if fmu_type != Fmi2Type::CoSimulation as c_int {
             return fail(format!("fmi2Instantiate: only co-simulation is supported (fmuType {fmu_type})"));
         }
-        // SAFETY: string from the importer.
-        let given = unsafe { c_str(guid) }.unwrap_or_default();
-        let expected = variables::guid();
-        if given != expected {
-            return fail(format!("fmi2Instantiate: wrong GUID {given}, expected {expected}"));
+        if variant.is_none() {
+            return fail(format!("fmi2Instantiate: wrong GUID {given}, expected {} (or the GUID of this FMU built for another number of tethers)", Variant::PAPER.guid()));
         }
-        inst.log(Fmi2Status::Ok, Category::Events, "instantiated");
+        inst.log(Status::Ok, Category::Events, &format!("instantiated ({} tethers)", inst.variant().tethers()));
         Box::into_raw(Box::new(inst)) as Fmi2Component
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
 
 /// `fmi2FreeInstance`.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
     if c.is_null() {
         return;
     }
@@ -170,7 +228,7 @@ pub extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
 /// `categories` must hold `n` strings.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, n: usize, categories: *const Fmi2String) -> Fmi2Status {
-    guarded(c, "fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING, |inst| {
+    guard!(c, "fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING, |inst| {
         let cats = try_status!(unsafe { slice(inst, "fmi2SetDebugLogging", "categories", categories, n) });
         let mut names = Vec::with_capacity(n);
         for &p in cats {
@@ -184,33 +242,48 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(c: Fmi2Component, on: Fmi2Boolean, 
 }
 
 /// `fmi2SetupExperiment`.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetupExperiment(c: Fmi2Component, _tol_defined: Fmi2Boolean, _tol: f64, start: f64, stop_defined: Fmi2Boolean, stop: f64) -> Fmi2Status {
-    guarded(c, "fmi2SetupExperiment", mask::SETUP, |inst| inst.setup_experiment(start, (stop_defined != 0).then_some(stop)))
+pub unsafe extern "C" fn fmi2SetupExperiment(c: Fmi2Component, _tol_defined: Fmi2Boolean, _tol: f64, start: f64, stop_defined: Fmi2Boolean, stop: f64) -> Fmi2Status {
+    guard!(c, "fmi2SetupExperiment", mask::SETUP, |inst| inst.setup_experiment(start, (stop_defined != 0).then_some(stop)))
 }
 
 /// `fmi2EnterInitializationMode`.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
-    guarded(c, "fmi2EnterInitializationMode", mask::SETUP, Instance::enter_initialization)
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    guard!(c, "fmi2EnterInitializationMode", mask::SETUP, Instance::enter_initialization)
 }
 
 /// `fmi2ExitInitializationMode`.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
-    guarded(c, "fmi2ExitInitializationMode", mask::EXIT_INIT, Instance::exit_initialization)
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    guard!(c, "fmi2ExitInitializationMode", mask::EXIT_INIT, Instance::exit_initialization)
 }
 
 /// `fmi2Terminate`.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
-    guarded(c, "fmi2Terminate", mask::TERMINATE, Instance::terminate)
+pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+    guard!(c, "fmi2Terminate", mask::TERMINATE, Instance::terminate)
 }
 
 /// `fmi2Reset`.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
-    guarded(c, "fmi2Reset", mask::RESET, Instance::reset)
+pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+    guard!(c, "fmi2Reset", mask::RESET, Instance::reset)
 }
 
 macro_rules! getter {
@@ -218,12 +291,12 @@ macro_rules! getter {
         #[doc = concat!("`", $name, "`.\n\n# Safety\n`vr` and `value` must hold `nvr` elements.")]
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $fname(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut $t) -> Fmi2Status {
-            guarded(c, $name, mask::GET, |inst| {
+            guard!(c, $name, mask::GET, |inst| {
                 let vrs = try_status!(unsafe { slice(inst, $name, "vr", vr, nvr) });
                 let out = try_status!(unsafe { slice_mut(inst, $name, "value", value, nvr) });
                 let mut tmp: Vec<$conv_in> = vec![Default::default(); nvr];
                 let s = inst.$method(vrs, &mut tmp);
-                if s == Fmi2Status::Ok {
+                if s == Status::Ok {
                     for (o, v) in out.iter_mut().zip(tmp) {
                         *o = $to_c(v);
                     }
@@ -239,7 +312,7 @@ macro_rules! setter {
         #[doc = concat!("`", $name, "`.\n\n# Safety\n`vr` and `value` must hold `nvr` elements.")]
         #[unsafe(no_mangle)]
         pub unsafe extern "C" fn $fname(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const $t) -> Fmi2Status {
-            guarded(c, $name, mask::SET, |inst| {
+            guard!(c, $name, mask::SET, |inst| {
                 let vrs = try_status!(unsafe { slice(inst, $name, "vr", vr, nvr) });
                 let vals = try_status!(unsafe { slice(inst, $name, "value", value, nvr) });
                 let converted: Vec<_> = vals.iter().map($from_c).collect();
@@ -257,11 +330,13 @@ setter!(fmi2SetInteger, "fmi2SetInteger", Fmi2Integer, set_integer, |v: &i32| *v
 setter!(fmi2SetBoolean, "fmi2SetBoolean", Fmi2Boolean, set_boolean, |v: &i32| *v != 0);
 
 /// Body of fmi2GetString/fmi2SetString: the model has no String variables.
-fn no_strings(function: &str, c: Fmi2Component, allowed: Mask, vr: *const Fmi2ValueReference, nvr: usize) -> Fmi2Status {
-    guarded(c, function, allowed, |inst| {
+/// # Safety
+/// As the exports': `c` null or an instance, `vr` holding `nvr` elements.
+unsafe fn no_strings(function: &str, c: Fmi2Component, allowed: Mask, vr: *const Fmi2ValueReference, nvr: usize) -> Fmi2Status {
+    guard!(c, function, allowed, |inst| {
         let vrs = try_status!(unsafe { slice(inst, function, "vr", vr, nvr) });
         match vrs.first() {
-            None => Fmi2Status::Ok,
+            None => Status::Ok,
             Some(v) => inst.error(&format!("{function}: value reference {v} is not a String (the model has none)")),
         }
     })
@@ -273,7 +348,8 @@ fn no_strings(function: &str, c: Fmi2Component, allowed: Mask, vr: *const Fmi2Va
 /// `vr` and `value` must hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, _value: *mut Fmi2String) -> Fmi2Status {
-    no_strings("fmi2GetString", c, mask::GET, vr, nvr)
+    // SAFETY: the export's contract.
+    unsafe { no_strings("fmi2GetString", c, mask::GET, vr, nvr) }
 }
 
 /// `fmi2SetString`: the model has no String variables.
@@ -282,7 +358,8 @@ pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueRef
 /// `vr` and `value` must hold `nvr` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, _value: *const Fmi2String) -> Fmi2Status {
-    no_strings("fmi2SetString", c, mask::SET, vr, nvr)
+    // SAFETY: the export's contract.
+    unsafe { no_strings("fmi2SetString", c, mask::SET, vr, nvr) }
 }
 
 /// `fmi2GetFMUstate`: saves a snapshot (reusing `*state` if it points to one).
@@ -291,7 +368,7 @@ pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueRef
 /// `state` must be null or point to a state pointer.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    guarded(c, "fmi2GetFMUstate", mask::RESET, |inst| {
+    guard!(c, "fmi2GetFMUstate", mask::RESET, |inst| {
         if state.is_null() {
             return inst.error("fmi2GetFMUstate: FMUstate is a null pointer");
         }
@@ -304,21 +381,24 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut Fmi2FmuSt
                 *((*state) as *mut FmuState) = snap;
             }
         }
-        Fmi2Status::Ok
+        Status::Ok
     })
 }
 
 /// `fmi2SetFMUstate`.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
-    guarded(c, "fmi2SetFMUstate", mask::RESET, |inst| {
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+    guard!(c, "fmi2SetFMUstate", mask::RESET, |inst| {
         if state.is_null() {
             return inst.error("fmi2SetFMUstate: FMUstate is a null pointer");
         }
         // SAFETY: a non-null FMU state came from fmi2GetFMUstate or fmi2DeSerializeFMUstate.
         let s = unsafe { &*(state as *const FmuState) };
         match inst.restore(s) {
-            Ok(()) => Fmi2Status::Ok,
+            Ok(()) => Status::Ok,
             Err(e) => inst.error(&format!("fmi2SetFMUstate: {e}")),
         }
     })
@@ -330,10 +410,10 @@ pub extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2
 /// `state` must be null or point to a state pointer.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuState) -> Fmi2Status {
-    guarded(c, "fmi2FreeFMUstate", mask::RESET, |_| {
+    guard!(c, "fmi2FreeFMUstate", mask::RESET, |_| {
         // The standard ignores a null pointer here.
         if state.is_null() {
-            return Fmi2Status::Ok;
+            return Status::Ok;
         }
         // SAFETY: checked non-null; *state is null or one of ours.
         unsafe {
@@ -342,7 +422,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut Fmi2FmuS
                 *state = std::ptr::null_mut();
             }
         }
-        Fmi2Status::Ok
+        Status::Ok
     })
 }
 
@@ -356,13 +436,13 @@ fn serialize(s: &FmuState) -> Vec<u8> {
 /// `size` must be null or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, state: Fmi2FmuState, size: *mut usize) -> Fmi2Status {
-    guarded(c, "fmi2SerializedFMUstateSize", mask::RESET, |inst| {
+    guard!(c, "fmi2SerializedFMUstateSize", mask::RESET, |inst| {
         if state.is_null() || size.is_null() {
             return inst.error("fmi2SerializedFMUstateSize: null pointer argument");
         }
         // SAFETY: checked non-null; ours.
         unsafe { *size = serialize(&*(state as *const FmuState)).len() };
-        Fmi2Status::Ok
+        Status::Ok
     })
 }
 
@@ -372,7 +452,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: Fmi2Component, state: Fmi
 /// `bytes` must hold `size` writable bytes.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, state: Fmi2FmuState, bytes: *mut Fmi2Byte, size: usize) -> Fmi2Status {
-    guarded(c, "fmi2SerializeFMUstate", mask::RESET, |inst| {
+    guard!(c, "fmi2SerializeFMUstate", mask::RESET, |inst| {
         if state.is_null() {
             return inst.error("fmi2SerializeFMUstate: FMUstate is a null pointer");
         }
@@ -383,7 +463,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, state: Fmi2FmuS
         }
         let out = try_status!(unsafe { slice_mut(inst, "fmi2SerializeFMUstate", "serializedState", bytes as *mut u8, data.len()) });
         out.copy_from_slice(&data);
-        Fmi2Status::Ok
+        Status::Ok
     })
 }
 
@@ -393,7 +473,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: Fmi2Component, state: Fmi2FmuS
 /// `bytes` must hold `size` bytes; `state` must be null or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const Fmi2Byte, size: usize, state: *mut Fmi2FmuState) -> Fmi2Status {
-    guarded(c, "fmi2DeSerializeFMUstate", mask::RESET, |inst| {
+    guard!(c, "fmi2DeSerializeFMUstate", mask::RESET, |inst| {
         if state.is_null() {
             return inst.error("fmi2DeSerializeFMUstate: FMUstate is a null pointer");
         }
@@ -402,7 +482,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const
             Ok(s) => s,
             Err(e) => return inst.error(&format!("fmi2DeSerializeFMUstate: not a TetheredAerostat state ({e})")),
         };
-        if let Err(e) = parsed.check_origin() {
+        if let Err(e) = parsed.check_origin(inst.variant()) {
             return inst.error(&format!("fmi2DeSerializeFMUstate: {e}"));
         }
         // SAFETY: checked non-null; a non-null *state came from this library and is
@@ -414,13 +494,16 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const
                 *((*state) as *mut FmuState) = parsed;
             }
         }
-        Fmi2Status::Ok
+        Status::Ok
     })
 }
 
 /// `fmi2GetDirectionalDerivative`: not provided (providesDirectionalDerivative="false").
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetDirectionalDerivative(
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Fmi2Component,
     _u: *const Fmi2ValueReference,
     _nu: usize,
@@ -429,45 +512,60 @@ pub extern "C" fn fmi2GetDirectionalDerivative(
     _dk: *const f64,
     _du: *mut f64,
 ) -> Fmi2Status {
-    guarded(c, "fmi2GetDirectionalDerivative", mask::DERIVATIVES, |inst| {
+    guard!(c, "fmi2GetDirectionalDerivative", mask::DERIVATIVES, |inst| {
         inst.error("fmi2GetDirectionalDerivative: not provided by this FMU (providesDirectionalDerivative=false)")
     })
 }
 
 /// `fmi2SetRealInputDerivatives`: not supported (canInterpolateInputs="false").
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: usize, _order: *const Fmi2Integer, _value: *const f64) -> Fmi2Status {
-    guarded(c, "fmi2SetRealInputDerivatives", mask::SET, |inst| {
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: usize, _order: *const Fmi2Integer, _value: *const f64) -> Fmi2Status {
+    guard!(c, "fmi2SetRealInputDerivatives", mask::SET, |inst| {
         inst.error("fmi2SetRealInputDerivatives: inputs are held constant over a step (canInterpolateInputs=false)")
     })
 }
 
 /// `fmi2GetRealOutputDerivatives`: not supported (maxOutputDerivativeOrder="0").
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: usize, _order: *const Fmi2Integer, _value: *mut f64) -> Fmi2Status {
-    guarded(c, "fmi2GetRealOutputDerivatives", mask::OUTPUT_DERIVATIVES, |inst| {
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: usize, _order: *const Fmi2Integer, _value: *mut f64) -> Fmi2Status {
+    guard!(c, "fmi2GetRealOutputDerivatives", mask::OUTPUT_DERIVATIVES, |inst| {
         inst.error("fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder=0)")
     })
 }
 
 /// `fmi2DoStep`: integrates from `t` to exactly `t + h`, sub-stepping internally.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2DoStep(c: Fmi2Component, t: f64, h: f64, _no_set_prior: Fmi2Boolean) -> Fmi2Status {
-    guarded(c, "fmi2DoStep", mask::DO_STEP, |inst| inst.do_step(t, h))
+pub unsafe extern "C" fn fmi2DoStep(c: Fmi2Component, t: f64, h: f64, _no_set_prior: Fmi2Boolean) -> Fmi2Status {
+    guard!(c, "fmi2DoStep", mask::DO_STEP, |inst| inst.do_step(t, h))
 }
 
 /// `fmi2CancelStep`: steps are synchronous, so there is never one to cancel.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
-    guarded(c, "fmi2CancelStep", mask::CANCEL_STEP, |inst| inst.error("fmi2CancelStep: steps are synchronous"))
+pub unsafe extern "C" fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+    guard!(c, "fmi2CancelStep", mask::CANCEL_STEP, |inst| inst.error("fmi2CancelStep: steps are synchronous"))
 }
 
 /// `fmi2GetStatus`: only meaningful for asynchronous steps, which this FMU never
 /// runs. Status queries it cannot answer return fmi2Discard (FMI 2.0.2, 4.2.3)
 /// and leave the instance as it was.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetStatus(c: Fmi2Component, _kind: c_int, _value: *mut Fmi2Status) -> Fmi2Status {
-    guarded(c, "fmi2GetStatus", mask::STATUS, |inst| inst.discard("fmi2GetStatus: steps are synchronous; no status to query"))
+pub unsafe extern "C" fn fmi2GetStatus(c: Fmi2Component, _kind: c_int, _value: *mut Fmi2Status) -> Fmi2Status {
+    guard!(c, "fmi2GetStatus", mask::STATUS, |inst| inst.discard("fmi2GetStatus: steps are synchronous; no status to query"))
 }
 
 /// `fmi2GetRealStatus`: supports fmi2LastSuccessfulTime.
@@ -476,7 +574,7 @@ pub extern "C" fn fmi2GetStatus(c: Fmi2Component, _kind: c_int, _value: *mut Fmi
 /// `value` must be null or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value: *mut f64) -> Fmi2Status {
-    guarded(c, "fmi2GetRealStatus", mask::STATUS, |inst| {
+    guard!(c, "fmi2GetRealStatus", mask::STATUS, |inst| {
         if value.is_null() {
             return inst.error("fmi2GetRealStatus: value is a null pointer");
         }
@@ -485,14 +583,17 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: Fmi2Component, kind: c_int, value:
         }
         // SAFETY: checked non-null.
         unsafe { *value = inst.last_successful_time() };
-        Fmi2Status::Ok
+        Status::Ok
     })
 }
 
 /// `fmi2GetIntegerStatus`: there is no Integer status.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, _value: *mut Fmi2Integer) -> Fmi2Status {
-    guarded(c, "fmi2GetIntegerStatus", mask::STATUS, |inst| inst.discard(&format!("fmi2GetIntegerStatus: status kind {kind} is not supported")))
+pub unsafe extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, _value: *mut Fmi2Integer) -> Fmi2Status {
+    guard!(c, "fmi2GetIntegerStatus", mask::STATUS, |inst| inst.discard(&format!("fmi2GetIntegerStatus: status kind {kind} is not supported")))
 }
 
 /// `fmi2GetBooleanStatus`: supports fmi2Terminated (always false: the model never asks to stop).
@@ -501,7 +602,7 @@ pub extern "C" fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, _value: *m
 /// `value` must be null or writable.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Boolean) -> Fmi2Status {
-    guarded(c, "fmi2GetBooleanStatus", mask::STATUS, |inst| {
+    guard!(c, "fmi2GetBooleanStatus", mask::STATUS, |inst| {
         if value.is_null() {
             return inst.error("fmi2GetBooleanStatus: value is a null pointer");
         }
@@ -510,12 +611,15 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: Fmi2Component, kind: c_int, val
         }
         // SAFETY: checked non-null.
         unsafe { *value = FMI2_FALSE };
-        Fmi2Status::Ok
+        Status::Ok
     })
 }
 
 /// `fmi2GetStringStatus`: steps are synchronous, there is no pending status.
+///
+/// # Safety
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
 #[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, _value: *mut Fmi2String) -> Fmi2Status {
-    guarded(c, "fmi2GetStringStatus", mask::STATUS, |inst| inst.discard(&format!("fmi2GetStringStatus: status kind {kind} is not supported")))
+pub unsafe extern "C" fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, _value: *mut Fmi2String) -> Fmi2Status {
+    guard!(c, "fmi2GetStringStatus", mask::STATUS, |inst| inst.discard(&format!("fmi2GetStringStatus: status kind {kind} is not supported")))
 }

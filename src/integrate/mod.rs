@@ -1,12 +1,16 @@
 //! Time integration of first-order systems dy/dt = f(t, y). Knows no physics.
 
+pub mod control;
 pub mod rk4;
 pub mod rk43;
 pub mod ros2;
+pub mod stepper;
 
+pub use control::{StepControl, StepLaw, StepStats};
 pub use rk4::Rk4;
 pub use rk43::Rk43;
 pub use ros2::Ros2;
+pub use stepper::{Scheme, Stepper};
 
 /// `out = y + c·k`, element by element (zipped, so it vectorises).
 #[inline(always)]
@@ -14,34 +18,6 @@ pub(crate) fn stage(out: &mut [f64], y: &[f64], c: f64, k: &[f64]) {
     for ((o, yi), ki) in out.iter_mut().zip(y).zip(k) {
         *o = yi + c * ki;
     }
-}
-
-/// The adaptive schemes' next step of at most `h_try` with `left` to the end
-/// of the interval: the whole rest when it is within 5 % of a step, half of
-/// it when under two steps, so that the interval ends without a sliver.
-#[inline]
-pub(crate) fn landing_step(left: f64, h_try: f64) -> f64 {
-    if left <= 1.05 * h_try {
-        left
-    } else if left < 2.0 * h_try {
-        0.5 * left
-    } else {
-        h_try
-    }
-}
-
-/// The adaptive schemes' next step after an accepted step `h` of the
-/// `h_try` they meant to take, whose error asks for `h·fac`: at most twice
-/// `h_try`, at least a fifth of `h`, never over `max_step`. After a step
-/// shortened to land on the interval's end or on the system's limit, not
-/// under the divergence `floor` either: a tiny landing step (an importer's
-/// sub-microsecond communication step) must not make the next step look
-/// like a run-away driven under the floor by the error control.
-#[inline]
-pub(crate) fn next_step(h: f64, h_try: f64, fac: f64, max_step: f64, floor: f64) -> f64 {
-    let next = (h * fac).min(2.0 * h_try).max(0.2 * h);
-    let next = if h < h_try { next.max(floor) } else { next };
-    next.min(max_step)
 }
 
 /// A first-order ODE system whose right-hand side writes into a caller buffer

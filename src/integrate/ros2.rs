@@ -14,7 +14,8 @@
 //! the forcing there), nor the limit the system sets before each step
 //! (`OdeSystem::prepare_step`). It knows no physics.
 
-use super::{ShiftedSolve, allowed_step, landing_step, next_step, stage};
+use super::control::{StepControl, StepLaw, rms_norm};
+use super::{ShiftedSolve, allowed_step, stage};
 
 /// Why an interval could not be integrated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,38 +27,15 @@ pub enum Ros2Error {
     StepTooSmall,
 }
 
-/// Work counters, cumulative.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Ros2Stats {
-    /// Accepted steps.
-    pub steps: u64,
-    /// Rejected steps.
-    pub rejected: u64,
-    /// Right-hand-side evaluations.
-    pub evaluations: u64,
-    /// Factorisations of W.
-    pub factorizations: u64,
-}
-
 const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
 /// Keep a factorisation for at most this many steps.
 const MAX_AGE: u32 = 20;
 
-/// ROS2 with its buffers, the step it will try next, and its counters.
+/// ROS2 with its buffers and its step controller.
 #[derive(Debug, Clone)]
 pub struct Ros2 {
-    /// Absolute error tolerance per step on every state component (units of the component).
-    pub atol: f64,
-    /// Largest step [s].
-    pub max_step: f64,
-    /// Smallest step [s] the caller accepts: a step rejected down to it, or
-    /// accepted under it at full length, means the run has diverged (0: only
-    /// the relative floor, 1e-10 of the interval).
-    pub min_step: f64,
-    /// Step the next interval starts with [s].
-    pub h: f64,
-    /// Work done so far.
-    pub stats: Ros2Stats,
+    /// The step controller (integral law).
+    pub control: StepControl,
     k1: Vec<f64>,
     k2: Vec<f64>,
     tmp: Vec<f64>,
@@ -67,14 +45,11 @@ pub struct Ros2 {
 }
 
 impl Ros2 {
-    /// Buffers for a state of length `dim`; `atol` per step.
-    pub fn new(dim: usize, atol: f64, first_step: f64, max_step: f64) -> Self {
+    /// Buffers for a state of length `dim`, to `atol` per step, from
+    /// `first_step`, at most `max_step`, diverged under `min_step`.
+    pub fn new(dim: usize, atol: f64, first_step: f64, max_step: f64, min_step: f64) -> Self {
         Self {
-            atol,
-            max_step,
-            min_step: 0.0,
-            h: first_step.min(max_step),
-            stats: Ros2Stats::default(),
+            control: StepControl::new(StepLaw::Integral, atol, first_step, max_step, min_step),
             k1: vec![0.0; dim],
             k2: vec![0.0; dim],
             tmp: vec![0.0; dim],
@@ -94,12 +69,12 @@ impl Ros2 {
     pub fn integrate<S: ShiftedSolve>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), (Ros2Error, f64)> {
         let n = y.len();
         let mut t = t0;
-        let span = t1 - t0;
-        let floor = (1e-10 * span.abs().max(1e-3)).max(self.min_step);
-        while t1 - t > 1e-12 * t1.abs().max(1.0) {
-            let left = t1 - t;
-            let h_try = self.h.min(self.max_step);
-            let h = allowed_step(sys, t, landing_step(left, h_try), y);
+        let c = &mut self.control;
+        let floor = c.floor(t0, t1);
+        c.begin();
+        while StepControl::before_end(t, t1) {
+            let (h_try, h) = c.next_try(t1 - t);
+            let h = allowed_step(sys, t, h, y);
             // A factorisation of another h is a valid W (J scaled); keep it
             // unless the ratio drifts far or it is old.
             let refactor = match self.factored_h {
@@ -107,7 +82,7 @@ impl Ros2 {
                 Some(hf) => self.age >= MAX_AGE || !(0.5..=2.0).contains(&(h / hf)),
             };
             if refactor {
-                self.stats.factorizations += 1;
+                c.stats.factorizations += 1;
                 if !sys.factor_shifted(y, GAMMA * h) {
                     self.factored_h = None;
                     return Err((Ros2Error::Factor, t));
@@ -125,46 +100,25 @@ impl Ros2 {
                 *k2 -= 2.0 * k1;
             }
             sys.solve_shifted(&mut self.k2);
-            self.stats.evaluations += 2;
-            // Four partial sums of the scaled squares, so that the norm vectorises too.
-            let atol = self.atol;
-            let scaled = |t: &mut f64, y: f64, k1: f64, k2: f64| {
-                *t = y + h * (1.5 * k1 + 0.5 * k2);
-                let err = 0.5 * h * (k1 + k2) / atol;
-                err * err
-            };
-            let mut acc = [0.0; 4];
-            let (t4, y4, a4, b4) = (self.tmp.as_chunks_mut::<4>(), y.as_chunks::<4>(), self.k1.as_chunks::<4>(), self.k2.as_chunks::<4>());
-            for (((t, y), a), b) in t4.0.iter_mut().zip(y4.0).zip(a4.0).zip(b4.0) {
-                for j in 0..4 {
-                    acc[j] += scaled(&mut t[j], y[j], a[j], b[j]);
-                }
-            }
-            for (((t, y), a), b) in t4.1.iter_mut().zip(y4.1).zip(a4.1).zip(b4.1) {
-                acc[0] += scaled(t, *y, *a, *b);
-            }
-            let sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-            let err = (sum / n as f64).sqrt();
-            // Second-order step, first-order estimate: h ∝ err^(−1/2). From a
-            // shortened landing step h·raw is still the estimate for the next.
-            let raw = if err > 0.0 { 0.9 / err.sqrt() } else { 4.0 };
+            c.stats.evaluations += 2;
+            let atol = c.atol;
+            let (tmp, yv, a, b) = (&mut self.tmp[..n], &y[..n], &self.k1[..n], &self.k2[..n]);
+            let err = rms_norm(n, |j| {
+                tmp[j] = yv[j] + h * (1.5 * a[j] + 0.5 * b[j]);
+                let e = 0.5 * h * (a[j] + b[j]) / atol;
+                e * e
+            });
             if err <= 1.0 && err.is_finite() {
                 y.copy_from_slice(&self.tmp);
                 t += h;
                 self.age += 1;
-                self.stats.steps += 1;
-                self.h = next_step(h, h_try, raw, self.max_step, floor);
-                // A full-length step (not one shortened to land) under the
-                // floor: the solution runs away faster than any physics here.
-                if h >= h_try && h < floor {
+                if c.accept(h, h_try, err, floor).is_err() {
                     return Err((Ros2Error::StepTooSmall, t));
                 }
             } else {
-                self.stats.rejected += 1;
-                self.h = h * if err.is_finite() { raw.clamp(0.2, 0.8) } else { 0.25 };
                 // A rejection may mean J is stale.
                 self.factored_h = None;
-                if self.h < floor {
+                if c.reject(h, err, floor).is_err() {
                     return Err((Ros2Error::StepTooSmall, t));
                 }
             }
@@ -209,9 +163,9 @@ mod tests {
         // Reference: the same problem with a tight tolerance.
         let solve = |atol: f64| {
             let mut y = [1.0, 1.0];
-            let mut r = Ros2::new(2, atol, 1e-4, 0.5);
+            let mut r = Ros2::new(2, atol, 1e-4, 0.5, 0.0);
             r.integrate(&mut Stiff { g: 0.0 }, 0.0, 5.0, &mut y).unwrap();
-            (y, r.stats)
+            (y, r.control.stats)
         };
         let (exact, _) = solve(1e-12);
         let (loose, stats) = solve(1e-4);

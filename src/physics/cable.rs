@@ -85,11 +85,9 @@ pub struct Cable {
     pub props: Vec<ElementProps>,
     /// Share of the total unstretched length held by each element (sums to 1).
     pub share: Vec<f64>,
-    /// Current total unstretched length [m].
+    /// Total unstretched length it is built with [m] (a winch-driven
+    /// cable's current length is the forcing's, see `forcing::winch`).
     pub length_m: f64,
-    /// Tension of each element when the system last refreshed it for the
-    /// outputs (`System::observe`) [N].
-    pub tension_n: Vec<f64>,
 }
 
 impl Cable {
@@ -97,7 +95,7 @@ impl Cable {
     pub fn uniform(nodes: Vec<usize>, props: ElementProps, length_m: f64) -> Self {
         let n = nodes.len() - 1;
         assert!(n >= 1, "a cable needs at least one element");
-        Self { nodes, props: vec![props; n], share: vec![1.0 / n as f64; n], length_m, tension_n: vec![0.0; n] }
+        Self { nodes, props: vec![props; n], share: vec![1.0 / n as f64; n], length_m }
     }
 
     /// Number of elements.
@@ -105,17 +103,18 @@ impl Cable {
         self.props.len()
     }
 
-    /// Unstretched length of element `e` [m].
+    /// Unstretched length of element `e` when the cable is `length_m` long [m].
     #[inline]
-    pub fn element_length_m(&self, e: usize) -> f64 {
-        self.share[e] * self.length_m
+    pub fn element_length_m(&self, e: usize, length_m: f64) -> f64 {
+        self.share[e] * length_m
     }
 
-    /// Elastic energy ½ EA (l − l_u)² / l_u of the stretched elements [J].
-    pub fn elastic_energy_j(&self, pos: &[Vector3<f64>]) -> f64 {
+    /// Elastic energy ½ EA (l − l_u)² / l_u of the stretched elements at a
+    /// total unstretched length `length_m` [J].
+    pub fn elastic_energy_j(&self, pos: &[Vector3<f64>], length_m: f64) -> f64 {
         (0..self.elements())
             .map(|e| {
-                let lu = self.element_length_m(e);
+                let lu = self.element_length_m(e, length_m);
                 let l = (pos[self.nodes[e + 1]] - pos[self.nodes[e]]).norm();
                 if l > lu { 0.5 * self.props[e].ea_n * (l - lu).powi(2) / lu } else { 0.0 }
             })

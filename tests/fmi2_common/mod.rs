@@ -7,9 +7,9 @@
 
 use std::ffi::{CStr, CString, c_int, c_void};
 use std::sync::Mutex;
-use tethered_aerostat::fmi2::export::*;
+pub use api::*;
 use tethered_aerostat::fmi2::types::*;
-use tethered_aerostat::fmi2::variables::{self, Causality};
+use tethered_aerostat::fmu::variables::{Causality, Variant};
 
 // ---------------------------------------------------------------------------
 // The recording logger
@@ -131,12 +131,12 @@ pub fn callbacks(env: *const Recorder) -> Fmi2CallbackFunctions {
 
 /// Value reference of the variable called `name` (the index in the table).
 pub fn vr(name: &str) -> Fmi2ValueReference {
-    variables::table().iter().position(|v| v.name == name).unwrap_or_else(|| panic!("no variable {name}")) as Fmi2ValueReference
+    Variant::PAPER.table().iter().position(|v| v.name == name).unwrap_or_else(|| panic!("no variable {name}")) as Fmi2ValueReference
 }
 
 /// Value references of every output, in table order.
 pub fn output_vrs() -> Vec<Fmi2ValueReference> {
-    variables::table()
+    Variant::PAPER.table()
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
@@ -146,7 +146,7 @@ pub fn output_vrs() -> Vec<Fmi2ValueReference> {
 
 /// The GUID the FMU expects.
 pub fn guid() -> CString {
-    CString::new(variables::guid()).unwrap()
+    CString::new(Variant::PAPER.guid()).unwrap()
 }
 
 /// A value to set before or during a run.
@@ -396,4 +396,110 @@ pub fn assert_same(a: &[Vec<u64>], b: &[Vec<u64>], what: &str) {
         let fb: Vec<f64> = b[k].iter().map(|&x| f64::from_bits(x)).collect();
         panic!("{what}: trajectories differ first at step {k}:\n{fa:?}\n{fb:?}");
     }
+}
+
+// ---------------------------------------------------------------------------
+// The C API as the tests call it
+// ---------------------------------------------------------------------------
+
+/// The exports, with safe shims for those whose only pointer is the instance:
+/// the harness passes them null or a live instance only, which is their whole
+/// contract.
+pub mod api {
+    #![allow(non_snake_case, clippy::missing_safety_doc)]
+    use std::ffi::c_int;
+    use tethered_aerostat::fmi2::export as x;
+    use tethered_aerostat::fmi2::types::*;
+    pub use tethered_aerostat::fmi2::export::{fmi2GetReal, fmi2GetInteger, fmi2GetBoolean, fmi2SetReal, fmi2SetInteger, fmi2SetBoolean, fmi2DeSerializeFMUstate, fmi2FreeFMUstate, fmi2GetBooleanStatus, fmi2GetFMUstate, fmi2GetRealStatus, fmi2GetString, fmi2Instantiate, fmi2SerializeFMUstate, fmi2SerializedFMUstateSize, fmi2SetDebugLogging, fmi2SetString, fmi2GetTypesPlatform, fmi2GetVersion, guarded};
+
+    /// `fmi2FreeInstance` (safe: the harness's instances are live or null).
+    pub fn fmi2FreeInstance(c: Fmi2Component)  {
+        // SAFETY: see the module.
+        unsafe { x::fmi2FreeInstance(c) }
+    }
+
+    /// `fmi2SetupExperiment` (safe: the harness's instances are live or null).
+    pub fn fmi2SetupExperiment(c: Fmi2Component, tol_defined: Fmi2Boolean, tol: f64, start: f64, stop_defined: Fmi2Boolean, stop: f64) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2SetupExperiment(c, tol_defined, tol, start, stop_defined, stop) }
+    }
+
+    /// `fmi2EnterInitializationMode` (safe: the harness's instances are live or null).
+    pub fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2EnterInitializationMode(c) }
+    }
+
+    /// `fmi2ExitInitializationMode` (safe: the harness's instances are live or null).
+    pub fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2ExitInitializationMode(c) }
+    }
+
+    /// `fmi2Terminate` (safe: the harness's instances are live or null).
+    pub fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2Terminate(c) }
+    }
+
+    /// `fmi2Reset` (safe: the harness's instances are live or null).
+    pub fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2Reset(c) }
+    }
+
+    /// `fmi2SetFMUstate` (safe: the harness's instances are live or null).
+    pub fn fmi2SetFMUstate(c: Fmi2Component, state: Fmi2FmuState) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2SetFMUstate(c, state) }
+    }
+
+    /// `fmi2GetDirectionalDerivative` (safe: the harness's instances are live or null).
+    pub fn fmi2GetDirectionalDerivative(c: Fmi2Component, u: *const Fmi2ValueReference, nu: usize, k: *const Fmi2ValueReference, nk: usize, dk: *const f64, du: *mut f64,) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2GetDirectionalDerivative(c, u, nu, k, nk, dk, du) }
+    }
+
+    /// `fmi2SetRealInputDerivatives` (safe: the harness's instances are live or null).
+    pub fn fmi2SetRealInputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, order: *const Fmi2Integer, value: *const f64) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2SetRealInputDerivatives(c, vr, nvr, order, value) }
+    }
+
+    /// `fmi2GetRealOutputDerivatives` (safe: the harness's instances are live or null).
+    pub fn fmi2GetRealOutputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, order: *const Fmi2Integer, value: *mut f64) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2GetRealOutputDerivatives(c, vr, nvr, order, value) }
+    }
+
+    /// `fmi2DoStep` (safe: the harness's instances are live or null).
+    pub fn fmi2DoStep(c: Fmi2Component, t: f64, h: f64, no_set_prior: Fmi2Boolean) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2DoStep(c, t, h, no_set_prior) }
+    }
+
+    /// `fmi2CancelStep` (safe: the harness's instances are live or null).
+    pub fn fmi2CancelStep(c: Fmi2Component) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2CancelStep(c) }
+    }
+
+    /// `fmi2GetStatus` (safe: the harness's instances are live or null).
+    pub fn fmi2GetStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Status) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2GetStatus(c, kind, value) }
+    }
+
+    /// `fmi2GetIntegerStatus` (safe: the harness's instances are live or null).
+    pub fn fmi2GetIntegerStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2Integer) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2GetIntegerStatus(c, kind, value) }
+    }
+
+    /// `fmi2GetStringStatus` (safe: the harness's instances are live or null).
+    pub fn fmi2GetStringStatus(c: Fmi2Component, kind: c_int, value: *mut Fmi2String) -> Fmi2Status {
+        // SAFETY: see the module.
+        unsafe { x::fmi2GetStringStatus(c, kind, value) }
+    }
+
 }

@@ -1,14 +1,15 @@
-//! One FMU instance: the FMI state machine, logging through the importer's
-//! callback, and the bridge from value references to the simulator. Nothing
+//! One FMU instance: the co-simulation state machine, logging through a
+//! [`Logger`], and the bridge from value references to the simulator. Nothing
 //! here is global; every instance owns all it uses.
 
-use super::types::*;
-use super::MODEL_IDENTIFIER;
-use super::variables::{self, Access, Causality, Variability, Variable};
+use super::variables::{Access, Causality, Variability, Variable, Variant};
+use super::{CATEGORIES, Category, Logger, Status};
 use crate::params::Params;
 use crate::sim::{Outputs, SimError, SimState, Simulator};
 use serde::{Deserialize, Serialize};
-use std::ffi::CString;
+
+/// A value reference.
+pub type ValueReference = u32;
 
 /// States of the FMI 2.0 co-simulation state machine, as bit flags.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -75,27 +76,6 @@ pub mod mask {
     pub const STATUS: Mask = DONE | PROG | FAIL | TERM;
 }
 
-/// Log categories, in the order of the modelDescription.
-pub const CATEGORIES: [(&str, &str); 4] = [
-    ("logStatusError", "Calls that fail: fmi2Discard (a diverged step), fmi2Error, fmi2Fatal; on by default"),
-    ("logStatusWarning", "Calls that return fmi2Warning"),
-    ("logEvents", "Life-cycle events: instantiation, initialisation, reset, state changes"),
-    ("logAll", "Every call"),
-];
-
-/// Category indices.
-#[derive(Debug, Clone, Copy)]
-pub enum Category {
-    /// logStatusError.
-    Error = 0,
-    /// logStatusWarning.
-    Warning = 1,
-    /// logEvents.
-    Events = 2,
-    /// logAll.
-    All = 3,
-}
-
 /// Version of the serialised FMU-state format (3: the gust pieces keep the
 /// finest group's previous piece; 4: the free nodes are numbered along the
 /// leash first, and the state holds all x, then all y, ... of the nodes).
@@ -128,7 +108,7 @@ pub struct FmuState {
     /// Parameters in effect.
     pub params: Params,
     /// Inputs.
-    pub payout_m: [f64; variables::WINCHES],
+    pub payout_m: Vec<f64>,
     /// Life-cycle phase.
     pub phase: Phase,
     /// The simulator's dynamic state, if one was built.
@@ -136,19 +116,16 @@ pub struct FmuState {
 }
 
 impl FmuState {
-    /// Checks that the state was written by this model, variable list, format
-    /// and crate version.
-    pub fn check_origin(&self) -> Result<(), String> {
+    /// Checks that the state was written by the FMU `variant`, its variable
+    /// list, this format and crate version.
+    pub fn check_origin(&self, variant: Variant) -> Result<(), String> {
         let version = env!("CARGO_PKG_VERSION");
-        if self.model != MODEL_IDENTIFIER || self.guid != variables::guid() || self.format != STATE_FORMAT || self.crate_version != version {
+        let (id, guid) = (variant.model_identifier(), variant.guid());
+        if self.model != id || self.guid != guid || self.format != STATE_FORMAT || self.crate_version != version || self.payout_m.len() != variant.tethers() {
             return Err(format!(
                 "the FMU state belongs to another model or version (model {}, GUID {}, format {}, version {}; \
-                 this is {MODEL_IDENTIFIER}, GUID {}, format {STATE_FORMAT}, version {version})",
-                self.model,
-                self.guid,
-                self.format,
-                self.crate_version,
-                variables::guid()
+                 this is {id}, GUID {guid}, format {STATE_FORMAT}, version {version})",
+                self.model, self.guid, self.format, self.crate_version
             ));
         }
         Ok(())
@@ -159,15 +136,15 @@ impl FmuState {
 pub struct Instance {
     /// Instance name given by the importer.
     pub name: String,
-    name_c: CString,
     /// Resource location URI given by the importer.
     pub resource_location: String,
-    callbacks: Fmi2CallbackFunctions,
+    variant: Variant,
+    logger: Box<dyn Logger>,
     categories: [bool; 4],
     /// Current state of the state machine.
     pub state: State,
     params: Params,
-    payout_m: [f64; variables::WINCHES],
+    payout_m: Vec<f64>,
     sim: Option<Simulator>,
     outputs: Option<Outputs>,
     start_time: f64,
@@ -175,24 +152,18 @@ pub struct Instance {
     last_successful_time: f64,
 }
 
-fn sanitize(msg: &str) -> CString {
-    // The logger's message is a printf format: never pass a raw '%'.
-    let clean: String = msg.replace('%', " percent").chars().filter(|&c| c != '\0').collect();
-    CString::new(clean).unwrap_or_default()
-}
-
 impl Instance {
-    /// A fresh instance in state Instantiated.
-    pub fn new(name: &str, resource_location: &str, callbacks: Fmi2CallbackFunctions, logging_on: bool) -> Self {
+    /// A fresh instance of the FMU `variant` in state Instantiated, logging to `logger`.
+    pub fn new(variant: Variant, name: &str, resource_location: &str, logger: Box<dyn Logger>, logging_on: bool) -> Self {
         Self {
             name: name.to_string(),
-            name_c: sanitize(name),
             resource_location: resource_location.to_string(),
-            callbacks,
+            variant,
+            logger,
             categories: if logging_on { [true; 4] } else { [true, false, false, false] },
             state: State::Instantiated,
-            params: Params::default(),
-            payout_m: [0.0; variables::WINCHES],
+            params: Self::default_params(variant),
+            payout_m: vec![0.0; variant.tethers()],
             sim: None,
             outputs: None,
             start_time: 0.0,
@@ -201,59 +172,65 @@ impl Instance {
         }
     }
 
-    /// Sends `msg` to the importer's logger if `category` is enabled.
-    pub fn log(&self, status: Fmi2Status, category: Category, msg: &str) {
-        if !self.categories[category as usize] {
-            return;
-        }
-        if let Some(logger) = self.callbacks.logger {
-            let cat = sanitize(CATEGORIES[category as usize].0);
-            let m = sanitize(msg);
-            // SAFETY: the importer's logger, called with valid NUL-terminated strings.
-            unsafe { logger(self.callbacks.component_environment, self.name_c.as_ptr(), status, cat.as_ptr(), m.as_ptr()) };
+    /// The defaults of the FMU `variant` (its number of tethers).
+    fn default_params(variant: Variant) -> Params {
+        let mut p = Params::default();
+        p.geometry.tethers = variant.tethers();
+        p
+    }
+
+    /// The FMU this instance is of.
+    pub fn variant(&self) -> Variant {
+        self.variant
+    }
+
+    /// Sends `msg` to the logger if `category` is enabled.
+    pub fn log(&self, status: Status, category: Category, msg: &str) {
+        if self.categories[category as usize] {
+            self.logger.log(status, CATEGORIES[category as usize].0, msg);
         }
     }
 
     /// Logs an error and returns fmi2Error (the caller's guard moves the
     /// instance to the Error state).
-    pub fn error(&mut self, msg: &str) -> Fmi2Status {
-        self.log(Fmi2Status::Error, Category::Error, msg);
-        Fmi2Status::Error
+    pub fn error(&mut self, msg: &str) -> Status {
+        self.log(Status::Error, Category::Error, msg);
+        Status::Error
     }
 
     /// Logs a warning and returns fmi2Discard: the request cannot be met, the
     /// instance is unaffected (e.g. a status query it cannot answer).
-    pub fn discard(&mut self, msg: &str) -> Fmi2Status {
-        self.log(Fmi2Status::Discard, Category::Warning, msg);
-        Fmi2Status::Discard
+    pub fn discard(&mut self, msg: &str) -> Status {
+        self.log(Status::Discard, Category::Warning, msg);
+        Status::Discard
     }
 
     /// Checks that `function` may be called now; logs and errors otherwise.
     pub fn allowed(&mut self, function: &str, mask: Mask) -> bool {
         if mask & self.state as Mask != 0 {
-            self.log(Fmi2Status::Ok, Category::All, function);
+            self.log(Status::Ok, Category::All, function);
             true
         } else {
             let msg = format!("{function}: illegal call sequence (state {:?})", self.state);
-            self.log(Fmi2Status::Error, Category::Error, &msg);
+            self.log(Status::Error, Category::Error, &msg);
             false
         }
     }
 
     /// Turns logging categories on or off (fmi2SetDebugLogging). An unknown
     /// category is skipped with a warning: logging is no reason to stop a run.
-    pub fn set_debug_logging(&mut self, on: bool, names: &[String]) -> Fmi2Status {
+    pub fn set_debug_logging(&mut self, on: bool, names: &[String]) -> Status {
         if names.is_empty() {
             self.categories = [on; 4];
-            return Fmi2Status::Ok;
+            return Status::Ok;
         }
-        let mut status = Fmi2Status::Ok;
+        let mut status = Status::Ok;
         for n in names {
             match CATEGORIES.iter().position(|(c, _)| c == n) {
                 Some(i) => self.categories[i] = on,
                 None => {
-                    self.log(Fmi2Status::Warning, Category::Warning, &format!("fmi2SetDebugLogging: unknown log category '{n}' ignored"));
-                    status = Fmi2Status::Warning;
+                    self.log(Status::Warning, Category::Warning, &format!("fmi2SetDebugLogging: unknown log category '{n}' ignored"));
+                    status = Status::Warning;
                 }
             }
         }
@@ -261,7 +238,7 @@ impl Instance {
     }
 
     /// fmi2SetupExperiment.
-    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
         // An infinite stop time means no stop time (open-ended runs).
         let stop = stop.filter(|s| *s != f64::INFINITY);
         if !start.is_finite() || stop.is_some_and(|s| !s.is_finite() || s < start) {
@@ -270,7 +247,7 @@ impl Instance {
         self.start_time = start;
         self.stop_time = stop;
         self.last_successful_time = start;
-        Fmi2Status::Ok
+        Status::Ok
     }
 
     /// The simulator, once built: the overhead benchmark times the FMI calls
@@ -301,46 +278,46 @@ impl Instance {
     }
 
     /// fmi2EnterInitializationMode.
-    pub fn enter_initialization(&mut self) -> Fmi2Status {
+    pub fn enter_initialization(&mut self) -> Status {
         self.state = State::InitializationMode;
-        self.log(Fmi2Status::Ok, Category::Events, "entered initialization mode");
-        Fmi2Status::Ok
+        self.log(Status::Ok, Category::Events, "entered initialization mode");
+        Status::Ok
     }
 
     /// fmi2ExitInitializationMode: solves the equilibrium.
-    pub fn exit_initialization(&mut self) -> Fmi2Status {
+    pub fn exit_initialization(&mut self) -> Status {
         match self.ensure_sim() {
             Ok(_) => {
                 self.state = State::StepComplete;
-                self.log(Fmi2Status::Ok, Category::Events, "left initialization mode: equilibrium found");
-                Fmi2Status::Ok
+                self.log(Status::Ok, Category::Events, "left initialization mode: equilibrium found");
+                Status::Ok
             }
             Err(e) => self.error(&format!("fmi2ExitInitializationMode: {e}")),
         }
     }
 
     /// fmi2Terminate.
-    pub fn terminate(&mut self) -> Fmi2Status {
+    pub fn terminate(&mut self) -> Status {
         self.state = State::Terminated;
-        Fmi2Status::Ok
+        Status::Ok
     }
 
     /// fmi2Reset: back to the state right after fmi2Instantiate.
-    pub fn reset(&mut self) -> Fmi2Status {
-        self.params = Params::default();
-        self.payout_m = [0.0; variables::WINCHES];
+    pub fn reset(&mut self) -> Status {
+        self.params = Self::default_params(self.variant);
+        self.payout_m.fill(0.0);
         self.sim = None;
         self.outputs = None;
         self.start_time = 0.0;
         self.stop_time = None;
         self.last_successful_time = 0.0;
         self.state = State::Instantiated;
-        self.log(Fmi2Status::Ok, Category::Events, "reset");
-        Fmi2Status::Ok
+        self.log(Status::Ok, Category::Events, "reset");
+        Status::Ok
     }
 
-    fn variable(&mut self, function: &str, vr: Fmi2ValueReference) -> Result<Variable, Fmi2Status> {
-        match variables::table().get(vr as usize) {
+    fn variable(&mut self, function: &str, vr: ValueReference) -> Result<Variable, Status> {
+        match self.variant.table().get(vr as usize) {
             Some(v) => Ok(*v),
             None => Err(self.error(&format!("{function}: unknown value reference {vr}"))),
         }
@@ -357,10 +334,11 @@ impl Instance {
     }
 
     /// fmi2GetReal.
-    pub fn get_real(&mut self, vrs: &[Fmi2ValueReference], out: &mut [f64]) -> Fmi2Status {
+    pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Status {
         // Whether this call reads a force output: then the outputs are made
         // once, with the forces, whatever the order of the references.
-        let forces = vrs.iter().any(|&vr| matches!(variables::table().get(vr as usize).map(|v| v.access), Some(Access::Output(_, true))));
+        let table = self.variant.table();
+        let forces = vrs.iter().any(|&vr| table.get(vr as usize).is_some_and(Variable::needs_forces));
         for (k, &vr) in vrs.iter().enumerate() {
             let v = match self.variable("fmi2GetReal", vr) {
                 Ok(v) => v,
@@ -373,15 +351,19 @@ impl Instance {
                     Ok(o) => f(o),
                     Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
                 },
+                Access::Winch(kind, j) => match self.current_outputs(forces) {
+                    Ok(o) => kind.value(o, j),
+                    Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
+                },
                 _ => return self.error(&format!("fmi2GetReal: {} is not a Real", v.name)),
             };
         }
-        Fmi2Status::Ok
+        Status::Ok
     }
 
     /// Reads parameters of one non-Real type: `pick` returns the value if the
     /// variable is of that type (`what` names it in the error otherwise).
-    fn get_params<T>(&mut self, function: &str, what: &str, vrs: &[Fmi2ValueReference], out: &mut [T], pick: impl Fn(&Access, &Params) -> Option<T>) -> Fmi2Status {
+    fn get_params<T>(&mut self, function: &str, what: &str, vrs: &[ValueReference], out: &mut [T], pick: impl Fn(&Access, &Params) -> Option<T>) -> Status {
         for (k, &vr) in vrs.iter().enumerate() {
             let v = match self.variable(function, vr) {
                 Ok(v) => v,
@@ -392,16 +374,16 @@ impl Instance {
                 None => return self.error(&format!("{function}: {} is not {what}", v.name)),
             }
         }
-        Fmi2Status::Ok
+        Status::Ok
     }
 
     /// fmi2GetInteger.
-    pub fn get_integer(&mut self, vrs: &[Fmi2ValueReference], out: &mut [i32]) -> Fmi2Status {
+    pub fn get_integer(&mut self, vrs: &[ValueReference], out: &mut [i32]) -> Status {
         self.get_params("fmi2GetInteger", "an Integer", vrs, out, |a, p| if let Access::Integer(get, _) = a { Some(get(p)) } else { None })
     }
 
     /// fmi2GetBoolean.
-    pub fn get_boolean(&mut self, vrs: &[Fmi2ValueReference], out: &mut [bool]) -> Fmi2Status {
+    pub fn get_boolean(&mut self, vrs: &[ValueReference], out: &mut [bool]) -> Status {
         self.get_params("fmi2GetBoolean", "a Boolean", vrs, out, |a, p| if let Access::Boolean(get, _) = a { Some(get(p)) } else { None })
     }
 
@@ -417,9 +399,9 @@ impl Instance {
     }
 
     /// Applies a batch of parameter/input changes atomically: all or nothing.
-    fn set_values(&mut self, function: &str, vrs: &[Fmi2ValueReference], mut apply: impl FnMut(usize, &Variable, &mut Params, &mut [f64; variables::WINCHES]) -> Result<(), String>) -> Fmi2Status {
+    fn set_values(&mut self, function: &str, vrs: &[ValueReference], mut apply: impl FnMut(usize, &Variable, &mut Params, &mut [f64]) -> Result<(), String>) -> Status {
         let mut params = self.params.clone();
-        let mut payout = self.payout_m;
+        let mut payout = self.payout_m.clone();
         for (k, &vr) in vrs.iter().enumerate() {
             let v = match self.variable(function, vr) {
                 Ok(v) => v,
@@ -432,7 +414,7 @@ impl Instance {
         if let Err(e) = params.validate() {
             // `e` names the internal field (geometry.leash_length_m); the importer
             // knows the FMI names it set (leash.length): give both.
-            let names: Vec<&str> = vrs.iter().filter_map(|&vr| variables::table().get(vr as usize)).map(|v| v.name).collect();
+            let names: Vec<&str> = vrs.iter().filter_map(|&vr| self.variant.table().get(vr as usize)).map(|v| v.name).collect();
             return self.error(&format!("{function}: setting {}: {e}; nothing was changed", names.join(", ")));
         }
         if let Some(sim) = &self.sim {
@@ -451,11 +433,11 @@ impl Instance {
                 return self.error(&format!("{function}: {e}"));
             }
         }
-        Fmi2Status::Ok
+        Status::Ok
     }
 
     /// fmi2SetReal.
-    pub fn set_real(&mut self, vrs: &[Fmi2ValueReference], values: &[f64]) -> Fmi2Status {
+    pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Status {
         self.set_values("fmi2SetReal", vrs, |k, v, p, payout| {
             let x = values[k];
             if !x.is_finite() {
@@ -471,19 +453,16 @@ impl Instance {
     }
 
     /// fmi2SetInteger.
-    pub fn set_integer(&mut self, vrs: &[Fmi2ValueReference], values: &[i32]) -> Fmi2Status {
+    pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
         self.set_values("fmi2SetInteger", vrs, |k, v, p, _| match v.access {
-            Access::Integer(_, set) if values[k] >= 0 => {
-                set(p, values[k]);
-                Ok(())
-            }
+            Access::Integer(_, set) if values[k] >= 0 => set(p, values[k]).map_err(|e| format!("{}: {e}", v.name)),
             Access::Integer(..) => Err(format!("{} must be >= 0, got {}", v.name, values[k])),
             _ => Err(format!("{} is not an Integer", v.name)),
         })
     }
 
     /// fmi2SetBoolean.
-    pub fn set_boolean(&mut self, vrs: &[Fmi2ValueReference], values: &[bool]) -> Fmi2Status {
+    pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Status {
         self.set_values("fmi2SetBoolean", vrs, |k, v, p, _| match v.access {
             Access::Boolean(_, set) => {
                 set(p, values[k]);
@@ -494,7 +473,7 @@ impl Instance {
     }
 
     /// fmi2DoStep: advances exactly to t + h.
-    pub fn do_step(&mut self, t: f64, h: f64) -> Fmi2Status {
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
         if !h.is_finite() || h <= 0.0 {
             return self.error(&format!("fmi2DoStep: the communication step must be positive and finite, got {h}"));
         }
@@ -517,15 +496,15 @@ impl Instance {
         match result {
             Ok(()) => {
                 self.last_successful_time = t + h;
-                Fmi2Status::Ok
+                Status::Ok
             }
             Err(SimError::Diverged { last_good_s }) => {
                 self.last_successful_time = last_good_s;
                 self.state = State::StepFailed;
                 let msg = format!("fmi2DoStep: {}", SimError::Diverged { last_good_s });
                 // A failed step is logged like an error: on by default.
-                self.log(Fmi2Status::Discard, Category::Error, &msg);
-                Fmi2Status::Discard
+                self.log(Status::Discard, Category::Error, &msg);
+                Status::Discard
             }
             Err(e) => self.error(&format!("fmi2DoStep: {e}")),
         }
@@ -539,12 +518,12 @@ impl Instance {
     /// fmi2GetFMUstate: a snapshot of everything that changes.
     pub fn snapshot(&self) -> FmuState {
         FmuState {
-            model: MODEL_IDENTIFIER.into(),
-            guid: variables::guid().into(),
+            model: self.variant.model_identifier(),
+            guid: self.variant.guid().into(),
             format: STATE_FORMAT,
             crate_version: env!("CARGO_PKG_VERSION").into(),
             params: self.params.clone(),
-            payout_m: self.payout_m,
+            payout_m: self.payout_m.clone(),
             phase: match self.state {
                 State::Instantiated => Phase::Instantiated,
                 State::InitializationMode => Phase::Initialization,
@@ -556,7 +535,7 @@ impl Instance {
 
     /// fmi2SetFMUstate: restores a snapshot (checked first; untouched on error).
     pub fn restore(&mut self, s: &FmuState) -> Result<(), String> {
-        s.check_origin()?;
+        s.check_origin(self.variant)?;
         s.params.validate().map_err(|e| e.to_string())?;
         match (&mut self.sim, &s.sim) {
             // Same structure: restore in place (Simulator::restore checks before it writes).
@@ -569,7 +548,7 @@ impl Instance {
             (_, None) => self.sim = None,
         }
         self.params = s.params.clone();
-        self.payout_m = s.payout_m;
+        self.payout_m.clone_from(&s.payout_m);
         self.outputs = None;
         if let Some(sim) = &self.sim {
             self.last_successful_time = sim.time();

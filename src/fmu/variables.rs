@@ -1,9 +1,12 @@
-//! The one table of FMI variables. The modelDescription.xml, the GUID, the
-//! documentation and the get/set dispatch are all derived from it; start values
-//! are read from `Params::default()`, so they always equal the FMU's defaults.
+//! The one table of FMI variables, for any number of tethers: the rows per
+//! winch are generated from it. The modelDescription.xml, the GUID, the
+//! documentation and the get/set dispatch are all derived from it; start
+//! values are read from `Params::default()`, so they always equal the FMU's
+//! defaults.
 
-use crate::params::Params;
+use crate::params::{Method, Params};
 use crate::sim::Outputs;
+use std::sync::OnceLock;
 
 /// FMI base type of a variable.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -43,15 +46,39 @@ pub enum Variability {
 pub enum Access {
     /// A real parameter of `Params`.
     Real(fn(&Params) -> f64, fn(&mut Params, f64)),
-    /// An integer parameter of `Params`.
-    Integer(fn(&Params) -> i32, fn(&mut Params, i32)),
+    /// An integer parameter of `Params` (its setter may refuse a value).
+    Integer(fn(&Params) -> i32, fn(&mut Params, i32) -> Result<(), String>),
     /// A boolean parameter of `Params`.
     Boolean(fn(&Params) -> bool, fn(&mut Params, bool)),
     /// The payout input of winch `j` (0-based).
     Payout(usize),
+    /// An output of winch `j` (0-based).
+    Winch(WinchOutput, usize),
     /// An output computed from the simulator's outputs; `true` when it needs
     /// the forces (see [`Outputs::has_forces`]).
     Output(fn(&Outputs) -> f64, bool),
+}
+
+/// The outputs each winch has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WinchOutput {
+    /// Tension at the winch end [N] (needs the forces).
+    Tension,
+    /// Unstretched length [m].
+    Length,
+    /// Distance from the winch to the payload [m].
+    Distance,
+}
+
+impl WinchOutput {
+    /// Its value for winch `j` in `o`.
+    pub fn value(self, o: &Outputs, j: usize) -> f64 {
+        match self {
+            WinchOutput::Tension => o.winch_tension_n[j],
+            WinchOutput::Length => o.tether_length_m[j],
+            WinchOutput::Distance => o.winch_distance_m[j],
+        }
+    }
 }
 
 /// One row of the table.
@@ -74,6 +101,11 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// Whether reading it needs the forces (see [`Outputs::has_forces`]).
+    pub fn needs_forces(&self) -> bool {
+        matches!(self.access, Access::Output(_, true) | Access::Winch(WinchOutput::Tension, _))
+    }
+
     /// The same variable with declared inclusive bounds.
     pub const fn range(mut self, min: Option<f64>, max: Option<f64>) -> Self {
         self.range = (min, max);
@@ -97,7 +129,7 @@ impl Variable {
             Access::Integer(get, _) => Some(get(&d).to_string()),
             Access::Boolean(get, _) => Some(get(&d).to_string()),
             Access::Payout(_) => Some("0".into()),
-            Access::Output(..) => None,
+            Access::Output(..) | Access::Winch(..) => None,
         }
     }
 }
@@ -122,8 +154,81 @@ pub const UNITS: &[(&str, [i32; 4], f64)] = &[
     ("kg/m3", [1, -3, 0, 0], 1.0),
 ];
 
-/// Number of winches the FMU exposes (the tether count is fixed at the paper's 3).
-pub const WINCHES: usize = 3;
+/// One FMU per number of tethers: its table, GUID and model identifier.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Variant {
+    tethers: usize,
+}
+
+/// Fewest and most tethers an FMU may have (as `geometry.tethers`).
+pub const TETHERS: std::ops::RangeInclusive<usize> = 3..=64;
+
+impl Variant {
+    /// The paper's three tethers: `TetheredAerostat`.
+    pub const PAPER: Variant = Variant { tethers: 3 };
+
+    /// The FMU of `tethers` tethers.
+    pub fn new(tethers: usize) -> Result<Self, String> {
+        if TETHERS.contains(&tethers) { Ok(Self { tethers }) } else { Err(format!("an FMU has {} to {} tethers, not {tethers}", TETHERS.start(), TETHERS.end())) }
+    }
+
+    /// Its number of tethers.
+    pub fn tethers(self) -> usize {
+        self.tethers
+    }
+
+    /// Its model identifier (the `.so`'s name): `TetheredAerostat` for three
+    /// tethers, `TetheredAerostatN` for N.
+    pub fn model_identifier(self) -> String {
+        if self == Self::PAPER { "TetheredAerostat".into() } else { format!("TetheredAerostat{}", self.tethers) }
+    }
+
+    /// Its variables, in value-reference order (the value reference is the index).
+    pub fn table(self) -> &'static [Variable] {
+        static TABLES: [OnceLock<Vec<Variable>>; 65] = [const { OnceLock::new() }; 65];
+        TABLES[self.tethers].get_or_init(|| build_table(self.tethers))
+    }
+
+    /// The GUID of its variable list: [`guid_of`] the [`canonical`](Self::canonical) text.
+    pub fn guid(self) -> &'static str {
+        static GUIDS: [OnceLock<String>; 65] = [const { OnceLock::new() }; 65];
+        GUIDS[self.tethers].get_or_init(|| guid_of(&self.canonical()))
+    }
+
+    /// The variant whose GUID is `guid`.
+    pub fn from_guid(guid: &str) -> Option<Variant> {
+        TETHERS.map(|n| Variant { tethers: n }).find(|v| v.guid() == guid)
+    }
+
+    /// Canonical text of the table: what the GUID is a hash of.
+    pub fn canonical(self) -> String {
+        let mut s = String::from("TetheredAerostat/fmi2/");
+        for (vr, v) in self.table().iter().enumerate() {
+            s += &format!("{vr}|{}|{:?}|{:?}|{:?}|{:?}|{:?};", v.name, v.var_type(), v.causality, v.variability, v.unit, v.start_text());
+        }
+        s
+    }
+}
+
+/// FMI code of a scheme in `solver.method`: 0 = RK4, 1 = ROS2, 2 = RK4(3).
+pub fn method_code(m: Method) -> i32 {
+    match m {
+        Method::Rk4 => 0,
+        Method::Ros2 => 1,
+        Method::Rk43 => 2,
+    }
+}
+
+/// The scheme of FMI code `code`.
+pub fn method_from_code(code: i32) -> Result<Method, String> {
+    Method::ALL.into_iter().find(|&m| method_code(m) == code).ok_or_else(|| format!("unknown scheme {code} (0 = RK4, 1 = ROS2, 2 = RK4(3))"))
+}
+
+/// A name or description made once per table (the tables live for the
+/// process, one per number of tethers asked for).
+fn leak(s: String) -> &'static str {
+    Box::leak(s.into_boxed_str())
+}
 
 macro_rules! real_param {
     ($name:expr, $var:ident, $unit:expr, $desc:expr, $($field:ident).+) => {
@@ -176,7 +281,7 @@ macro_rules! output {
 
 fn input(j: usize) -> Variable {
     Variable {
-        name: ["winch1.payout", "winch2.payout", "winch3.payout"][j],
+        name: leak(format!("winch{}.payout", j + 1)),
         causality: Causality::Input,
         variability: Variability::Continuous,
         unit: Some("m"),
@@ -186,14 +291,18 @@ fn input(j: usize) -> Variable {
     }
 }
 
-/// The table, in value-reference order (the value reference is the index).
-pub fn table() -> &'static [Variable] {
-    static TABLE: std::sync::OnceLock<Vec<Variable>> = std::sync::OnceLock::new();
-    TABLE.get_or_init(build_table)
+fn winch_output(kind: WinchOutput, j: usize) -> Variable {
+    let (n, w) = (j + 1, format!("winch{}", j + 1));
+    let (name, unit, description) = match kind {
+        WinchOutput::Tension => (format!("{w}.tension"), "N", format!("Tether {n} tension at the winch end{}", if j == 0 { " (the load on the winch)" } else { "" })),
+        WinchOutput::Length => (format!("{w}.length"), "m", format!("Tether {n} current unstretched length")),
+        WinchOutput::Distance => (format!("{w}.distance"), "m", format!("Distance from winch {n} to the payload")),
+    };
+    Variable { name: leak(name), causality: Causality::Output, variability: Variability::Continuous, unit: Some(unit), description: leak(description), access: Access::Winch(kind, j), range: (None, None) }
 }
 
-fn build_table() -> Vec<Variable> {
-    let mut v = vec![input(0), input(1), input(2)];
+fn build_table(tethers: usize) -> Vec<Variable> {
+    let mut v: Vec<Variable> = (0..tethers).map(input).collect();
     v.extend([
         output!("payload.x", "m", "Payload (receiver) position, X (toward winch 1)", |o| o.payload_m.x),
         output!("payload.y", "m", "Payload position, Y", |o| o.payload_m.y),
@@ -203,15 +312,11 @@ fn build_table() -> Vec<Variable> {
         output!("payload.vz", "m/s", "Payload velocity, Z", |o| o.payload_velocity_m_s.z),
         output!("error.focal_plane", "m", "Magnitude of the payload error in the focal plane (tangent to the hemisphere at the desired position)", |o| o.focal_plane_error_m),
         output!("error.out_of_plane", "m", "Payload error along the hemisphere normal (signed, positive outward)", |o| o.out_of_plane_error_m),
-        output!(forces "winch1.tension", "N", "Tether 1 tension at the winch end (the load on the winch)", |o| o.winch_tension_n[0]),
-        output!(forces "winch2.tension", "N", "Tether 2 tension at the winch end", |o| o.winch_tension_n[1]),
-        output!(forces "winch3.tension", "N", "Tether 3 tension at the winch end", |o| o.winch_tension_n[2]),
-        output!("winch1.length", "m", "Tether 1 current unstretched length", |o| o.tether_length_m[0]),
-        output!("winch2.length", "m", "Tether 2 current unstretched length", |o| o.tether_length_m[1]),
-        output!("winch3.length", "m", "Tether 3 current unstretched length", |o| o.tether_length_m[2]),
-        output!("winch1.distance", "m", "Distance from winch 1 to the payload", |o| o.winch_distance_m[0]),
-        output!("winch2.distance", "m", "Distance from winch 2 to the payload", |o| o.winch_distance_m[1]),
-        output!("winch3.distance", "m", "Distance from winch 3 to the payload", |o| o.winch_distance_m[2]),
+    ]);
+    for kind in [WinchOutput::Tension, WinchOutput::Length, WinchOutput::Distance] {
+        v.extend((0..tethers).map(|j| winch_output(kind, j)));
+    }
+    v.extend([
         output!("aerostat.x", "m", "Aerostat position, X", |o| o.aerostat_m.x),
         output!("aerostat.y", "m", "Aerostat position, Y", |o| o.aerostat_m.y),
         output!("aerostat.z", "m", "Aerostat position, Z", |o| o.aerostat_m.z),
@@ -232,7 +337,7 @@ fn build_table() -> Vec<Variable> {
             variability: Variability::Fixed,
             unit: None,
             description: "Seed of the gust field (same seed, same gusts), 0 or more",
-            access: Access::Integer(|p| p.turbulence.seed as i32, |p, v| p.turbulence.seed = v as u64),
+            access: Access::Integer(|p| p.turbulence.seed as i32, |p, v| Ok(p.turbulence.seed = v as u64)),
             range: (Some(0.0), None),
         },
         real_param!("turbulence.sample_interval", Fixed, Some("s"), "Interval between gust samples of the shortest waves at each node, joined by cubic pieces in time (shortened for strong winds and long runs; longer waves are sampled 4, 16 and 64 times less often)", turbulence.sample_interval_s).range(Some(1e-4), Some(1.0)),
@@ -246,7 +351,7 @@ fn build_table() -> Vec<Variable> {
             variability: Variability::Fixed,
             unit: None,
             description: "Lumped-mass elements per tether (n_t), 1 or more",
-            access: Access::Integer(|p| p.geometry.tether_elements as i32, |p, v| p.geometry.tether_elements = v as usize),
+            access: Access::Integer(|p| p.geometry.tether_elements as i32, |p, v| Ok(p.geometry.tether_elements = v as usize)),
             range: (Some(1.0), Some(10000.0)),
         },
         Variable {
@@ -255,7 +360,7 @@ fn build_table() -> Vec<Variable> {
             variability: Variability::Fixed,
             unit: None,
             description: "Lumped-mass elements in the leash (n_l), 1 or more",
-            access: Access::Integer(|p| p.geometry.leash_elements as i32, |p, v| p.geometry.leash_elements = v as usize),
+            access: Access::Integer(|p| p.geometry.leash_elements as i32, |p, v| Ok(p.geometry.leash_elements = v as usize)),
             range: (Some(1.0), Some(10000.0)),
         },
         real_param!("leash.length", Fixed, Some("m"), "Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)", geometry.leash_length_m),
@@ -287,27 +392,12 @@ fn build_table() -> Vec<Variable> {
             variability: Variability::Fixed,
             unit: None,
             description: "Integration scheme: 0 = RK4 at solver.step (the paper's), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit (both to solver.tolerance)",
-            access: Access::Integer(|p| p.solver.method.code(), |p, v| p.solver.method = crate::params::Method::from_code(v)),
+            access: Access::Integer(|p| method_code(p.solver.method), |p, v| Ok(p.solver.method = method_from_code(v)?)),
             range: (Some(0.0), Some(2.0)),
         },
         real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state's units (m, m/s)", solver.tolerance).range(Some(1e-12), Some(1.0)),
     ]);
     v
-}
-
-/// Canonical text of the table: what the GUID is a hash of.
-pub fn canonical() -> String {
-    let mut s = String::from("TetheredAerostat/fmi2/");
-    for (vr, v) in table().iter().enumerate() {
-        s += &format!("{vr}|{}|{:?}|{:?}|{:?}|{:?}|{:?};", v.name, v.var_type(), v.causality, v.variability, v.unit, v.start_text());
-    }
-    s
-}
-
-/// GUID of this variable list: [`guid_of`] the [`canonical`] text (computed once).
-pub fn guid() -> &'static str {
-    static GUID: std::sync::OnceLock<String> = std::sync::OnceLock::new();
-    GUID.get_or_init(|| guid_of(&canonical()))
 }
 
 /// A GUID-shaped hash of `text`: two FNV-1a 64-bit hashes.
@@ -333,7 +423,7 @@ mod tests {
 
     #[test]
     fn names_are_unique_and_parameters_round_trip() {
-        let t = table();
+        let t = Variant::PAPER.table();
         let mut names: Vec<_> = t.iter().map(|v| v.name).collect();
         names.sort();
         names.dedup();
@@ -346,5 +436,19 @@ mod tests {
                 assert_eq!(get(&p), get(&Params::default()) + 1.0, "{}", v.name);
             }
         }
+    }
+
+    #[test]
+    fn each_number_of_tethers_has_its_own_rows_and_guid() {
+        let (three, six) = (Variant::PAPER, Variant::new(6).unwrap());
+        let count = |v: Variant, suffix: &str| v.table().iter().filter(|r| r.name.starts_with("winch") && r.name.ends_with(suffix)).count();
+        for suffix in [".payout", ".tension", ".length", ".distance"] {
+            assert_eq!((count(three, suffix), count(six, suffix)), (3, 6), "{suffix}");
+        }
+        assert_ne!(three.guid(), six.guid());
+        assert_eq!(Variant::from_guid(six.guid()), Some(six));
+        assert_eq!(six.model_identifier(), "TetheredAerostat6");
+        assert!(Variant::new(2).is_err() && Variant::new(65).is_err());
+        assert!(method_from_code(3).is_err());
     }
 }

@@ -1,8 +1,7 @@
 //! Generates `modelDescription.xml` from the variable table (quick-xml).
 
-use super::instance::CATEGORIES;
-use super::variables::{self, Causality, VarType, Variability, UNITS};
-use super::MODEL_IDENTIFIER;
+use super::CATEGORIES;
+use super::variables::{self, Causality, UNITS, VarType, Variability, Variant};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
@@ -14,21 +13,27 @@ fn start<'a>(name: &'a str, attrs: &[(&str, &str)]) -> BytesStart<'a> {
     e
 }
 
-/// The modelDescription.xml text.
-pub fn xml() -> String {
+/// The modelDescription.xml text of `variant`.
+pub fn xml(variant: Variant) -> String {
+    let id = variant.model_identifier();
+    let model_identifier = id.as_str();
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     let io = |r: std::io::Result<()>| r.expect("writing to memory");
     io(w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None))));
-    let guid = variables::guid();
+    let guid = variant.guid();
     let version = env!("CARGO_PKG_VERSION");
     let tool = format!("tethered_aerostat {version}");
+    let kind = if variant == Variant::PAPER { "Triple-".to_string() } else { format!("{}-", variant.tethers()) };
+    let description = format!(
+        "{kind}tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)"
+    );
     io(w.write_event(Event::Start(start(
         "fmiModelDescription",
         &[
             ("fmiVersion", "2.0"),
-            ("modelName", MODEL_IDENTIFIER),
+            ("modelName", model_identifier),
             ("guid", guid),
-            ("description", "Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)"),
+            ("description", &description),
             ("version", version),
             ("generationTool", &tool),
             ("variableNamingConvention", "structured"),
@@ -38,7 +43,7 @@ pub fn xml() -> String {
     io(w.write_event(Event::Empty(start(
         "CoSimulation",
         &[
-            ("modelIdentifier", MODEL_IDENTIFIER),
+            ("modelIdentifier", model_identifier),
             ("needsExecutionTool", "false"),
             ("canHandleVariableCommunicationStepSize", "true"),
             ("canInterpolateInputs", "false"),
@@ -78,7 +83,7 @@ pub fn xml() -> String {
     io(w.write_event(Event::Empty(start("DefaultExperiment", &[("startTime", "0"), ("stopTime", "60"), ("stepSize", "0.01")]))));
 
     io(w.write_event(Event::Start(BytesStart::new("ModelVariables"))));
-    let table = variables::table();
+    let table = variant.table();
     for (vr, v) in table.iter().enumerate() {
         let causality = match v.causality {
             Causality::Parameter => "parameter",

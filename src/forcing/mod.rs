@@ -1,0 +1,58 @@
+//! What acts on the model, passed to the right-hand side per call: the wind
+//! and its clock, the winch payouts and the controller, and the gusts' one
+//! owner ([`gusts::Gusts`]). Nothing here is set into the model beforehand.
+
+pub mod gusts;
+pub mod winch;
+
+use crate::params::{Controller, Wind};
+
+pub use gusts::Gusts;
+
+/// The wind's clock over one step: whether it blows, and how far the
+/// gradient wind has run ∫ U_g dt [m] by time `run_t_s` (the run at other
+/// times within the step is linear in t).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct WindClock {
+    /// Whether the wind has switched on (a step never straddles the onset).
+    pub active: bool,
+    /// The gradient wind's run since the onset [m] at `run_t_s`.
+    pub run_m: f64,
+    /// Time at which `run_m` holds [s].
+    pub run_t_s: f64,
+}
+
+/// The forcing of one call of the right-hand side.
+#[derive(Debug, Clone, Copy)]
+pub struct Forcing<'a> {
+    /// Mean wind (tunable).
+    pub wind: &'a Wind,
+    /// Winch PID gains and switch (tunable).
+    pub controller: &'a Controller,
+    /// Winch payout inputs [m], one per winch.
+    pub payout_m: &'a [f64],
+    /// The wind's clock.
+    pub clock: WindClock,
+}
+
+impl Forcing<'_> {
+    /// Gradient wind speed in effect [m/s]: zero until the wind is active.
+    #[inline]
+    pub fn gradient_speed(&self) -> f64 {
+        if self.clock.active { self.wind.speed_m_s } else { 0.0 }
+    }
+
+    /// The gradient wind's run ∫ U_g dt since the onset at time `t` [m].
+    #[inline]
+    pub fn wind_run_at(&self, t: f64) -> f64 {
+        self.clock.run_m + self.gradient_speed() * (t - self.clock.run_t_s)
+    }
+
+    /// d(U/U_g)/dh of the power law at height `h` where U/U_g = `r` [1/m]:
+    /// how fast the frozen field's travel shears with height (zero above the
+    /// gradient height; near the ground as at 1 m).
+    #[inline]
+    pub fn travel_shear(&self, h: f64, r: f64) -> f64 {
+        if h < self.wind.gradient_height_m { self.wind.exponent * r / h.max(1.0) } else { 0.0 }
+    }
+}

@@ -1,0 +1,166 @@
+//! The adaptive schemes' one step controller: the step to try, landing on
+//! the interval's end, the error norm, the step-size law, the divergence
+//! floor and the work counters. RK4(3) and ROS2 differ only in the law's
+//! exponents (and ROS2's lack of memory), given by [`StepLaw`].
+
+/// How the next step follows from an accepted or rejected step's error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepLaw {
+    /// h·0.9/√err (a first-order estimate of a second-order step: ROS2).
+    Integral,
+    /// PI control (Gustafsson) for an estimate of order k − 1:
+    /// h·0.9·err^(−0.7/k)·err_prev^(0.4/k), no growth right after a
+    /// rejection; a rejected step shrinks by 0.9·err^(−1/k) (RK4(3): k = 4).
+    Pi {
+        /// k.
+        k: f64,
+    },
+}
+
+/// Work counters, cumulative.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct StepStats {
+    /// Accepted steps.
+    pub steps: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Right-hand-side evaluations.
+    pub evaluations: u64,
+    /// Factorisations of W (linearly implicit schemes only).
+    pub factorizations: u64,
+}
+
+impl std::ops::Add for StepStats {
+    type Output = StepStats;
+    fn add(self, o: StepStats) -> StepStats {
+        StepStats { steps: self.steps + o.steps, rejected: self.rejected + o.rejected, evaluations: self.evaluations + o.evaluations, factorizations: self.factorizations + o.factorizations }
+    }
+}
+
+/// The step controller's settings and memory.
+#[derive(Debug, Clone)]
+pub struct StepControl {
+    /// Absolute error tolerance per step on every state component.
+    pub atol: f64,
+    /// Largest step [s].
+    pub max_step: f64,
+    /// Smallest step [s] the caller accepts: a step rejected down to it, or
+    /// accepted under it at full length, means the run has diverged (0: only
+    /// the relative floor, 1e-10 of the interval).
+    pub min_step: f64,
+    /// Step the next interval starts with [s].
+    pub h: f64,
+    /// Error norm of the last accepted step (the PI law's memory).
+    pub err_prev: f64,
+    /// Work done so far.
+    pub stats: StepStats,
+    law: StepLaw,
+    rejected_last: bool,
+}
+
+impl StepControl {
+    /// A controller of `law` to `atol`, starting at `first_step`, between
+    /// `min_step` and `max_step`.
+    pub fn new(law: StepLaw, atol: f64, first_step: f64, max_step: f64, min_step: f64) -> Self {
+        Self { atol, max_step, min_step, h: first_step.min(max_step), err_prev: 1.0, stats: StepStats::default(), law, rejected_last: false }
+    }
+
+    /// The divergence floor over the interval `t0..t1`.
+    #[inline]
+    pub fn floor(&self, t0: f64, t1: f64) -> f64 {
+        (1e-10 * (t1 - t0).abs().max(1e-3)).max(self.min_step)
+    }
+
+    /// Starts an interval (no PI growth limit carried over).
+    #[inline]
+    pub fn begin(&mut self) {
+        self.rejected_last = false;
+    }
+
+    /// Whether time `t` has not yet reached the interval's end `t1`.
+    #[inline]
+    pub fn before_end(t: f64, t1: f64) -> bool {
+        t1 - t > 1e-12 * t1.abs().max(1.0)
+    }
+
+    /// The step meant (`h_try`) and the one to take with `left` to the end
+    /// of the interval: the whole rest when it is within 5 % of a step, half
+    /// of it when under two steps, so that the interval ends without a sliver.
+    #[inline]
+    pub fn next_try(&self, left: f64) -> (f64, f64) {
+        let h_try = self.h.min(self.max_step);
+        let h = if left <= 1.05 * h_try {
+            left
+        } else if left < 2.0 * h_try {
+            0.5 * left
+        } else {
+            h_try
+        };
+        (h_try, h)
+    }
+
+    /// An accepted step `h` of the `h_try` meant, with error norm `err`:
+    /// sets the next step (at most twice `h_try`, at least a fifth of `h`,
+    /// never over `max_step`; after a step shortened to land, not under the
+    /// `floor` either, so that an importer's sub-microsecond step does not
+    /// look like a run-away). Err when a full-length step was under the
+    /// floor: the solution runs away faster than any physics here.
+    #[inline]
+    pub fn accept(&mut self, h: f64, h_try: f64, err: f64, floor: f64) -> Result<(), ()> {
+        self.stats.steps += 1;
+        let fac = match self.law {
+            StepLaw::Integral => Self::integral_factor(err),
+            StepLaw::Pi { k } => {
+                let err = err.max(1e-4);
+                let fac = 0.9 * err.powf(-0.7 / k) * self.err_prev.powf(0.4 / k);
+                self.err_prev = err;
+                fac.min(if self.rejected_last { 1.0 } else { 2.0 })
+            }
+        };
+        self.rejected_last = false;
+        let next = (h * fac).min(2.0 * h_try).max(0.2 * h);
+        let next = if h < h_try { next.max(floor) } else { next };
+        self.h = next.min(self.max_step);
+        if h >= h_try && h < floor { Err(()) } else { Ok(()) }
+    }
+
+    /// A rejected step `h` with error norm `err` (maybe not finite): shrinks
+    /// the step; Err when it falls under the `floor`.
+    #[inline]
+    pub fn reject(&mut self, h: f64, err: f64, floor: f64) -> Result<(), ()> {
+        self.stats.rejected += 1;
+        self.rejected_last = true;
+        let fac = match self.law {
+            StepLaw::Integral => Self::integral_factor(err).clamp(0.2, 0.8),
+            StepLaw::Pi { k } => (0.9 * err.powf(-1.0 / k)).clamp(0.2, 0.8),
+        };
+        self.h = h * if err.is_finite() { fac } else { 0.25 };
+        if self.h < floor { Err(()) } else { Ok(()) }
+    }
+
+    #[inline]
+    fn integral_factor(err: f64) -> f64 {
+        if err > 0.0 { 0.9 / err.sqrt() } else { 4.0 }
+    }
+}
+
+/// The error norm: the root mean square of `sq(j)` (the scaled squared
+/// error of component j) over `n` components, in four partial sums so that
+/// it vectorises.
+#[inline(always)]
+pub fn rms_norm(n: usize, mut sq: impl FnMut(usize) -> f64) -> f64 {
+    let mut acc = [0.0; 4];
+    let full = n / 4 * 4;
+    let mut c = 0;
+    while c < full {
+        for (j, a) in acc.iter_mut().enumerate() {
+            *a += sq(c + j);
+        }
+        c += 4;
+    }
+    for i in full..n {
+        acc[0] += sq(i);
+    }
+    let sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
+    (sum / n as f64).sqrt()
+}

@@ -1,0 +1,232 @@
+//! What the antenna is: nodes, cables, bodies, loads and winch positions,
+//! immutable once built. It knows nothing of the wind, the controller, the
+//! clock or FMI; the forcing is passed to the right-hand side per call
+//! ([`crate::rhs`]), and its scratch lives in a [`crate::workspace::Workspace`].
+//!
+//! Free nodes come first in the global node numbering, fixed nodes after.
+
+pub mod layout;
+pub mod loads;
+pub mod spheres;
+
+pub use layout::StateLayout;
+pub use loads::{LoadKind, NodeLoad, NodeView};
+pub use spheres::Spheres;
+
+use crate::params::Environment;
+use crate::physics::cable::Cable;
+use nalgebra::Vector3;
+
+/// Lumped properties of a node beyond the cable mass it receives.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NodeBody {
+    /// Structural point mass [kg] (feels gravity).
+    pub mass_kg: f64,
+    /// Added (air) mass [kg]: inertia only.
+    pub added_mass_kg: f64,
+    /// Upward buoyancy [N].
+    pub buoyancy_n: f64,
+    /// Sphere diameter for drag [m]; 0 for no sphere.
+    pub sphere_diameter_m: f64,
+}
+
+/// One winch: the tether it drives, where it stands and what it aims for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Winch {
+    /// Index of the driven cable in the model.
+    pub cable: usize,
+    /// Ground position of the winch drum [m].
+    pub position: Vector3<f64>,
+    /// Desired payload-to-winch distance L_d = |p_d − w| [m].
+    pub desired_distance_m: f64,
+    /// Unstretched tether length of the initial equilibrium l_u0 [m].
+    pub base_length_m: f64,
+}
+
+/// The assembled, immutable model.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// Where each node's position and velocity live in the state.
+    pub layout: StateLayout,
+    /// Positions of every node; only the fixed ones' (index ≥ free nodes) are read [m].
+    pub fixed_positions: Vec<Vector3<f64>>,
+    /// Cables: topology, element properties, length shares and the length
+    /// each starts with (the leash keeps it; winches set the tethers').
+    pub cables: Vec<Cable>,
+    /// Winches (each drives one cable's length).
+    pub winches: Vec<Winch>,
+    /// Node whose distance to the winches the controller measures (the payload).
+    pub measured_node: usize,
+    /// Gravity and air.
+    pub env: Environment,
+    /// Lower bound of a cable's unstretched length as a fraction of its base length.
+    pub min_length_fraction: f64,
+    /// Per node: structural mass [kg], buoyancy [N], added mass [kg].
+    pub body_mass_kg: Vec<f64>,
+    /// See `body_mass_kg`.
+    pub body_buoyancy_n: Vec<f64>,
+    /// See `body_mass_kg`.
+    pub body_added_mass_kg: Vec<f64>,
+    /// Node loads, evaluated in this order after the cable elements.
+    pub loads: Vec<LoadKind>,
+    /// End nodes (A, B) of every element of every cable, in order.
+    pub el_nodes: Vec<(usize, usize)>,
+    /// (first element, count, first A node) of each run of elements along a
+    /// chain of consecutive nodes (A = B of the previous, B = A + 1), in order.
+    pub el_runs: Vec<(usize, usize, usize)>,
+    /// Per element its share of its cable's length.
+    pub el_share: Vec<f64>,
+    /// Per cable its first element (one more entry: the total).
+    pub cable_first_element: Vec<usize>,
+    /// One row of n nodes per cable: the mass per metre of its length it
+    /// lumps at every node [kg/m] (dense rows, whose sums vectorise).
+    pub cable_mass_per_m: Vec<f64>,
+}
+
+impl Model {
+    /// Number of free nodes.
+    #[inline]
+    pub fn n_free(&self) -> usize {
+        self.layout.free_nodes()
+    }
+
+    /// Total number of nodes, free and fixed.
+    #[inline]
+    pub fn n_nodes(&self) -> usize {
+        self.body_mass_kg.len()
+    }
+
+    /// Length of the state vector.
+    #[inline]
+    pub fn dim(&self) -> usize {
+        self.layout.dim()
+    }
+
+    /// Positions of all nodes in state `y` (fixed ones included) [m].
+    pub fn node_positions(&self, y: &[f64]) -> Vec<Vector3<f64>> {
+        (0..self.n_nodes()).map(|i| self.node_position(y, i)).collect()
+    }
+
+    /// Position of node `i` (free or fixed) in state `y` [m].
+    #[inline]
+    pub fn node_position(&self, y: &[f64], i: usize) -> Vector3<f64> {
+        if i < self.n_free() { self.layout.position(y, i) } else { self.fixed_positions[i] }
+    }
+
+    /// The spheres among the loads.
+    pub fn spheres(&self) -> impl Iterator<Item = &Spheres> {
+        self.loads.iter().map(|l| match l {
+            LoadKind::Spheres(s) => s,
+        })
+    }
+}
+
+/// Builds a [`Model`]: nodes, cables, winches and loads, then `build`.
+#[derive(Debug, Clone)]
+pub struct ModelBuilder {
+    n_free: usize,
+    bodies: Vec<NodeBody>,
+    fixed: Vec<Vector3<f64>>,
+    cables: Vec<Cable>,
+    winches: Vec<Winch>,
+    measured_node: usize,
+    env: Environment,
+    extra_loads: Vec<LoadKind>,
+    min_length_fraction: f64,
+}
+
+impl ModelBuilder {
+    /// A model of `bodies` (the first `n_free` free, the rest at the `fixed`
+    /// positions, in order) in environment `env`.
+    pub fn new(n_free: usize, bodies: Vec<NodeBody>, fixed: &[Vector3<f64>], env: Environment) -> Self {
+        assert_eq!(bodies.len(), n_free + fixed.len(), "every fixed node needs a position");
+        Self { n_free, bodies, fixed: fixed.to_vec(), cables: Vec::new(), winches: Vec::new(), measured_node: 0, env, extra_loads: Vec::new(), min_length_fraction: 0.05 }
+    }
+
+    /// Adds a cable; returns its index.
+    pub fn cable(mut self, cable: Cable) -> Self {
+        self.cables.push(cable);
+        self
+    }
+
+    /// Adds a winch driving cable `cable` from `position`, aiming the measured
+    /// node at `desired_distance_m`, from base length `base_length_m`.
+    pub fn winch(mut self, w: Winch) -> Self {
+        self.winches.push(w);
+        self
+    }
+
+    /// The node whose distances to the winches the controller measures.
+    pub fn measured_node(mut self, i: usize) -> Self {
+        self.measured_node = i;
+        self
+    }
+
+    /// Adds a node load after the spheres the bodies imply.
+    pub fn load(mut self, l: LoadKind) -> Self {
+        self.extra_loads.push(l);
+        self
+    }
+
+    /// The model. The element properties do not change: set once. Half of
+    /// each element's mass goes to either end, in proportion to the length.
+    pub fn build(self) -> Model {
+        let Self { n_free, bodies, fixed, cables, winches, measured_node, env, extra_loads, min_length_fraction } = self;
+        let n = bodies.len();
+        let mut fixed_positions = vec![Vector3::zeros(); n];
+        fixed_positions[n_free..].copy_from_slice(&fixed);
+        let el_nodes: Vec<(usize, usize)> = cables.iter().flat_map(|c| c.nodes.windows(2).map(|w| (w[0], w[1]))).collect();
+        let (mut el_share, mut cable_first_element, mut cable_mass_per_m) = (Vec::new(), Vec::new(), Vec::new());
+        for c in &cables {
+            cable_first_element.push(el_share.len());
+            let mut per_m = vec![0.0; n];
+            for ((p, &share), w) in c.props.iter().zip(&c.share).zip(c.nodes.windows(2)) {
+                el_share.push(share);
+                let half = 0.5 * p.mass_per_length_kg_m * share;
+                per_m[w[0]] += half;
+                per_m[w[1]] += half;
+            }
+            cable_mass_per_m.extend(per_m);
+        }
+        cable_first_element.push(el_share.len());
+        let (sphere_nodes, sphere_d): (Vec<usize>, Vec<f64>) =
+            bodies[..n_free].iter().enumerate().filter(|(_, b)| b.sphere_diameter_m > 0.0).map(|(i, b)| (i, b.sphere_diameter_m)).unzip();
+        let mut loads = vec![LoadKind::Spheres(Spheres::new(sphere_nodes, sphere_d))];
+        loads.extend(extra_loads);
+        Model {
+            layout: StateLayout::new(n_free, winches.len()),
+            fixed_positions,
+            winches,
+            measured_node,
+            env,
+            min_length_fraction,
+            body_mass_kg: bodies.iter().map(|b| b.mass_kg).collect(),
+            body_buoyancy_n: bodies.iter().map(|b| b.buoyancy_n).collect(),
+            body_added_mass_kg: bodies.iter().map(|b| b.added_mass_kg).collect(),
+            loads,
+            el_runs: chain_runs(&el_nodes),
+            el_nodes,
+            el_share,
+            cable_first_element,
+            cable_mass_per_m,
+            cables,
+        }
+    }
+}
+
+/// Splits the element list into runs along chains of consecutive nodes:
+/// within a run element j joins nodes a₀ + j and a₀ + j + 1.
+fn chain_runs(el_nodes: &[(usize, usize)]) -> Vec<(usize, usize, usize)> {
+    let mut runs: Vec<(usize, usize, usize)> = Vec::new();
+    for (e, &(a, b)) in el_nodes.iter().enumerate() {
+        let extend = match runs.last() {
+            Some(&(e0, len, a0)) => b == a + 1 && el_nodes[e0].1 == a0 + 1 && e == e0 + len && a == a0 + len,
+            None => false,
+        };
+        match runs.last_mut() {
+            Some(run) if extend => run.1 += 1,
+            _ => runs.push((e, 1, a)),
+        }
+    }
+    runs
+}

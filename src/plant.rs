@@ -1,0 +1,83 @@
+//! A model with everything its right-hand side needs, owned in one place:
+//! for the tests, benchmarks and studies that drive a model directly (the
+//! simulator keeps the same parts, with the forcing in its state).
+
+use crate::fastmath::Simd;
+use crate::forcing::{Forcing, Gusts, WindClock};
+use crate::integrate::{OdeSystem, ShiftedSolve};
+use crate::model::Model;
+use crate::params::{Controller, Wind};
+use crate::rhs::Rhs;
+use crate::wind::schedule::GustPieces;
+use crate::workspace::Workspace;
+
+/// A model, its forcing, its gusts and its scratch.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    /// The model.
+    pub model: Model,
+    /// The gusts (calm when turbulence is off).
+    pub gusts: Gusts,
+    /// The gusts' pieces.
+    pub pieces: GustPieces,
+    /// Scratch.
+    pub ws: Workspace,
+    /// Mean wind.
+    pub wind: Wind,
+    /// Winch controller.
+    pub controller: Controller,
+    /// Winch payouts [m].
+    pub payout_m: Vec<f64>,
+    /// The wind's clock.
+    pub clock: WindClock,
+    /// Highest instruction-set level of the hot loops.
+    pub simd: Simd,
+}
+
+impl Plant {
+    /// `model` in calm air with its controller off and no gusts.
+    pub fn new(model: Model) -> Self {
+        let n_free = model.n_free();
+        Self::with_forcing(model, Gusts::calm(n_free), Wind { speed_m_s: 0.0, ..Wind::default() }, Controller { enabled: false, ..Controller::default() })
+    }
+
+    /// `model` with `gusts`, `wind` and `controller`; wind not yet on, payouts zero.
+    pub fn with_forcing(model: Model, gusts: Gusts, wind: Wind, controller: Controller) -> Self {
+        let ws = Workspace::new(&model);
+        let payout_m = vec![0.0; model.winches.len()];
+        Self { model, gusts, pieces: GustPieces::default(), ws, wind, controller, payout_m, clock: WindClock::default(), simd: Simd::detect() }
+    }
+
+    /// The right-hand side with the current forcing.
+    pub fn rhs(&mut self) -> Rhs<'_> {
+        Rhs {
+            model: &self.model,
+            forcing: Forcing { wind: &self.wind, controller: &self.controller, payout_m: &self.payout_m, clock: self.clock },
+            gusts: &mut self.gusts,
+            pieces: &mut self.pieces,
+            ws: &mut self.ws,
+            simd: self.simd,
+        }
+    }
+}
+
+impl OdeSystem for Plant {
+    fn dim(&self) -> usize {
+        self.model.dim()
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
+        Plant::rhs(self).evaluate(t, y, dy);
+    }
+    fn prepare_step(&mut self, t: f64, t_want: f64, y: &[f64]) -> f64 {
+        Plant::rhs(self).prepare_step(t, t_want, y)
+    }
+}
+
+impl ShiftedSolve for Plant {
+    fn factor_shifted(&mut self, y: &[f64], g: f64) -> bool {
+        Plant::rhs(self).factor_shifted(y, g)
+    }
+    fn solve_shifted(&mut self, b: &mut [f64]) {
+        Plant::rhs(self).solve_shifted(b)
+    }
+}

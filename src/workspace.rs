@@ -1,0 +1,114 @@
+//! Scratch buffers and caches of the right-hand side. A workspace is made
+//! from a model, can be dropped and rebuilt between any two advances of the
+//! simulator, and is never serialised. Its one result-bearing cache, the mean
+//! wind's series about each node's last exact height, lives for one advance:
+//! [`Workspace::begin`] starts it afresh, so a rollback re-steps bit for bit.
+
+use crate::blocktree::{BlockTree, M3};
+use crate::model::Model;
+use crate::physics::cable::ElementBatch;
+
+/// Scratch and caches for one model.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    // Per global node, as structure of arrays (x, y, z): positions (fixed
+    // nodes' set once), velocities, air velocity relative to the node, forces.
+    pub(crate) pos: [Vec<f64>; 3],
+    pub(crate) vel: [Vec<f64>; 3],
+    pub(crate) rel_air: [Vec<f64>; 3],
+    pub(crate) force: [Vec<f64>; 3],
+    pub(crate) mass: Vec<f64>,
+    pub(crate) wind_u: Vec<f64>,
+    // Forces of each node load, in the model's load order.
+    pub(crate) load_force: Vec<Vec<[f64; 3]>>,
+    // Stiff parts ∂F/∂x, ∂F/∂v of each node load, per node.
+    pub(crate) load_k: Vec<Vec<M3>>,
+    pub(crate) load_c: Vec<Vec<M3>>,
+    pub(crate) load_stiff: Vec<bool>,
+    // Current unstretched length of every cable [m].
+    pub(crate) cable_length_m: Vec<f64>,
+    // Mean-wind series per node: height, its reciprocal and (z₀/h_g)^α at the
+    // last exact value, for (h_g, α) of `u_cache_key`.
+    pub(crate) u_cache_key: Option<(u64, u64)>,
+    pub(crate) u_z0: Vec<f64>,
+    pub(crate) u_inv_z0: Vec<f64>,
+    pub(crate) u_r0: Vec<f64>,
+    // The wind direction's unit vector for the direction's bits.
+    pub(crate) direction_cache: (Option<u64>, [f64; 2]),
+    // Gust over U per node at the evaluation's time (zero at the fixed ones).
+    pub(crate) gust_now: [Vec<f64>; 3],
+    pub(crate) elements: ElementBatch,
+    // Linearly implicit solves: the block pattern (None if the cables close a
+    // loop), each element's axial stiffness block, each free node's mass.
+    pub(crate) tree: Option<BlockTree>,
+    pub(crate) jac_k: Vec<M3>,
+    pub(crate) jac_mass: Vec<f64>,
+    pub(crate) jac_g: f64,
+    pub(crate) jac_sx: Vec<f64>,
+    pub(crate) jac_bv: Vec<f64>,
+}
+
+impl Workspace {
+    /// The buffers for `model`.
+    pub fn new(model: &Model) -> Self {
+        let (n, nf) = (model.n_nodes(), model.n_free());
+        let zeros3 = || [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+        let mut pos = zeros3();
+        for (i, p) in model.fixed_positions.iter().enumerate().skip(nf) {
+            for k in 0..3 {
+                pos[k][i] = p[k];
+            }
+        }
+        let mut elements = ElementBatch::new(model.el_nodes.len());
+        let mut e = 0;
+        for c in &model.cables {
+            for p in &c.props {
+                (elements.ea[e], elements.cv[e], elements.df[e]) = (p.ea_n, p.damping_n_s_m, p.drag_factor_kg_m2);
+                e += 1;
+            }
+        }
+        Self {
+            pos,
+            vel: zeros3(),
+            rel_air: zeros3(),
+            force: zeros3(),
+            mass: vec![0.0; n],
+            wind_u: vec![0.0; n],
+            load_force: model.loads.iter().map(|l| vec![[0.0; 3]; l.load().nodes().len()]).collect(),
+            load_k: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
+            load_c: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
+            load_stiff: vec![false; model.loads.len()],
+            cable_length_m: model.cables.iter().map(|c| c.length_m).collect(),
+            u_cache_key: None,
+            u_z0: vec![0.0; n],
+            u_inv_z0: vec![0.0; n],
+            u_r0: vec![0.0; n],
+            direction_cache: (None, [1.0, 0.0]),
+            gust_now: zeros3(),
+            elements,
+            tree: BlockTree::new(nf, model.el_nodes.iter().copied().filter(|&(a, b)| a < nf && b < nf)),
+            jac_k: vec![[0.0; 9]; model.el_nodes.len()],
+            jac_mass: vec![0.0; nf],
+            jac_g: 0.0,
+            jac_sx: vec![0.0; 3 * nf],
+            jac_bv: vec![0.0; 3 * nf],
+        }
+    }
+
+    /// Starts an advance: forgets the mean-wind series, so that what follows
+    /// depends on the state alone.
+    pub fn begin(&mut self) {
+        self.u_cache_key = None;
+    }
+
+    /// Tension of every element at the last evaluation, cable by cable in
+    /// the model's order [N].
+    pub fn element_tensions_n(&self) -> &[f64] {
+        &self.elements.t
+    }
+
+    /// Current unstretched length of every cable at the last evaluation [m].
+    pub fn cable_lengths_m(&self) -> &[f64] {
+        &self.cable_length_m
+    }
+}
