@@ -153,9 +153,11 @@ pub struct Equilibrium {
 
 /// Finds the unstretched lengths of tethers from `winches` to `payload` whose
 /// pulls balance `up_force_n` (every other force on the payload node, the
-/// tethers' own half-element weights excluded). With more than three tethers
-/// the minimum-norm Newton correction from a straight-chord guess picks one
-/// of the many solutions.
+/// tethers' own half-element weights excluded). Three tethers fix them. With
+/// more, the balance leaves N − 3 of them free, and the criterion is the
+/// least tension: the tensions at the payload are the set of least Σ T² that
+/// balances it (T = Aᵀλ for the pulls' directions A), so equal when the
+/// winches stand symmetrically about the payload (zenith 0).
 pub fn balance_tethers(
     winches: &[Vector3<f64>],
     payload: Vector3<f64>,
@@ -190,6 +192,9 @@ pub fn balance_tethers(
         Ok((f, shapes))
     };
     let scale = up_force_n.norm().max(1.0);
+    if nt > 3 {
+        return least_tension(&mut s, &residual, scale);
+    }
     for _ in 0..100 {
         let (r, shapes) = residual(&s)?;
         if r.norm() < 1e-9 * scale {
@@ -216,6 +221,51 @@ pub fn balance_tethers(
         }
     }
     Err(StaticsError("tether lengths did not converge".into()))
+}
+
+/// The residual of more than three tethers of lengths `s`: the force balance
+/// (3 rows) and the part of the tensions at the payload outside the range of
+/// Aᵀ (N rows), the pulls' unit directions A, which is zero at the
+/// least-Σ T² balance; both in newtons.
+fn least_tension_residual(f: Vector3<f64>, shapes: &[HangingCable]) -> DVector<f64> {
+    let nt = shapes.len();
+    let t = DVector::from_iterator(nt, shapes.iter().map(|c| c.pull_on_top_n.norm()));
+    let a = DMatrix::from_fn(3, nt, |r, c| shapes[c].pull_on_top_n[r] / t[c]);
+    let aat = &a * a.transpose();
+    let lambda = aat.lu().solve(&(&a * &t)).unwrap_or_else(|| DVector::zeros(3));
+    let off = &t - a.transpose() * lambda;
+    DVector::from_iterator(3 + nt, f.iter().copied().chain(off.iter().copied()))
+}
+
+/// Gauss–Newton on [`least_tension_residual`] from lengths `s`.
+fn least_tension(
+    s: &mut [f64],
+    residual: &impl Fn(&[f64]) -> Result<(Vector3<f64>, Vec<HangingCable>), StaticsError>,
+    scale: f64,
+) -> Result<(Vec<f64>, Vec<HangingCable>), StaticsError> {
+    let nt = s.len();
+    for _ in 0..200 {
+        let (f, shapes) = residual(s)?;
+        let r = least_tension_residual(f, &shapes);
+        if r.norm() < 1e-9 * scale {
+            return Ok((s.to_vec(), shapes));
+        }
+        let mut jac = DMatrix::zeros(3 + nt, nt);
+        for j in 0..nt {
+            let eps = 1e-7 * s[j];
+            let mut sp = s.to_vec();
+            sp[j] += eps;
+            let (fp, shapes_p) = residual(&sp)?;
+            jac.set_column(j, &((least_tension_residual(fp, &shapes_p) - &r) / eps));
+        }
+        let ds = (jac.transpose() * &jac).lu().solve(&(-(jac.transpose() * &r))).ok_or_else(|| StaticsError("singular tether Jacobian".into()))?;
+        let worst = (0..nt).map(|j| ds[j].abs() / s[j]).fold(0.0, f64::max);
+        let damp = if worst > 0.01 { 0.01 / worst } else { 1.0 };
+        for j in 0..nt {
+            s[j] += damp * ds[j];
+        }
+    }
+    Err(StaticsError("tether lengths did not converge to the least-tension balance".into()))
 }
 
 /// The equilibrium of the whole antenna of `params` in still air, with the
