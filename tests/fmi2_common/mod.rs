@@ -399,6 +399,42 @@ pub fn assert_same(a: &[Vec<u64>], b: &[Vec<u64>], what: &str) {
 }
 
 // ---------------------------------------------------------------------------
+// Shared by the C API test files
+// ---------------------------------------------------------------------------
+
+pub const H: f64 = 0.01;
+
+/// One call of the API on an instance, boxed so that cases can be listed in a table.
+pub type ApiCall<'a> = Box<dyn Fn(&Fmu) -> Fmi2Status + 'a>;
+/// A call on an instance already captured.
+pub type BoundCall<'a> = Box<dyn Fn() -> Fmi2Status + 'a>;
+
+pub fn with(base: &[(&'static str, Val)], extra: &[(&'static str, Val)]) -> Vec<(&'static str, Val)> {
+    base.iter().chain(extra).copied().collect()
+}
+
+/// Parameters with which the second 0.5 s communication step diverges
+/// (an RK4 step of 0.1 s is far beyond the stability limit of the tethers' axial modes).
+pub const UNSTABLE: &[(&str, Val)] = &[("turbulence.enabled", Val::B(false)), ("wind.onset", Val::R(0.5)), ("solver.step", Val::R(0.1))];
+
+/// Steps by `h` until a step is not fmi2OK (at most `max` steps); that status
+/// and the communication point of the failing step.
+pub fn step_until_failure(f: &Fmu, h: f64, max: usize) -> (Fmi2Status, f64) {
+    let mut t = 0.0;
+    for _ in 0..max {
+        let s = f.step(t, h);
+        if s != Fmi2Status::Ok {
+            return (s, t);
+        }
+        t += h;
+    }
+    panic!("no divergence within {max} steps of {h} s: {:?}", f.lines().last());
+}
+
+/// Gusts on from 0.5 s: the gust state must be reset and restored too.
+pub const GUSTY: &[(&str, Val)] = &[("wind.onset", Val::R(0.5)), ("turbulence.seed", Val::I(3)), ("wind.speed", Val::R(12.0))];
+
+// ---------------------------------------------------------------------------
 // The C API as the tests call it
 // ---------------------------------------------------------------------------
 
