@@ -6,6 +6,6 @@ maps, seed spread, findings), cli (the command line of examples/sweep.py).
 """
 from .grid import Case, Controller, Grid
 from .runner import SweepResult, run_sweep
-from .table import ResultTable, comparable, read_table
+from .table import ResultTable, comparable, read_table, write_parquet
 
-__all__ = ["Case", "Controller", "Grid", "SweepResult", "run_sweep", "ResultTable", "comparable", "read_table"]
+__all__ = ["Case", "Controller", "Grid", "SweepResult", "run_sweep", "ResultTable", "comparable", "read_table", "write_parquet"]

@@ -130,6 +130,11 @@ def parse_values(text: str | Sequence[Any] | float | int, kind=float) -> list:
     if isinstance(text, dict):
         return _range(kind(text["start"]), kind(text["stop"]), kind(text["step"]), kind)
     if not isinstance(text, str):
+        if isinstance(text, bool) or not isinstance(text, (list, tuple)):
+            raise ValueError(f"{text!r} is not a value, a list or a range")
+        for v in text:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ValueError(f"{v!r} is not a number")
         return [kind(v) for v in text]
     out: list = []
     for part in text.split(","):
@@ -169,6 +174,14 @@ def parse_controllers(spec: Any) -> list[Controller]:
     out: list[Controller] = []
     for it in items:
         if isinstance(it, dict):
+            missing = [k for k in ("kp", "ki", "kd") if k not in it]
+            unknown = sorted(set(it) - {"kp", "ki", "kd"})
+            if missing or unknown:
+                raise ValueError(f"a gain set needs exactly kp, ki and kd; {it!r} "
+                                 + (f"lacks {', '.join(missing)}" if missing else f"has unknown {', '.join(unknown)}"))
+            bad = [k for k in ("kp", "ki", "kd") if isinstance(it[k], bool) or not isinstance(it[k], (int, float))]
+            if bad:
+                raise ValueError(f"gains must be numbers, got {', '.join(f'{k}={it[k]!r}' for k in bad)}")
             out.append(Controller.on(it["kp"], it["ki"], it["kd"]))
         elif it == "off":
             out.append(Controller.off())
@@ -185,29 +198,105 @@ def parse_controllers(spec: Any) -> list[Controller]:
 
 def parse_extra(items: Sequence[str] | dict | None) -> tuple[tuple[str, Any], ...]:
     """NAME=VALUE strings (or a TOML table) -> sorted (name, value) pairs.
-    Values: true/false, integers, floats."""
+    Values: true/false, integers, floats (anything else is an error)."""
     if not items:
         return ()
-    pairs = items.items() if isinstance(items, dict) else (s.split("=", 1) for s in items)
     out = {}
+    if isinstance(items, dict):
+        pairs = list(items.items())
+    else:
+        pairs = []
+        for s in items:
+            if "=" not in s:
+                raise ValueError(f"--param takes NAME=VALUE, got {s!r}")
+            pairs.append(tuple(s.split("=", 1)))
     for name, value in pairs:
         name = name.strip()
+        if not name:
+            raise ValueError("a parameter without a name")
         if isinstance(value, str):
-            v = value.strip()
-            if v.lower() in ("true", "false"):
-                value = v.lower() == "true"
-            else:
-                try:
-                    value = int(v)
-                except ValueError:
-                    value = float(v)
+            value = parse_scalar(value, what=name)
+        elif not isinstance(value, (bool, int, float)):
+            raise ValueError(f"{name}: a parameter value is a number or true/false, got {value!r}")
         out[name] = value
     return tuple(sorted(out.items()))
 
 
+def parse_scalar(text: str, what: str) -> Any:
+    """'true'/'false' -> bool, an integer -> int, else a float; anything else is an error naming `what`."""
+    v = text.strip()
+    if v in ("true", "false"):
+        return v == "true"
+    try:
+        return int(v)
+    except ValueError:
+        pass
+    try:
+        return float(v)
+    except ValueError:
+        raise ValueError(f"{what}: {text!r} is not a number or true/false") from None
+
+
+def parse_bool(v: Any, what: str = "turbulence") -> bool:
+    """Only true booleans: a bool (TOML true/false), or the words on/off/true/false (command line, CSV)."""
+    if isinstance(v, bool):
+        return v
+    if isinstance(v, str) and v.strip() in ("on", "true", "off", "false"):
+        return v.strip() in ("on", "true")
+    raise ValueError(f"{what} must be true or false (on/off), got {v!r}")
+
+
+#: FMU variables that the grid's own axes set, by the grid key that sets them: a --param
+#: (fmu_parameters) entry may not set them too, or rows would be labelled with values they do not hold.
+AXIS_VARIABLES = {
+    "payload.zenith": "zenith_deg", "payload.azimuth": "azimuth_deg", "wind.speed": "wind_speed_m_s",
+    "wind.direction": "wind_direction_deg", "wind.onset": "wind_onset_s", "turbulence.enabled": "turbulence",
+    "turbulence.seed": "seeds", "controller.enabled": "controller", "controller.kp": "controller",
+    "controller.ki": "controller", "controller.kd": "controller",
+}
+
+
+#: The command-line flag of each grid key (for error messages).
+FLAGS = {"zenith_deg": "--zenith", "azimuth_deg": "--azimuth", "wind_speed_m_s": "--wind-speed",
+         "wind_direction_deg": "--wind-direction", "controller": "--controller", "seeds": "--seeds/--seed-list",
+         "duration_s": "--duration", "wind_onset_s": "--onset", "step_s": "--step", "turbulence": "--turbulence",
+         "fmu_parameters": "--param", "samples": "--lhs"}
+
+
+class GridError(ValueError):
+    """A bad grid value: `key` is the grid key (TOML) it came from."""
+
+    def __init__(self, key: str, message: str):
+        super().__init__(f"{key}: {message}")
+        self.key = key
+        self.message = message
+
+
+def check_extra(extra: Iterable[tuple[str, Any]]) -> None:
+    for name, _ in extra:
+        if name in AXIS_VARIABLES:
+            key = AXIS_VARIABLES[name]
+            raise ValueError(f"the FMU parameter '{name}' is what the grid's {key} sets: set it there ({FLAGS[key]} "
+                             "on the command line), not as a parameter, or the rows would be labelled with values "
+                             "they do not hold")
+
+
+def whole_steps(duration_s: float, step_s: float) -> int:
+    """The number of communication steps in duration_s; an error unless it is a whole number."""
+    if not (step_s > 0 and math.isfinite(step_s)) or step_s > duration_s:
+        raise ValueError(f"bad communication step {step_s} s for a duration of {duration_s} s")
+    steps = duration_s / step_s
+    n = round(steps)
+    if abs(steps - n) > 1e-9 * max(1.0, n):
+        lo, hi = math.floor(steps) * step_s, math.ceil(steps) * step_s
+        raise ValueError(f"duration_s {duration_s:g} is not a whole number of communication steps of {step_s:g} s "
+                         f"({steps:.6g} steps): use {lo:.10g} or {hi:.10g}, or another step")
+    return n
+
+
 @dataclasses.dataclass
 class Grid:
-    """A full-factorial grid of cases."""
+    """A full-factorial grid of cases (or, with `sample`, a Latin hypercube over its numeric axes)."""
 
     zenith_deg: list[float]
     azimuth_deg: list[float]
@@ -224,6 +313,8 @@ class Grid:
     #: Keys accepted in a TOML file's [grid] table (and their CLI flags).
     KEYS = ("zenith_deg", "azimuth_deg", "wind_speed_m_s", "wind_direction_deg", "controller",
             "seeds", "duration_s", "wind_onset_s", "turbulence", "step_s")
+    #: The numeric axes (a Latin hypercube samples them between their smallest and largest value).
+    AXES = ("zenith_deg", "azimuth_deg", "wind_speed_m_s", "wind_direction_deg")
 
     @staticmethod
     def default() -> "Grid":
@@ -238,63 +329,218 @@ class Grid:
         )
 
     def update(self, values: dict[str, Any]) -> "Grid":
-        """Overrides fields from a mapping of KEYS (TOML [grid] or parsed CLI)."""
+        """Overrides fields from a mapping of KEYS (TOML [grid] or parsed CLI); a bad value raises
+        GridError naming its key."""
         unknown = set(values) - set(self.KEYS) - {"fmu_parameters"}
         if unknown:
-            raise ValueError(f"unknown grid keys {sorted(unknown)}; known: {list(self.KEYS)}")
+            raise GridError(sorted(unknown)[0], f"unknown grid key (known: {', '.join(self.KEYS)})")
         for key, v in values.items():
             if v is None:
                 continue
-            if key in ("zenith_deg", "azimuth_deg", "wind_speed_m_s", "wind_direction_deg"):
-                setattr(self, key, parse_values(v))
-            elif key == "controller":
-                self.controllers = parse_controllers(v)
-            elif key == "seeds":
-                self.seeds = seed_list(v)
-            elif key in ("duration_s", "wind_onset_s", "step_s"):
-                setattr(self, key, float(v))
-            elif key == "turbulence":
-                self.turbulence = v if isinstance(v, bool) else str(v).lower() in ("on", "true", "1", "yes")
-            elif key == "fmu_parameters":
-                self.extra = tuple(sorted({**dict(self.extra), **dict(parse_extra(v))}.items()))
+            try:
+                if key in self.AXES:
+                    setattr(self, key, [_number(x, key) for x in parse_values(v)])
+                elif key == "controller":
+                    self.controllers = parse_controllers(v)
+                elif key == "seeds":
+                    self.seeds = seed_list(v)
+                elif key in ("duration_s", "wind_onset_s", "step_s"):
+                    setattr(self, key, _number(v, key))
+                elif key == "turbulence":
+                    self.turbulence = parse_bool(v)
+                elif key == "fmu_parameters":
+                    extra = parse_extra(v)
+                    check_extra(extra)
+                    self.extra = tuple(sorted({**dict(self.extra), **dict(extra)}.items()))
+            except GridError:
+                raise
+            except (ValueError, TypeError, KeyError) as e:
+                msg = str(e) if not isinstance(e, KeyError) else f"missing {e}"
+                raise GridError(key, msg) from None
         self.check()
         return self
 
     def check(self) -> None:
         if self.duration_s <= self.wind_onset_s:
-            raise ValueError(f"duration_s ({self.duration_s}) must exceed wind_onset_s ({self.wind_onset_s}): "
-                             "the metrics are taken after the wind onset")
-        if self.step_s <= 0 or self.step_s > self.duration_s:
-            raise ValueError(f"bad communication step {self.step_s}")
+            raise GridError("duration_s", f"{self.duration_s:g} must exceed wind_onset_s ({self.wind_onset_s:g}): "
+                            "the metrics are taken after the wind onset")
+        try:
+            whole_steps(self.duration_s, self.step_s)
+        except ValueError as e:
+            raise GridError("step_s" if "bad communication step" in str(e) else "duration_s", str(e)) from None
         if any(s < 0 for s in self.seeds):
-            raise ValueError("turbulence seeds must be 0 or more")
+            raise GridError("seeds", "turbulence seeds must be 0 or more")
+        try:
+            check_extra(self.extra)
+        except ValueError as e:
+            raise GridError("fmu_parameters", str(e)) from None
 
     @staticmethod
     def from_toml(path) -> "Grid":
-        with open(path, "rb") as f:
-            doc = tomllib.load(f)
+        """The default study updated from a TOML file; every error names the file (and the key)."""
+        try:
+            with open(path, "rb") as f:
+                doc = tomllib.load(f)
+        except tomllib.TOMLDecodeError as e:
+            raise ValueError(f"{path}: not valid TOML: {e}") from None
+        except OSError as e:
+            raise ValueError(f"{path}: {e.strerror or e}") from None
+        unknown = set(doc) - {"grid", "fmu_parameters"}
+        if "grid" in doc and unknown:
+            raise ValueError(f"{path}: unknown table(s) {sorted(unknown)}; a study file has [grid] and "
+                             "[fmu_parameters]")
         table = dict(doc.get("grid", doc))
         if "fmu_parameters" in doc:
             table["fmu_parameters"] = doc["fmu_parameters"]
-        return Grid.default().update(table)
+        try:
+            return Grid.default().update(table)
+        except GridError as e:
+            where = "[fmu_parameters]" if e.key == "fmu_parameters" else f"[grid] {e.key}"
+            raise ValueError(f"{path}: {where}: {e.message}") from None
+
+    def _case(self, z, a, u, w, c, s, **over) -> Case:
+        kw = dict(zenith_deg=z, azimuth_deg=a, wind_speed_m_s=u, wind_direction_deg=w, controller=c, seed=s,
+                  duration_s=self.duration_s, wind_onset_s=self.wind_onset_s, turbulence=self.turbulence,
+                  step_s=self.step_s, extra=self.extra)
+        kw.update(over)
+        return Case(**kw)
 
     def cases(self) -> list[Case]:
-        out = []
-        for z, a, u, w, c, s in itertools.product(self.zenith_deg, self.azimuth_deg, self.wind_speed_m_s,
-                                                  self.wind_direction_deg, self.controllers, self.seeds):
-            out.append(Case(zenith_deg=z, azimuth_deg=a, wind_speed_m_s=u, wind_direction_deg=w, controller=c,
-                            seed=s, duration_s=self.duration_s, wind_onset_s=self.wind_onset_s,
-                            turbulence=self.turbulence, step_s=self.step_s, extra=self.extra))
-        # Duplicates (e.g. a value listed twice) collapse to one case.
-        return list({c.case_id: c for c in out}.values())
+        out = [self._case(z, a, u, w, c, s) for z, a, u, w, c, s in itertools.product(
+            self.zenith_deg, self.azimuth_deg, self.wind_speed_m_s, self.wind_direction_deg, self.controllers,
+            self.seeds)]
+        return _unique(out)
+
+    def sample_lhs(self, n: int, seed: int) -> list[Case]:
+        """A Latin hypercube of n points over the numeric axes (zenith, azimuth, wind speed, wind direction),
+        each between the smallest and the largest value the grid gives it (an axis with one value stays at
+        it), crossed with every controller setting and gust seed. The same (grid, n, seed) gives the same
+        cases on every machine (numpy's PCG64)."""
+        import numpy as np
+
+        if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+            raise GridError("samples", f"the number of samples must be 1 or more, got {n!r}")
+        rng = np.random.Generator(np.random.PCG64(seed))
+        points = []
+        cols = []
+        for key in self.AXES:
+            vals = getattr(self, key)
+            lo, hi = min(vals), max(vals)
+            # One stratum per sample, a uniform point in each, strata shuffled per axis.
+            u = (rng.permutation(n) + rng.random(n)) / n
+            cols.append([float(x) for x in (lo + u * (hi - lo))] if hi > lo else [float(lo)] * n)
+        for i in range(n):
+            points.append(tuple(col[i] for col in cols))
+        return _unique([self._case(z, a, u, w, c, s) for (z, a, u, w) in points for c in self.controllers
+                        for s in self.seeds])
+
+    def cases_from_csv(self, path) -> list[Case]:
+        """An explicit list of cases: one CSV row per point. Columns: any of KEYS' case fields
+        (zenith_deg, azimuth_deg, wind_speed_m_s, wind_direction_deg, controller = on/off/KP/KI/KD, seed,
+        duration_s, wind_onset_s, turbulence = on/off, step_s) and FMU parameter names (containing a dot,
+        e.g. solver.step). An axis without a column is crossed with the grid's values for it; a scalar
+        without a column takes the grid's value."""
+        import csv
+
+        known = ("zenith_deg", "azimuth_deg", "wind_speed_m_s", "wind_direction_deg", "controller", "seed",
+                 "duration_s", "wind_onset_s", "turbulence", "step_s")
+        try:
+            with open(path, newline="") as f:
+                reader = csv.reader(f)
+                header = [h.strip() for h in next(reader, [])]
+                rows = [(reader.line_num, r) for r in reader if any(x.strip() for x in r)]
+        except OSError as e:
+            raise ValueError(f"{path}: {e.strerror or e}") from None
+        if not header:
+            raise ValueError(f"{path}: empty case list (the first line names the columns)")
+        bad = [h for h in header if h not in known and "." not in h]
+        if bad:
+            raise ValueError(f"{path}: unknown column(s) {bad}; known: {', '.join(known)} and FMU parameter names "
+                             "(with a dot, e.g. solver.step)")
+        dup = sorted({h for h in header if header.count(h) > 1})
+        if dup:
+            raise ValueError(f"{path}: column(s) {dup} given twice")
+        for h in header:
+            if h in AXIS_VARIABLES:
+                raise ValueError(f"{path}: column {h}: the FMU parameter is the grid axis {AXIS_VARIABLES[h]}; "
+                                 f"name the column {AXIS_VARIABLES[h].rstrip('s') if h == 'turbulence.seed' else AXIS_VARIABLES[h]}")
+        if not rows:
+            raise ValueError(f"{path}: no cases (only a header)")
+        out: list[Case] = []
+        for line, rec in rows:
+            if len(rec) != len(header):
+                raise ValueError(f"{path}:{line}: {len(rec)} fields, the header has {len(header)}")
+            vals = dict(zip(header, (x.strip() for x in rec)))
+            try:
+                axes = {}
+                for key in self.AXES:
+                    axes[key] = [_number(float(vals[key]), key)] if key in vals else getattr(self, key)
+                ctrls = parse_controllers(vals["controller"]) if "controller" in vals else self.controllers
+                if "controller" in vals and len(ctrls) != 1:
+                    raise GridError("controller", "one controller setting per row")
+                seeds = [_int(vals["seed"], "seed")] if "seed" in vals else self.seeds
+                over: dict[str, Any] = {}
+                for key in ("duration_s", "wind_onset_s", "step_s"):
+                    if key in vals:
+                        over[key] = _number(float(vals[key]), key)
+                if "turbulence" in vals:
+                    over["turbulence"] = parse_bool(vals["turbulence"])
+                extra = dict(self.extra)
+                extra.update({h: parse_scalar(vals[h], h) for h in header if "." in h})
+                over["extra"] = tuple(sorted(extra.items()))
+                duration, onset = over.get("duration_s", self.duration_s), over.get("wind_onset_s", self.wind_onset_s)
+                if duration <= onset:
+                    raise GridError("duration_s", f"{duration:g} must exceed wind_onset_s ({onset:g})")
+                try:
+                    whole_steps(duration, over.get("step_s", self.step_s))
+                except ValueError as e:
+                    raise GridError("duration_s", str(e)) from None
+                if any(s < 0 for s in seeds):
+                    raise GridError("seed", "turbulence seeds must be 0 or more")
+            except GridError as e:
+                raise ValueError(f"{path}:{line}: {e.key}: {e.message}") from None
+            except (ValueError, KeyError) as e:
+                raise ValueError(f"{path}:{line}: {e}") from None
+            for z, a, u, w, c, s in itertools.product(axes["zenith_deg"], axes["azimuth_deg"],
+                                                      axes["wind_speed_m_s"], axes["wind_direction_deg"], ctrls,
+                                                      seeds):
+                out.append(self._case(z, a, u, w, c, s, **over))
+        return _unique(out)
+
+
+def _unique(cases: list[Case]) -> list[Case]:
+    # Duplicates (e.g. a value listed twice) collapse to one case.
+    return list({c.case_id: c for c in cases}.values())
+
+
+def _number(v: Any, key: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise GridError(key, f"{v!r} is not a number")
+    v = float(v)
+    if not math.isfinite(v):
+        raise GridError(key, f"{v!r} is not a finite number")
+    return v
+
+
+def _int(text: str, key: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise GridError(key, f"{text!r} is not an integer") from None
 
 
 def seed_list(v: Any) -> list[int]:
     """An int N means seeds 1..N (seed 1 is the FMU's default); a string or list gives them explicitly."""
-    if isinstance(v, int) and not isinstance(v, bool):
+    if isinstance(v, bool):
+        raise ValueError(f"seeds: {v!r} is not a number of seeds or a list of seeds")
+    if isinstance(v, int):
         if v < 1:
             raise ValueError("the number of seeds must be 1 or more")
         return list(range(1, v + 1))
     if isinstance(v, str) and v.strip().isdigit():
         return seed_list(int(v))
+    if isinstance(v, float):
+        raise ValueError(f"{v!r} is not a whole number of seeds")
+    if isinstance(v, (list, tuple)) and any(isinstance(x, bool) or not isinstance(x, int) for x in v):
+        raise ValueError(f"seeds must be integers, got {v!r}")
     return [int(x) for x in parse_values(v, kind=int)]

@@ -135,3 +135,21 @@ def comparable(rows: Iterable[dict[str, Any]]) -> list[tuple]:
     bit-identical results (floats compare exactly)."""
     keep = [c for c in COLUMNS if c not in VOLATILE_COLUMNS]
     return sorted(tuple(r.get(c) for c in keep) for r in rows)
+
+
+def write_parquet(table: ResultTable, path=None) -> pathlib.Path:
+    """The table (one row per case) as Parquet beside the CSV (cases.csv -> cases.parquet), with typed
+    columns: float64 for numbers, int64 for seed and instance_runs, strings otherwise (empty = null)."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    path = pathlib.Path(path) if path else table.path.with_suffix(".parquet")
+    rows = list(table.rows.values())
+    cols = {}
+    for c in COLUMNS:
+        typ = pa.float64() if c in FLOAT_COLUMNS else pa.int64() if c in INT_COLUMNS else pa.string()
+        cols[c] = pa.array([r.get(c) for r in rows], type=typ)
+    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+    pq.write_table(pa.table(cols), tmp)
+    os.replace(tmp, path)
+    return path

@@ -1,9 +1,12 @@
 """The worker side: one FMU instance that runs case after case.
 
 It imports nothing from this repository (only fmpy, numpy, the standard
-library and distributed), so that for an existing cluster the sweep can
-upload this one file to the scheduler and workers (Client.upload_file, under
-a name unique to its content): remote machines need no copy of the repository.
+library and distributed), so that the sweep can send it by value: the
+runner registers this module with cloudpickle's pickle-by-value, so the
+worker plugin (FmuPlugin, with the FMU's bytes) and each task carry their
+code with them. The scheduler keeps the plugin and hands it to every worker
+that joins, a restarted or late one included: no worker ever imports this
+file, and remote machines need no copy of the repository.
 
 fmpy's parameter-variation pattern: instantiate once, then for every case
 reset(), setupExperiment, set the start values, enter/exit initialisation and
@@ -15,7 +18,6 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
-import itertools
 import os
 import pathlib
 import shutil
@@ -23,6 +25,7 @@ import socket
 import tempfile
 import threading
 import time
+import uuid
 from typing import Any
 
 import numpy as np
@@ -44,49 +47,70 @@ def file_sha256(path) -> str:
     return h.hexdigest()
 
 
-#: Hash of this file: tells apart plugins of different versions on one cluster.
-_CODE_VERSION = file_sha256(__file__)[:8]
+#: Prefix of the directories a runner unpacks the FMU into (the pid of its process follows, so a
+#: later run can remove those of processes that were killed: see runner.prune_stale_dirs).
+UNZIP_PREFIX = "aerostat_fmu_"
 
-#: Messages by FMU instance name. fmpy's native logger proxy (which formats the
-#: printf-style message) keeps ONE Python callback per process, so every
-#: instance in a process shares the callback below, which routes each message
-#: to the instance that sent it by its instance name.
-_LOG_SINKS: dict[bytes, list] = {}
-_LOGGER = None
-_NAMES = itertools.count()
+def _process_state():
+    """What one process shares between all FMU instances: fmpy's native logger proxy (which formats
+    the printf-style message) keeps ONE Python callback per process, so every instance shares one
+    callback, which routes each message to the instance that sent it by its instance name (`sinks`).
+    Kept in sys.modules, not in this module's globals: this module is pickled by value, and a copy
+    of its globals per plugin or task would split (and try to pickle) that state."""
+    import sys
+    import types
+
+    st = sys.modules.get("_aerostat_sweep_process_state")
+    if st is None:
+        st = types.ModuleType("_aerostat_sweep_process_state")
+        st.sinks = {}
+        st.logger = None
+        sys.modules[st.__name__] = st
+    return st
 
 
 def _dispatching_logger():
-    global _LOGGER
-    if _LOGGER is None:
+    st = _process_state()
+    if st.logger is None:
         from fmpy.fmi2 import fmi2CallbackLoggerTYPE
 
+        sinks = st.sinks
+
         def logger(env, name, status, category, message):
-            sink = _LOG_SINKS.get(name)
+            sink = sinks.get(name)
             if sink is not None:
                 sink.append((int(status), (category or b"").decode(errors="replace"),
                              (message or b"").decode(errors="replace")))
 
-        _LOGGER = fmi2CallbackLoggerTYPE(logger)
-    return _LOGGER
+        st.logger = fmi2CallbackLoggerTYPE(logger)
+    return st.logger
 
 
 class FmuCaseRunner:
     """One FMU2Slave, instantiated once and reused through fmi2Reset."""
 
-    def __init__(self, fmu_path, instance_name: str = "sweep"):
+    def __init__(self, fmu_path, instance_name: str = "sweep", workdir=None):
         from fmpy import extract, read_model_description
 
         self.fmu_path = str(fmu_path)
         self.md = read_model_description(self.fmu_path)
-        self.unzip_dir = extract(self.fmu_path, unzipdir=tempfile.mkdtemp(prefix="aerostat_fmu_"))
+        self.unzip_dir = tempfile.mkdtemp(prefix=f"{UNZIP_PREFIX}{os.getpid()}_", dir=workdir)
+        try:
+            extract(self.fmu_path, unzipdir=self.unzip_dir)
+        except BaseException:
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            raise
         self.variables = {v.name: v for v in self.md.modelVariables}
         # Unique in this process: the logger routes messages by it.
-        self.instance_name = f"{instance_name}-{os.getpid()}-{next(_NAMES)}"
+        self.instance_name = f"{instance_name}-{os.getpid()}-{uuid.uuid4().hex[:8]}"
         self.messages: list[tuple[int, str, str]] = []
         self.runs = 0
         self.slave = None
-        self._instantiate()
+        try:
+            self._instantiate()
+        except BaseException:
+            self.close()
+            raise
 
     # -- instance life cycle -------------------------------------------------
 
@@ -103,7 +127,7 @@ class FmuCaseRunner:
             addLoggerProxy(ctypes.byref(cb))
         except Exception:  # pragma: no cover - the proxy ships with fmpy on all its platforms
             pass
-        _LOG_SINKS[self.instance_name.encode()] = self.messages
+        _process_state().sinks[self.instance_name.encode()] = self.messages
         self.slave = FMU2Slave(guid=self.md.guid, modelIdentifier=self.md.coSimulation.modelIdentifier,
                                unzipDirectory=self.unzip_dir, instanceName=self.instance_name)
         self.slave.instantiate(callbacks=cb)
@@ -131,7 +155,7 @@ class FmuCaseRunner:
             except Exception:
                 pass
             self.slave = None
-        _LOG_SINKS.pop(self.instance_name.encode(), None)
+        _process_state().sinks.pop(self.instance_name.encode(), None)
         shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
     # -- one case -------------------------------------------------------------
@@ -190,6 +214,8 @@ class FmuCaseRunner:
                 get_real(comp, vr, k, out)
                 buf[i] = self._out_np
             result["t_end_s"] = t
+            if task.get("timeseries"):
+                result["timeseries"] = buf
             after = buf[np.arange(n + 1) * step >= onset - 1e-9 * max(1.0, onset)]
             if len(after) == 0:
                 raise ValueError(f"no communication point at or after the wind onset {onset} s")
@@ -234,15 +260,17 @@ class FmuPlugin(_WorkerPlugin):
     thread (an FMU instance is not for concurrent calls; instances are
     independent, so threads each get their own)."""
 
-    def __init__(self, fmu_bytes: bytes, sha256: str):
+    def __init__(self, fmu_bytes: bytes, sha256: str, name: str):
         self.fmu_bytes = fmu_bytes
         self.sha256 = sha256
-        # One plugin per FMU build and per version of this code.
-        self.name = f"aerostat-fmu-{sha256[:12]}-{_CODE_VERSION}"
+        self.name = name
 
     def setup(self, worker=None):
+        # The worker's own directory: Dask removes it with the worker (and a dead worker's at the next
+        # start), so neither the FMU copy nor its unpacked binaries outlive it.
         base = pathlib.Path(getattr(worker, "local_directory", None) or tempfile.gettempdir())
-        self.path = base / f"TetheredAerostat-{self.sha256[:12]}.fmu"
+        self.base = base
+        self.path = base / f"{self.name}-{self.sha256[:12]}.fmu"
         tmp = self.path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_bytes(self.fmu_bytes)
         os.replace(tmp, self.path)
@@ -254,7 +282,8 @@ class FmuPlugin(_WorkerPlugin):
     def runner(self) -> FmuCaseRunner:
         r = getattr(self._local, "runner", None)
         if r is None:
-            r = FmuCaseRunner(self.path, instance_name=f"sweep-{self.worker_name}-{threading.get_ident()}")
+            r = FmuCaseRunner(self.path, instance_name=f"sweep-{self.worker_name}-{threading.get_ident()}",
+                              workdir=self.base)
             self._local.runner = r
             with self._lock:
                 self._runners.append(r)
@@ -263,6 +292,11 @@ class FmuPlugin(_WorkerPlugin):
     def teardown(self, worker=None):
         for r in getattr(self, "_runners", []):
             r.close()
+        self._runners = []
+        try:
+            os.remove(self.path)
+        except (AttributeError, OSError):
+            pass
 
 
 def run_case_on_worker(task: dict[str, Any], plugin: str) -> dict[str, Any]:
