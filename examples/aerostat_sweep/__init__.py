@@ -1,8 +1,10 @@
 """Wind-case sweeps of the tethered-aerostat FMU on Dask (see examples/sweep_README.md).
 
-Modules: grid (cases and their ids), worker (one reused FMU instance per
-worker), table (the resumable CSV), runner (Dask or serial), report (heat
-maps, seed spread, findings), cli (the command line of examples/sweep.py).
+Modules: grid (cases and their ids; full grid, case list, Latin hypercube),
+validate (the study against the FMU's modelDescription.xml), worker (one
+reused FMU instance per worker, shipped by value), table (the resumable CSV
+and its Parquet copy), runner (Dask or serial), report (heat maps, seed
+spread, findings), cli (the command line of examples/sweep.py).
 """
 from .grid import Case, Controller, Grid
 from .runner import SweepResult, run_sweep

@@ -474,7 +474,7 @@ class Grid:
             try:
                 axes = {}
                 for key in self.AXES:
-                    axes[key] = [_number(float(vals[key]), key)] if key in vals else getattr(self, key)
+                    axes[key] = [_csv_float(vals[key], key)] if key in vals else getattr(self, key)
                 ctrls = parse_controllers(vals["controller"]) if "controller" in vals else self.controllers
                 if "controller" in vals and len(ctrls) != 1:
                     raise GridError("controller", "one controller setting per row")
@@ -482,7 +482,7 @@ class Grid:
                 over: dict[str, Any] = {}
                 for key in ("duration_s", "wind_onset_s", "step_s"):
                     if key in vals:
-                        over[key] = _number(float(vals[key]), key)
+                        over[key] = _csv_float(vals[key], key)
                 if "turbulence" in vals:
                     over["turbulence"] = parse_bool(vals["turbulence"])
                 extra = dict(self.extra)
@@ -520,6 +520,14 @@ def _number(v: Any, key: str) -> float:
     if not math.isfinite(v):
         raise GridError(key, f"{v!r} is not a finite number")
     return v
+
+
+def _csv_float(text: str, key: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise GridError(key, f"{text!r} is not a number") from None
+    return _number(v, key)
 
 
 def _int(text: str, key: str) -> int:

@@ -3,10 +3,12 @@ Markdown summary that checks the paper's three qualitative findings against
 the numbers.
 
 Everything is computed from the table's 'ok' rows. Per case without its seed
-(zenith, azimuth, wind speed and direction, controller) the statistic is the
-median over seeds of the peak focal-plane error after the wind onset; the
-95th percentile over seeds (numpy's linear interpolation) shows the gust
-spread.
+(every input but the seed) the statistic is the median over seeds of the
+peak focal-plane error after the wind onset; the 95th percentile over seeds
+(numpy's linear interpolation) shows the gust spread. Rows are pooled over
+seeds only: inputs besides the grid axes that differ within the table
+(turbulence, duration, step, onset, further FMU parameters) split the
+report into one group per combination, named in its heading.
 
 How the findings are decided (the thresholds are ours; the paper gives none):
   * "much worse at large zenith": the mean over azimuths and wind directions
@@ -56,28 +58,59 @@ def _mode_name(label: str) -> str:
     return "uncontrolled" if label == "off" else f"controlled ({label[3:]})"
 
 
+def _group_name(group) -> str:
+    """'uncontrolled', or with the differing inputs: 'uncontrolled (turbulence off, duration_s 20)'."""
+    return _mode_name(group[1]) + (f" [{group[2]}]" if group[2] else "")
+
+
+#: Inputs that are neither a heat-map axis, the wind speed, the controller nor the seed: when they
+#: differ within a table, each combination is a group of its own.
+VARIANT_COLUMNS = ("turbulence", "duration_s", "step_s", "wind_onset_s", "extra")
+
+
+def differing_inputs(rows: list[dict[str, Any]]) -> list[str]:
+    """The VARIANT_COLUMNS that take more than one value in `rows`."""
+    return [c for c in VARIANT_COLUMNS if len({r.get(c) for r in rows}) > 1]
+
+
+def _variant(r: dict[str, Any], cols: list[str]) -> str:
+    parts = []
+    for c in cols:
+        v = r.get(c)
+        if c == "extra":
+            parts.append(f"parameters {v}" if v else "no extra parameters")
+        elif c == "turbulence":
+            parts.append(f"turbulence {v}")
+        else:
+            parts.append(f"{c} {v:g}" if isinstance(v, float) else f"{c} {v}")
+    return ", ".join(parts)
+
+
 class Stats:
-    """Seed statistics per case-without-seed, grouped by (wind speed, controller)."""
+    """Seed statistics per case-without-seed, grouped by (wind speed, controller, variant): the variant
+    names the values of the inputs in differing_inputs() ('' when none differ)."""
 
     def __init__(self, rows: Iterable[dict[str, Any]], metric: str = "peak_focal_m"):
         self.metric = metric
         self.values: dict[tuple, list[float]] = collections.defaultdict(list)
         self.failed: dict[tuple, int] = collections.Counter()
         self.rows = list(rows)
+        self.differing = differing_inputs(self.rows)
         for r in self.rows:
-            key = (r["wind_speed_m_s"], _ctrl_label(r), r["zenith_deg"], r["azimuth_deg"], r["wind_direction_deg"])
+            key = (r["wind_speed_m_s"], _ctrl_label(r), _variant(r, self.differing), r["zenith_deg"],
+                   r["azimuth_deg"], r["wind_direction_deg"])
             if r["status"] == "ok" and r.get(metric) is not None:
                 self.values[key].append(r[metric])
             else:
                 self.failed[key] += 1
                 self.values.setdefault(key, [])
-        self.groups = sorted({k[:2] for k in self.values}, key=lambda g: (g[0], g[1] != "off", g[1]))
+        self.groups = sorted({k[:3] for k in self.values}, key=lambda g: (g[0], g[1] != "off", g[1], g[2]))
 
     def axes(self, group):
-        keys = [k for k in self.values if k[:2] == group]
-        z = sorted({k[2] for k in keys})
-        a = sorted({k[3] for k in keys})
-        w = sorted({k[4] for k in keys})
+        keys = [k for k in self.values if k[:3] == group]
+        z = sorted({k[3] for k in keys})
+        a = sorted({k[4] for k in keys})
+        w = sorted({k[5] for k in keys})
         return z, a, w
 
     def cube(self, group, stat: str = "median") -> np.ndarray:
@@ -204,8 +237,8 @@ def _heatmaps(stats: Stats, group, path: pathlib.Path) -> None:
                 ax.text(j, i, txt, ha="center", va="center", fontsize=7, color="white" if shade < 0.6 else "black")
     fig.colorbar(im, ax=axs[0, :].tolist(),
                  label="peak focal-plane error [m]\n(median over seeds" + (", log scale)" if log else ")"))
-    fig.suptitle(f"{_mode_name(group[1])}, wind {group[0]:g} m/s" + ("  (* some seeds failed)" if any(
-        stats.failed.get(k) for k in stats.values if k[:2] == group) else ""), fontsize=10)
+    fig.suptitle(f"{_group_name(group)}, wind {group[0]:g} m/s" + ("  (* some seeds failed)" if any(
+        stats.failed.get(k) for k in stats.values if k[:3] == group) else ""), fontsize=10)
     fig.savefig(path, dpi=110)
     plt.close(fig)
 
@@ -237,11 +270,11 @@ def _seed_plot(stats: Stats, path: pathlib.Path) -> None:
             labels.append(f"zenith {zz:g}")
             ax.axvline(x - 0.5, color="0.9", lw=0.8)
         ax.set_xticks(ticks, labels)
-        vals = [x for k, v in stats.values.items() if k[:2] == group for x in v]
+        vals = [x for k, v in stats.values.items() if k[:3] == group for x in v]
         if vals and min(vals) > 0 and max(vals) / min(vals) > 10:
             ax.set_yscale("log")
         ax.set_ylabel("peak focal error [m]")
-        ax.set_title(f"{_mode_name(group[1])}, wind {group[0]:g} m/s: every case over its seeds "
+        ax.set_title(f"{_group_name(group)}, wind {group[0]:g} m/s: every case over its seeds "
                      f"(dot median, triangle 95th pct, bar min-max); within a zenith: wind direction, then azimuth",
                      fontsize=9)
     fig.savefig(path, dpi=110)
@@ -277,6 +310,10 @@ def _write_report(table_path, out_dir, title: str) -> pathlib.Path:
               f" with an FMU error, {status.get('lost', 0)} lost). Metric: peak focal-plane error after the wind "
               "onset, per case the median over gust seeds unless stated.")
     md.append("")
+    if stats.differing:
+        md.append(f"Inputs besides the grid axes differ between cases ({', '.join(stats.differing)}): each "
+                  "combination is reported as a group of its own (named in brackets), never pooled with another.")
+        md.append("")
     failed = [r for r in rows if r["status"] != "ok"]
     if failed:
         md.append("Cases without a result:")
@@ -291,7 +328,7 @@ def _write_report(table_path, out_dir, title: str) -> pathlib.Path:
 
     with open(out / "seed_stats.csv", "w", newline="") as f:
         wr = csv.writer(f)
-        wr.writerow(["wind_speed_m_s", "controller", "zenith_deg", "azimuth_deg", "wind_direction_deg", "seeds_ok",
+        wr.writerow(["wind_speed_m_s", "controller", "variant", "zenith_deg", "azimuth_deg", "wind_direction_deg", "seeds_ok",
                      "seeds_failed", "peak_focal_median_m", "peak_focal_p95_m", "peak_focal_min_m",
                      "peak_focal_max_m", "rms_focal_median_m", "peak_out_of_plane_median_m"])
         for key in sorted(stats.values):
@@ -302,13 +339,16 @@ def _write_report(table_path, out_dir, title: str) -> pathlib.Path:
                          repr(seed_stat(oop.values[key], "median")) if oop.values.get(key) else ""])
 
     verdicts = []
+    variants = sorted({g[2] for g in stats.groups})
     for group in stats.groups:
         slug = f"{_ctrl_slug(group[1])}_wind{group[0]:g}".replace(".", "p")
+        if len(variants) > 1:
+            slug += f"_variant{variants.index(group[2]) + 1}"
         png = out / f"heatmap_peak_focal_{slug}.png"
         _heatmaps(stats, group, png)
         f = findings(stats, group)
         z, a, w = f["zenith"], f["azimuth"], f["wind_direction"]
-        name = _mode_name(group[1])
+        name = _group_name(group)
         md += [f"## {name}, wind {group[0]:g} m/s", "", f"![heat maps]({png.name})", ""]
         md.append("Per zenith, over its cases (azimuth x wind direction), of the statistics over gust seeds:")
         md.append("")

@@ -179,6 +179,7 @@ def run_sweep(cases: Sequence[Case], fmu_path, table_path, *, scheduler: str | N
     counts = {"ok": 0, "failed": 0, "lost": 0}
     gate = _ErrorGate(max_same_error)
     stop: list[str] = []
+    first_case: dict[str, str] = {}
     series_dir = table.path.parent / "timeseries"
     prune_stale_dirs()
 
@@ -199,12 +200,13 @@ def run_sweep(cases: Sequence[Case], fmu_path, table_path, *, scheduler: str | N
         if row["status"] != "ok":
             first, limit = gate.see(row["error"] or "")
             if first:
+                first_case[row["error"] or ""] = case.case_id
                 bar.write(f"case {case.case_id} ({case.controller.label}, zenith {case.zenith_deg:g}, azimuth "
                           f"{case.azimuth_deg:g}, wind dir {case.wind_direction_deg:g}, seed {case.seed}) "
                           f"{row['status']}: {row['error']}", file=sys.stderr)
             if limit and not stop:
-                stop.append(f"{gate.counts[row['error'] or '']} cases {row['status']} with the same error: "
-                            f"{row['error']}")
+                stop.append(f"{gate.counts[row['error'] or '']} cases {row['status']} with the same error (printed "
+                            f"above, for case {first_case[row['error'] or '']})")
         if on_row is not None:
             on_row(row)
         return not stop

@@ -4,6 +4,7 @@ case in flight, and a diverging gain set is recorded with the FMU's message.
 
 Grids are tiny (10 s cases, at most 2 workers): the machine is shared.
 """
+import contextlib
 import os
 import pathlib
 import signal
@@ -11,6 +12,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
@@ -177,33 +179,45 @@ def test_diverging_gains_are_recorded_as_failed_and_the_sweep_goes_on(fmu_path, 
     assert len((tmp_path / "cases.csv").read_text().splitlines()) == 1 + len(cases)
 
 
-@pytest.fixture
-def external_cluster(tmp_path):
-    """A scheduler and one 2-thread worker started like a user's cluster (`dask scheduler`, `dask worker`),
-    from a directory outside the repository with no PYTHONPATH: they cannot import this repository's code."""
+#: Every listener of a `dask scheduler` / `dask worker` on loopback: the comm, the nanny and the
+#: HTTP (dashboard/metrics) servers (--no-dashboard alone still opens the HTTP server on 0.0.0.0).
+LOOPBACK = ["--host", "127.0.0.1", "--no-dashboard", "--dashboard-address", "127.0.0.1:0"]
+
+
+@contextlib.contextmanager
+def dask_cluster(tmp_path, n_workers, nthreads=1):
+    """A scheduler and `n_workers` worker processes (each with its nanny, which restarts it when it
+    dies) started like a user's cluster (`dask scheduler`, `dask worker`), from a directory outside
+    the repository with no PYTHONPATH: they cannot import this repository's code. Yields
+    (address, worker Popen objects). Stopped by process group, workers first."""
     dask_cli = pathlib.Path(sys.executable).parent / "dask"
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    sched_file = tmp_path / "scheduler.json"
+    home = tmp_path / "cluster"
+    home.mkdir(exist_ok=True)
+    sched_file = home / "scheduler.json"
     procs = []
     try:
         procs.append(subprocess.Popen([str(dask_cli), "scheduler", "--scheduler-file", str(sched_file), "--port", "0",
-                                       "--no-dashboard"], cwd=tmp_path, env=env, start_new_session=True,
+                                       *LOOPBACK], cwd=home, env=env, start_new_session=True,
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         deadline = time.monotonic() + 120
         while not sched_file.exists():
             assert procs[0].poll() is None and time.monotonic() < deadline, "the scheduler did not start"
             time.sleep(0.1)
-        procs.append(subprocess.Popen([str(dask_cli), "worker", "--scheduler-file", str(sched_file), "--nworkers",
-                                       "1", "--nthreads", "2", "--no-dashboard", "--local-directory",
-                                       str(tmp_path / "worker")], cwd=tmp_path, env=env, start_new_session=True,
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        for i in range(n_workers):
+            procs.append(subprocess.Popen([str(dask_cli), "worker", "--scheduler-file", str(sched_file), "--nworkers",
+                                           "1", "--nthreads", str(nthreads), *LOOPBACK, "--local-directory",
+                                           str(home / f"worker{i}")], cwd=home, env=env, start_new_session=True,
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         from distributed import Client
         with Client(scheduler_file=str(sched_file), timeout=60) as c:
-            c.wait_for_workers(1, timeout=120)
+            if n_workers:
+                c.wait_for_workers(n_workers, timeout=120)
             address = c.scheduler.address
-        yield address
+        assert address.startswith("tcp://127.0.0.1:")
+        yield address, procs[1:]
     finally:
-        # The worker first, while its scheduler is still there to see it off; then the scheduler.
+        # The workers first, while their scheduler is still there to see them off; then the scheduler.
         for p in reversed(procs):
             if p.poll() is None:
                 os.killpg(p.pid, signal.SIGTERM)
@@ -212,6 +226,13 @@ def external_cluster(tmp_path):
             except subprocess.TimeoutExpired:
                 os.killpg(p.pid, signal.SIGKILL)
                 p.wait()
+
+
+@pytest.fixture
+def external_cluster(tmp_path):
+    """One 2-thread worker."""
+    with dask_cluster(tmp_path, 1, nthreads=2) as (address, _):
+        yield address
 
 
 def test_existing_scheduler_by_address(fmu_path, tmp_path, external_cluster):
@@ -276,3 +297,301 @@ def test_report_decides_findings_from_the_numbers(tmp_path):
     line2 = [ln for ln in summary2.splitlines() if ln.startswith("| uncontrolled |")][0]
     assert line2.split("|")[4].strip().startswith("does not hold ("), line2
     assert list(COLUMNS)[0] == "case_id"
+
+
+def _worker_pids(client):
+    """pid of every worker the scheduler knows now (a dying one may fail to answer: left out)."""
+    try:
+        return set(client.run(os.getpid, on_error="ignore").values())
+    except Exception:
+        return set()
+
+
+def test_external_cluster_survives_a_killed_worker(fmu_path, tmp_path):
+    """`dask scheduler` + two `dask worker` (nannies) on 127.0.0.1; one worker process is killed mid-study.
+    Its nanny restarts it, the restarted worker gets the plugin and the code from the scheduler (nothing
+    of this repository is importable there), rejoins and runs cases; every case is in the table once,
+    and the table equals a LocalCluster run."""
+    from distributed import Client
+
+    cases = [Case(zenith_deg=z, azimuth_deg=a, wind_speed_m_s=10.0, wind_direction_deg=0.0, controller=c, seed=1,
+                  duration_s=3.0, wind_onset_s=1.0) for z in (0.0, 30.0, 60.0) for a in (0.0, 60.0)
+             for c in (ON, Controller.off())]
+    table = tmp_path / "cases.csv"
+    with dask_cluster(tmp_path, 2) as (address, worker_procs), Client(address, timeout=60) as watch:
+        before = _worker_pids(watch)
+        assert len(before) == 2
+        killed, rejoined = [], []
+
+        def kill_then_wait_for_the_restart(row):
+            if killed:
+                return
+            pid = int(row["worker"].rsplit(":", 1)[1])
+            assert pid in before
+            os.kill(pid, signal.SIGKILL)  # the worker process of one of our `dask worker`s (its nanny lives)
+            killed.append(pid)
+            deadline = time.monotonic() + 120
+            while True:  # the study goes on meanwhile on the other worker; hold back the rest until the rejoin
+                now = _worker_pids(watch)
+                if len(now) == 2 and pid not in now:
+                    rejoined.extend(now - before)
+                    return
+                assert time.monotonic() < deadline, f"the killed worker did not come back: {now}"
+                time.sleep(0.2)
+
+        res = run_sweep(cases, fmu_path, table, scheduler=address, progress=False, max_in_flight=2,
+                        on_row=kill_then_wait_for_the_restart)
+        assert killed and len(rejoined) == 1
+        # Both `dask worker` commands are still up (the issue: the nanny's restart failed and it exited).
+        assert all(p.poll() is None for p in worker_procs)
+        # The study left no plugin behind on the scheduler (and uploaded no file).
+        left = watch.run_on_scheduler(lambda dask_scheduler: (
+            sorted(dask_scheduler.worker_plugins), sorted(dask_scheduler.plugins)))
+        assert not [n for n in left[0] if "aerostat" in n], left
+        assert not [n for n in left[1] if "upload" in n.lower() or "aerostat" in n], left
+    assert (res.computed, res.ok, res.lost) == (len(cases), len(cases), 0)
+    rows = read_table(table)
+    assert sorted(r["case_id"] for r in rows) == sorted(c.case_id for c in cases)
+    assert len(table.read_text().splitlines()) == 1 + len(cases)
+    pids = [int(r["worker"].rsplit(":", 1)[1]) for r in rows]
+    assert pids.count(killed[0]) == 1  # only the row written before the kill
+    assert rejoined[0] in pids  # the restarted worker ran cases of this study
+    ref = run_sweep(cases, fmu_path, tmp_path / "local.csv", workers=2, progress=False,
+                    local_directory=dask_dir(tmp_path))
+    assert ref.ok == len(cases)
+    assert comparable(rows) == comparable(read_table(tmp_path / "local.csv"))
+
+
+def sweep_cli(*args, env=None, timeout=300):
+    cmd = [sys.executable, str(REPO / "examples" / "sweep.py"), *args]
+    return subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=timeout)
+
+
+def _free_port():
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+SMALL = ["--zenith", "0", "--azimuth", "0", "--wind-direction", "0", "--controller", "off", "--seeds", "1",
+         "--duration", "3", "--onset", "1", "--no-report", "--no-progress"]
+
+
+def test_no_worker_and_unreachable_scheduler_are_one_line_errors(fmu_path, tmp_path):
+    out = tmp_path / "c.csv"
+    nobody = f"tcp://127.0.0.1:{_free_port()}"
+    r = sweep_cli("run", *SMALL, "--fmu", str(fmu_path), "--out", str(out), "--scheduler", nobody,
+                  "--connect-timeout", "2")
+    assert r.returncode == 1
+    assert r.stderr.strip().splitlines() == [r.stderr.strip()]  # one line
+    assert r.stderr.startswith(f"error: cannot reach the Dask scheduler at {nobody} within 2 s")
+    with dask_cluster(tmp_path, 0) as (address, _):
+        r = sweep_cli("run", *SMALL, "--fmu", str(fmu_path), "--out", str(out), "--scheduler", address,
+                      "--worker-timeout", "2")
+    assert r.returncode == 1
+    assert r.stderr.strip().splitlines() == [r.stderr.strip()]
+    assert r.stderr.startswith(f"error: the Dask scheduler at {address} has no worker after 2 s")
+    assert read_table(out) == []
+
+
+def _declared(fmu_path, name):
+    """(type, attributes) of a variable, read here from the FMU's modelDescription.xml."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+    with zipfile.ZipFile(fmu_path) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    sv = [v for v in root.iter("ScalarVariable") if v.get("name") == name][0]
+    el = [e for e in sv if e.tag in ("Real", "Integer", "Boolean")][0]
+    return el.tag, el.attrib
+
+
+def test_a_study_outside_the_model_description_is_refused_before_anything_runs(fmu_path, tmp_path):
+    typ, attrs = _declared(fmu_path, "payload.zenith")
+    assert typ == "Real" and "max" in attrs
+    too_far = float(attrs["max"]) + 5.0
+    int_name = "tether.elements"
+    assert _declared(fmu_path, int_name)[0] == "Integer"
+    out = tmp_path / "c.csv"
+    # An unreachable scheduler: had the check come after connecting, this would be a connection error.
+    nobody = f"tcp://127.0.0.1:{_free_port()}"
+    base = [SMALL[0], f"0,{too_far:g}", *SMALL[2:], "--fmu", str(fmu_path), "--out", str(out), "--scheduler", nobody]
+    r = sweep_cli("run", *base, "--param", f"{int_name}=2.5", "--param", "turbulence.sample_interval=true")
+    assert r.returncode == 1, r.stderr
+    assert "modelDescription.xml" in r.stderr and "cannot reach" not in r.stderr
+    assert f"payload.zenith (grid zenith_deg): {too_far!r} (above the declared max {float(attrs['max']):g}" in r.stderr
+    assert f"{int_name}: 2.5 (an Integer takes a whole number)" in r.stderr
+    assert "turbulence.sample_interval: True (a Real takes a number)" in r.stderr
+    assert not out.exists()
+    # The same through the API.
+    case = Case(zenith_deg=too_far, azimuth_deg=0.0, wind_speed_m_s=10.0, wind_direction_deg=0.0,
+                controller=ON, seed=1, duration_s=3.0, wind_onset_s=1.0)
+    with pytest.raises(ValueError, match="above the declared max"):
+        run_sweep([case], fmu_path, out, serial=True, progress=False)
+    assert not out.exists()
+
+
+def _toml(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p)
+
+
+@pytest.mark.parametrize("args, expected", [
+    (["--zenit", "10"], "unrecognized arguments: --zenit 10"),
+    (["--zenith", "0,30", "--param", "payload.zenith=60"], "'payload.zenith' is what the grid's zenith_deg sets"),
+    (["--param", "controller.kd=1"], "'controller.kd' is what the grid's controller sets"),
+    (["--config", "TOML:bool.toml:[grid]\nturbulence = \"maybe\"\n"],
+     "bool.toml: [grid] turbulence: turbulence must be true or false (on/off), got 'maybe'"),
+    (["--config", "TOML:syntax.toml:[grid]\nzenith_deg = [0,\n"], "syntax.toml: not valid TOML"),
+    (["--config", "TOML:gains.toml:[grid]\ncontroller = [{kp = 1, ki = 1}]\n"],
+     "gains.toml: [grid] controller: a gain set needs exactly kp, ki and kd; {'kp': 1, 'ki': 1} lacks kd"),
+    (["--config", "TOML:seeds.toml:[grid]\nseeds = true\n"], "seeds.toml: [grid] seeds:"),
+    (["--config", "TOML:zen.toml:[grid]\nzenith_deg = [0, true]\n"], "zen.toml: [grid] zenith_deg: True is not a number"),
+    (["--duration", "20", "--step", "0.003"],
+     "--duration: duration_s 20 is not a whole number of communication steps of 0.003 s"),
+    (["--param", "solver.step"], "--param: --param takes NAME=VALUE"),
+    (["--param", "solver.step=fast"], "--param: solver.step: 'fast' is not a number or true/false"),
+])
+def test_bad_studies_are_refused_with_the_file_and_key(tmp_path, args, expected):
+    args = [(_toml(tmp_path, *a[5:].split(":", 1)) if a.startswith("TOML:") else a) for a in args]
+    r = sweep_cli("run", *args, "--dry-run")
+    assert r.returncode in (1, 2), r.stdout
+    assert expected in r.stderr, r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_the_report_never_pools_cases_that_differ(tmp_path):
+    """Two turbulence settings and two durations in one table: four groups, each with its own numbers."""
+    from aerostat_sweep.report import Stats, write_report
+
+    table = ResultTable(tmp_path / "t.csv")
+    expected = {}
+    for turb in (True, False):
+        for dur in (10.0, 20.0):
+            for s in (1, 2, 3):
+                c = Case(zenith_deg=0.0, azimuth_deg=0.0, wind_speed_m_s=10.0, wind_direction_deg=0.0,
+                         controller=Controller.off(), seed=s, duration_s=dur, turbulence=turb)
+                peak = (2.0 if turb else 1.0) * dur / 10.0 + 0.01 * s
+                expected.setdefault((turb, dur), []).append(peak)
+                table.append({**c.inputs(), "case_id": c.case_id, "status": "ok", "peak_focal_m": peak,
+                              "rms_focal_m": peak / 2, "peak_out_of_plane_m": 0.1})
+    rows = read_table(tmp_path / "t.csv")
+    st = Stats(rows)
+    assert st.differing == ["turbulence", "duration_s"]
+    assert len(st.groups) == 4
+    medians = sorted(st.cube(g, "median")[0, 0, 0] for g in st.groups)
+    assert medians == sorted(float(np.median(v)) for v in expected.values())
+    summary = write_report(tmp_path / "t.csv", tmp_path / "report").read_text()
+    assert "differ between cases (turbulence, duration_s)" in summary
+    for head in ("turbulence on, duration_s 10", "turbulence on, duration_s 20", "turbulence off, duration_s 10",
+                 "turbulence off, duration_s 20"):
+        assert f"## uncontrolled [{head}], wind 10 m/s" in summary
+    assert len(list((tmp_path / "report").glob("heatmap_peak_focal_*.png"))) == 4
+
+
+def test_exit_codes_and_a_stop_after_identical_errors(fmu_path, tmp_path):
+    out = tmp_path / "c.csv"
+    common = ["--zenith", "0", "--azimuth", "0", "--wind-direction", "0", "--duration", "3", "--onset", "1",
+              "--no-report", "--no-progress", "--serial", "--fmu", str(fmu_path), "--out", str(out)]
+    ok = sweep_cli("run", *common, "--controller", "on", "--seeds", "1")
+    assert ok.returncode == 0, ok.stderr
+    # The diverging gains blow up within a second, before the gusts matter: every seed gives the
+    # same error. Four seeds, a stop after two: one message, two rows, two cases not run.
+    bad = ["--controller", "5/5/-50", "--seed-list", "1,2,3,4"]
+    r = sweep_cli("run", *common, *bad, "--max-same-error", "2")
+    assert r.returncode == 3, r.stderr
+    assert r.stderr.count("the simulation diverged") == 1, r.stderr
+    assert "stopped: 2 cases failed with the same error" in r.stderr
+    assert "2 case(s) not run" in r.stderr
+    assert sum(x["status"] == "failed" for x in read_table(out)) == 2
+    # The rest run; the study is complete but has failed cases: exit code 4 (and again on a rerun).
+    r = sweep_cli("run", *common, *bad, "--max-same-error", "0")
+    assert r.returncode == 4, r.stderr
+    assert sum(x["status"] == "failed" for x in read_table(out)) == 4
+    assert sweep_cli("run", *common, *bad).returncode == 4
+    assert sweep_cli("run", *common, "--controller", "on", "--seeds", "1").returncode == 0
+
+
+def test_interrupted_runs_leave_no_temporary_directories(fmu_path, tmp_path):
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    env = {**os.environ, "TMPDIR": str(tmp)}
+    table = tmp_path / "c.csv"
+    cmd = [sys.executable, str(REPO / "examples" / "sweep.py"), "run", "--zenith", "0,30,60", "--azimuth", "0,60",
+           "--wind-direction", "0", "--controller", "on,off", "--seeds", "1", "--duration", "6", "--onset", "1",
+           "--workers", "2", "--out", str(table), "--fmu", str(fmu_path), "--no-report", "--no-progress"]
+
+    def run_until(rows, sig):
+        proc = subprocess.Popen(cmd, env=env, start_new_session=True, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT)
+        try:
+            deadline = time.monotonic() + 300
+            while complete_rows(table) < rows:
+                assert proc.poll() is None, proc.stdout.read()
+                assert time.monotonic() < deadline
+                time.sleep(0.01)
+            (os.killpg if sig == signal.SIGKILL else os.kill)(proc.pid, sig)
+            return proc.wait(timeout=120)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+
+    run_until(2, signal.SIGKILL)  # nothing can clean up after this: the next run does
+    assert run_until(complete_rows(table) + 2, signal.SIGTERM) == 130
+    assert not [p.name for p in tmp.iterdir() if p.name.startswith("aerostat")]
+    # And a run to the end.
+    assert subprocess.run(cmd, env=env, capture_output=True).returncode == 0
+    assert not [p.name for p in tmp.iterdir() if p.name.startswith("aerostat")]
+
+
+def test_case_list_latin_hypercube_parquet_and_time_series(fmu_path, tmp_path):
+    import pyarrow.parquet as pq
+
+    # An explicit case list: controller and seed columns absent, so each row is crossed with the grid's.
+    csv_path = tmp_path / "cases_in.csv"
+    csv_path.write_text("zenith_deg,azimuth_deg,wind_direction_deg,solver.step\n10,20,30,0.001\n45,0,90,0.0005\n")
+    grid = Grid.default().update({"controller": "on,off", "seeds": 1, "duration_s": 3.0, "wind_onset_s": 1.0})
+    listed = grid.cases_from_csv(csv_path)
+    assert len(listed) == 2 * 2
+    assert {(c.zenith_deg, c.azimuth_deg, c.wind_direction_deg, dict(c.extra)["solver.step"]) for c in listed} == {
+        (10.0, 20.0, 30.0, 0.001), (45.0, 0.0, 90.0, 0.0005)}
+    bad = tmp_path / "bad.csv"
+    bad.write_text("zenith_deg,controller\n10,on\nten,off\n")
+    with pytest.raises(ValueError, match=r"bad.csv:3: zenith_deg: .ten. is not a number"):
+        grid.cases_from_csv(bad)
+    bad.write_text("zenith,seed\n10,1\n")
+    with pytest.raises(ValueError, match=r"bad.csv: unknown column\(s\) \['zenith'\]"):
+        grid.cases_from_csv(bad)
+
+    # A Latin hypercube: one point in each of the n equal strata of every sampled axis.
+    g = Grid.default().update({"zenith_deg": "0,60", "azimuth_deg": "0,120", "wind_direction_deg": "0",
+                               "controller": "off", "seeds": 1})
+    n = 8
+    pts = g.sample_lhs(n, seed=7)
+    assert len(pts) == n
+    for key, lo, hi in (("zenith_deg", 0.0, 60.0), ("azimuth_deg", 0.0, 120.0)):
+        strata = sorted(int((getattr(c, key) - lo) / (hi - lo) * n) for c in pts)
+        assert strata == list(range(n)), (key, strata)
+    assert {c.wind_direction_deg for c in pts} == {0.0}
+    assert [c.case_id for c in g.sample_lhs(n, seed=7)] == [c.case_id for c in pts]
+    assert {c.case_id for c in g.sample_lhs(n, seed=8)}.isdisjoint({c.case_id for c in pts})
+    r = sweep_cli("run", "--zenith", "0,60", "--lhs", "8", "--lhs-seed", "7", "--azimuth", "0,120",
+                  "--wind-direction", "0", "--controller", "off", "--seeds", "1", "--dry-run")
+    assert r.stdout.strip() == "8 cases"
+
+    # Run the listed cases with time series: the Parquet table equals the CSV, and each case's
+    # series gives back its peak (computed here from the series, not by the sweep).
+    out = tmp_path / "out" / "cases.csv"
+    res = run_sweep(listed, fmu_path, out, serial=True, progress=False, timeseries=True)
+    assert res.ok == len(listed)
+    rows = read_table(out)
+    pt = pq.read_table(out.with_suffix(".parquet")).to_pylist()
+    assert sorted(pt, key=lambda r: r["case_id"]) == sorted(rows, key=lambda r: r["case_id"])
+    assert pq.read_table(out.with_suffix(".parquet")).schema.field("peak_focal_m").type == "double"
+    for row, case in ((r, {c.case_id: c for c in listed}[r["case_id"]]) for r in rows):
+        ts = pq.read_table(out.parent / "timeseries" / f"{row['case_id']}.parquet").to_pydict()
+        assert len(ts["time_s"]) == round(case.duration_s / case.step_s) + 1
+        after = [f for t, f in zip(ts["time_s"], ts["error.focal_plane"]) if t >= case.wind_onset_s - 1e-9]
+        assert max(after) == row["peak_focal_m"]
