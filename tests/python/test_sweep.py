@@ -1,8 +1,13 @@
 """Tests of examples/sweep.py: Dask gives the same table as one-by-one runs,
 a killed sweep resumes without recomputing, a killed worker costs only its
-case in flight, and a diverging gain set is recorded with the FMU's message.
+case in flight (on a LocalCluster and on a real loopback `dask scheduler` /
+`dask worker` cluster), a diverging gain set is recorded with the FMU's
+message, bad studies are refused before anything runs, the report never
+pools cases that differ, exit codes tell scripts what happened, and no
+temporary directory is left behind.
 
-Grids are tiny (10 s cases, at most 2 workers): the machine is shared.
+Grids are tiny (3-10 s cases, at most 2 workers): the machine is shared.
+Every Dask listener binds to 127.0.0.1.
 """
 import contextlib
 import os
