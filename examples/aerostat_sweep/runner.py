@@ -39,8 +39,8 @@ from .table import ResultTable, write_parquet
 from . import worker as worker_mod
 from .worker import UNZIP_PREFIX, FmuCaseRunner, file_sha256
 
-#: Prefix of the LocalCluster's scratch directory (the pid of the sweep follows).
-DASK_PREFIX = "aerostat_sweep_dask_"
+#: Prefix of the scratch directory of a sweep (LocalCluster or serial; the pid of the sweep follows).
+SCRATCH_PREFIX = "aerostat_sweep_"
 
 
 class SweepSetupError(RuntimeError):
@@ -119,7 +119,7 @@ def prune_stale_dirs(base=None) -> list[str]:
     a sweep killed with SIGKILL cannot clean up after itself; the next one does."""
     base = pathlib.Path(base or tempfile.gettempdir())
     removed = []
-    pat = re.compile(rf"^(?:{re.escape(UNZIP_PREFIX)}|{re.escape(DASK_PREFIX)})(\d+)_")
+    pat = re.compile(rf"^(?:{re.escape(UNZIP_PREFIX)}|{re.escape(SCRATCH_PREFIX)})(\d+)_")
     try:
         entries = list(base.iterdir())
     except OSError:
@@ -219,7 +219,7 @@ def run_sweep(cases: Sequence[Case], fmu_path, table_path, *, scheduler: str | N
         if not todo:
             pass
         elif serial:
-            with tempfile.TemporaryDirectory(prefix=f"{DASK_PREFIX}{os.getpid()}_") as work:
+            with tempfile.TemporaryDirectory(prefix=f"{SCRATCH_PREFIX}{os.getpid()}_") as work:
                 runner = None if fresh_instance else FmuCaseRunner(fmu_path, workdir=work)
                 try:
                     for case in todo:
@@ -319,7 +319,7 @@ def _run_dask(todo: Sequence[Case], tasks: dict[str, dict], fmu_path: pathlib.Pa
         client = _connect(scheduler, connect_timeout, worker_timeout)
     else:
         if local_directory is None:
-            scratch = tempfile.TemporaryDirectory(prefix=f"{DASK_PREFIX}{os.getpid()}_")
+            scratch = tempfile.TemporaryDirectory(prefix=f"{SCRATCH_PREFIX}{os.getpid()}_")
             local_directory = scratch.name
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                                dashboard_address=None, local_directory=str(local_directory),
