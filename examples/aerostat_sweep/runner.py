@@ -242,7 +242,11 @@ def run_sweep(cases: Sequence[Case], fmu_path, table_path, *, scheduler: str | N
         bar.close()
         table.compact()
         if parquet:
-            write_parquet(table)
+            try:
+                write_parquet(table)
+            except ImportError:
+                print("warning: no Parquet copy of the table: pyarrow is not installed (pip install -r "
+                      "requirements.txt)", file=sys.stderr)
     wall = time.perf_counter() - t0
     computed = sum(counts.values())
     final = collections.Counter(table.rows[c.case_id]["status"] if c.case_id in table.rows else "missing"
