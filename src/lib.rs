@@ -22,6 +22,7 @@ pub mod integrate;
 pub mod lar;
 pub mod params;
 pub mod physics;
+pub mod recording;
 pub mod sim;
 pub mod statics;
 pub mod system;
