@@ -183,7 +183,7 @@ fn parse_args() -> Result<Args, String> {
         let winch: usize = f[0].parse().map_err(|_| bad())?;
         let [metres, start_s, duration_s] = [f[1], f[2], f[3]].map(|v| v.parse::<f64>().map_err(|_| bad()));
         let (metres, start_s, duration_s) = (metres?, start_s?, duration_s?);
-        if winch == 0 || winch > params.geometry.tethers || !(duration_s > 0.0) {
+        if winch == 0 || winch > params.geometry.tethers || duration_s.is_nan() || duration_s <= 0.0 {
             return Err(bad());
         }
         ramp = Some(Ramp { winch: winch - 1, metres, start_s, duration_s });

@@ -289,8 +289,8 @@ impl Recorder {
         if f.tensions.len() != self.elements {
             return Err(format!("recording: a frame with {} tensions, the header has {} elements", f.tensions.len(), self.elements));
         }
-        if !(f.t > self.last_t) {
-            return Err(format!("recording: frame time {} s is not after the previous one ({} s)", f.t, self.last_t));
+        if !f.t.is_finite() || f.t <= self.last_t {
+            return Err(format!("recording: frame time {} s is not a finite time after the previous one ({} s)", f.t, self.last_t));
         }
         let Some(out) = self.out.as_mut() else { return Err("recording: already finished".into()) };
         let r = write_frame(out, self.precision, f);
@@ -699,7 +699,10 @@ mod tests {
         assert!(r.push_frame(&f).unwrap_err().contains("1 tensions"));
         f.tensions = &[1.0, 2.0, 3.0];
         r.push_frame(&f).unwrap();
-        assert!(r.push_frame(&f).unwrap_err().contains("not after"));
+        assert!(r.push_frame(&f).unwrap_err().contains("not a finite time after"));
+        f.t = f64::NAN;
+        assert!(r.push_frame(&f).unwrap_err().contains("not a finite time after"));
+        f.t = 1.0;
         r.finish().unwrap();
         f.t = 2.0;
         assert!(r.push_frame(&f).unwrap_err().contains("finished"));
