@@ -32,6 +32,7 @@ pub mod model;
 pub mod params;
 pub mod physics;
 pub mod plant;
+pub mod recording;
 pub mod rhs;
 pub mod sim;
 pub mod statics;

@@ -229,6 +229,11 @@ impl Simulator {
         &self.model
     }
 
+    /// Global index of the aerostat node.
+    pub fn aerostat_node(&self) -> usize {
+        self.aerostat
+    }
+
     /// Index of the leash in the model's cables.
     pub fn leash_cable(&self) -> usize {
         self.leash
