@@ -1,14 +1,64 @@
 //! Packager: builds the cdylib, writes modelDescription.xml from the variable
 //! table, and zips `target/fmu/TetheredAerostat.fmu`.
 //!
-//! `cargo run --release --bin build_fmu` builds the FMU;
-//! `cargo run --release --bin build_fmu -- --update-model-description` also
-//! rewrites the checked-in `modelDescription/modelDescription.xml`.
+//! `cargo run --release --bin build_fmu` builds the FMU and prints its path on
+//! its last line; `-- --help` lists the options. How the libraries are built
+//! and where they go is in `build_fmu/binaries.rs`, the cross-check bundle in
+//! `build_fmu/cross_check.rs`.
 
+#[path = "build_fmu/binaries.rs"]
+mod binaries;
+#[path = "build_fmu/cross_check.rs"]
+mod cross_check;
+
+use binaries::{Binary, BuildContext, LinuxBuild};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use tethered_aerostat::fmi2::{MODEL_IDENTIFIER, model_description, variables};
+
+const USAGE: &str = "usage: build_fmu [options]
+  --update-model-description  also rewrite modelDescription/modelDescription.xml
+  --target TRIPLE             build the library for TRIPLE instead of this machine (repeatable),
+                              e.g. x86_64-unknown-linux-gnu.2.17 (zig), x86_64-pc-windows-msvc,
+                              x86_64-apple-darwin (those need their Rust standard library)
+  --binary PLATFORM=FILE      add a library built elsewhere: linux64=*.so, win64=*.dll,
+                              darwin64=*.dylib (checked to be one; repeatable)
+  --host-glibc                build the Linux library with the host toolchain, not zig
+  --out FILE                  write the FMU there (default target/fmu/TetheredAerostat.fmu)
+  --cross-check DIR           also write the FMU with reference results in the FMI
+                              cross-check layout under DIR (see README)";
+
+/// The command line.
+#[derive(Debug, Default)]
+struct Args {
+    update_model_description: bool,
+    targets: Vec<String>,
+    binaries: Vec<String>,
+    host_glibc: bool,
+    out: Option<PathBuf>,
+    cross_check: Option<PathBuf>,
+}
+
+impl Args {
+    /// Parses `args` (without the program name); an unknown flag or a missing value is an error.
+    fn parse(mut args: impl Iterator<Item = String>) -> Result<Args, String> {
+        let mut a = Args::default();
+        while let Some(flag) = args.next() {
+            let mut value = || args.next().ok_or_else(|| format!("{flag} needs a value\n{USAGE}"));
+            match flag.as_str() {
+                "--update-model-description" => a.update_model_description = true,
+                "--target" => a.targets.push(value()?),
+                "--binary" => a.binaries.push(value()?),
+                "--host-glibc" => a.host_glibc = true,
+                "--out" => a.out = Some(value()?.into()),
+                "--cross-check" => a.cross_check = Some(value()?.into()),
+                "-h" | "--help" => return Err(USAGE.into()),
+                _ => return Err(format!("unknown option `{flag}`\n{USAGE}")),
+            }
+        }
+        Ok(a)
+    }
+}
 
 fn main() {
     if let Err(e) = run() {
@@ -18,10 +68,10 @@ fn main() {
 }
 
 fn run() -> Result<(), String> {
-    let update = std::env::args().any(|a| a == "--update-model-description");
+    let args = Args::parse(std::env::args().skip(1))?;
     let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let xml = model_description::xml();
-    if update {
+    if args.update_model_description {
         let path = manifest.join("modelDescription/modelDescription.xml");
         std::fs::write(&path, &xml).map_err(|e| format!("{}: {e}", path.display()))?;
         println!("{}", path.display());
@@ -29,38 +79,68 @@ fn run() -> Result<(), String> {
 
     // Build the shared library with the same profile as this packager.
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let profile_dir = exe.parent().ok_or("no target directory")?.to_path_buf();
+    let profile_dir = exe.parent().ok_or("no target directory")?;
     let release = profile_dir.file_name().is_some_and(|n| n == "release");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(&manifest).args(["build", "--lib"]);
-    if release {
-        cmd.arg("--release");
+    let target_dir = profile_dir.parent().ok_or("no target directory")?.to_path_buf();
+    let ctx = BuildContext { manifest, target_dir: target_dir.clone(), release };
+    let libs = libraries(&ctx, &args)?;
+
+    let fmu = match &args.out {
+        Some(p) => p.clone(),
+        None => target_dir.join("fmu").join(format!("{MODEL_IDENTIFIER}.fmu")),
+    };
+    if let Some(dir) = fmu.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err("cargo build --lib failed".into());
+    write_fmu(&fmu, &xml, &libs)?;
+    for b in &libs {
+        eprintln!("build_fmu: {} <- {}", b.platform.archive_path(), b.path.display());
     }
-    let so = profile_dir.join("libtethered_aerostat.so");
-    let target = profile_dir.parent().ok_or("no target directory")?;
-    let out_dir = target.join("fmu");
-    std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
-    let fmu = out_dir.join(format!("{MODEL_IDENTIFIER}.fmu"));
-    write_fmu(&fmu, &xml, &so)?;
-    println!("{}", fmu.display());
+    match &args.cross_check {
+        Some(dir) => {
+            let bundled = cross_check::write(dir, &fmu)?;
+            println!("{}", cross_check::model_dir(dir).display());
+            println!("{}", bundled.display());
+        }
+        None => println!("{}", fmu.display()),
+    }
     Ok(())
 }
 
-fn write_fmu(path: &Path, xml: &str, so: &Path) -> Result<(), String> {
-    let lib = std::fs::read(so).map_err(|e| format!("{}: {e}", so.display()))?;
+/// The libraries to place: those of `--target` and `--binary`, or, with
+/// neither, this machine's; at most one per platform folder.
+fn libraries(ctx: &BuildContext, args: &Args) -> Result<Vec<Binary>, String> {
+    let mut libs = Vec::new();
+    for t in &args.targets {
+        libs.push(binaries::build_target(ctx, t)?);
+    }
+    for spec in &args.binaries {
+        libs.push(binaries::prebuilt(spec)?);
+    }
+    if args.targets.is_empty() && args.binaries.iter().all(|s| !s.starts_with("linux64=")) {
+        let linux = if args.host_glibc { LinuxBuild::HostGlibc } else { LinuxBuild::Auto };
+        libs.insert(0, binaries::build_host(ctx, linux)?);
+    }
+    for (i, b) in libs.iter().enumerate() {
+        if libs[..i].iter().any(|a| a.platform == b.platform) {
+            return Err(format!("two libraries for binaries/{}", b.platform.dir()));
+        }
+        let bytes = std::fs::read(&b.path).map_err(|e| format!("{}: {e}", b.path.display()))?;
+        binaries::check_format(b.platform, &bytes).map_err(|e| format!("{}: {e}", b.path.display()))?;
+    }
+    Ok(libs)
+}
+
+fn write_fmu(path: &Path, xml: &str, libs: &[Binary]) -> Result<(), String> {
     let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let entries: [(String, Vec<u8>); 3] = [
-        ("modelDescription.xml".into(), xml.as_bytes().to_vec()),
-        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), lib),
-        ("documentation/index.html".into(), documentation().into_bytes()),
-    ];
+    let mut entries: Vec<(String, Vec<u8>)> = vec![("modelDescription.xml".into(), xml.as_bytes().to_vec())];
+    for b in libs {
+        let data = std::fs::read(&b.path).map_err(|e| format!("{}: {e}", b.path.display()))?;
+        entries.push((b.platform.archive_path(), data));
+    }
+    entries.push(("documentation/index.html".into(), documentation().into_bytes()));
     for (name, data) in entries {
         zip.start_file(name, opts).map_err(|e| e.to_string())?;
         zip.write_all(&data).map_err(|e| e.to_string())?;
