@@ -37,6 +37,7 @@ struct Args {
     host_glibc: bool,
     out: Option<PathBuf>,
     cross_check: Option<PathBuf>,
+    help: bool,
 }
 
 impl Args {
@@ -52,7 +53,7 @@ impl Args {
                 "--host-glibc" => a.host_glibc = true,
                 "--out" => a.out = Some(value()?.into()),
                 "--cross-check" => a.cross_check = Some(value()?.into()),
-                "-h" | "--help" => return Err(USAGE.into()),
+                "-h" | "--help" => a.help = true,
                 _ => return Err(format!("unknown option `{flag}`\n{USAGE}")),
             }
         }
@@ -69,6 +70,10 @@ fn main() {
 
 fn run() -> Result<(), String> {
     let args = Args::parse(std::env::args().skip(1))?;
+    if args.help {
+        println!("{USAGE}");
+        return Ok(());
+    }
     let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let xml = model_description::xml();
     if args.update_model_description {

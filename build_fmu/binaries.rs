@@ -216,8 +216,8 @@ pub fn prebuilt(spec: &str) -> Result<Binary, String> {
 /// The host toolchain's consequence, for the fallback message.
 fn host_glibc_note() -> String {
     match host_glibc_version() {
-        Some(v) => format!("this .so needs glibc {v} or later (this machine's), not {GLIBC_BASELINE}"),
-        None => format!("this .so needs this machine's C library, not glibc {GLIBC_BASELINE}"),
+        Some(v) => format!("this .so is linked against this machine's glibc {v}, so it may need up to that version, not {GLIBC_BASELINE}"),
+        None => format!("this .so is linked against this machine's C library, not glibc {GLIBC_BASELINE}"),
     }
 }
 

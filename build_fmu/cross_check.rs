@@ -207,10 +207,15 @@ whole reference column); otherwise it fails. The bound is per column in its own 
 the swing of each signal, plus 1e-6 of its size (so a column that hardly moves, e.g. `payload.z`
 near 500 m, is not held to rounding).
 
-Why these numbers: the FMU at its defaults (RK4 1 ms, inputs held over each 1 ms step) was
-measured against this reference when the bundle rule was set; its worst column used a fraction
-of the bound (the project README's section "Cross-check bundle" gives the figures), while a
-replay with the inputs delayed by one 10 ms row, or at a 10 ms communication step, does not pass.
+Why these numbers (measured when the rule was set, fmpy 0.3.32, x86-64): replayed at its
+defaults (RK4 1 ms, inputs held over each 1 ms communication step) the FMU uses at most 52 %
+of the bound (`winch2.tension`: 1.85 N of 3.57 N; payload position within 0.11 mm). Almost
+all of that is the input hold, not the integration: with each step's input taken at its
+midpoint, RK4 at 1 ms stays within 3e-8 m of the reference in payload position, and at
+0.25 ms the FMU reproduces the reference to 1e-12 m. So the bound admits any importer that
+samples the inputs at StepSize, and rejects one that holds them twice as long (2 ms
+communication step: 113 % of the bound), delays them by one step (1 ms: 117 %), or
+ignores them.
 "#,
         name = env!("CARGO_PKG_NAME"),
         version = env!("CARGO_PKG_VERSION"),

@@ -184,6 +184,43 @@ def test_avx512_build_has_512_bit_vectors(so_file):
     assert "zmm" not in avx2 and "ymm" in avx2 and "vfmadd" in avx2
 
 
+UNWIND_PROBE = """
+#[unsafe(no_mangle)]
+pub extern "C" fn probe(x: i32) -> i32 {
+    std::panic::set_hook(Box::new(|_| {}));
+    match std::panic::catch_unwind(|| if x > 0 { panic!("boom") } else { x }) {
+        Ok(v) => v,
+        Err(_) => -1,
+    }
+}
+"""
+
+
+def test_zig_link_keeps_panics_catchable(tmp_path):
+    """The zig build links no libgcc_s: LLVM's unwinder comes in statically.
+    The FMU turns a panic into fmi2Fatal with catch_unwind, and no FMI call
+    panics on purpose, so a two-line cdylib linked the same way (cargo-zigbuild,
+    glibc 2.17, panic = "unwind") stands in: its caught panic must come back."""
+    import ctypes
+
+    zigbuild = shutil.which("cargo-zigbuild") or str(REPO / ".venv" / "bin" / "cargo-zigbuild")
+    if not pathlib.Path(zigbuild).is_file():
+        pytest.skip("cargo-zigbuild not installed")
+    (tmp_path / "src").mkdir()
+    (tmp_path / "src" / "lib.rs").write_text(UNWIND_PROBE)
+    (tmp_path / "Cargo.toml").write_text('[package]\nname = "unwind_probe"\nversion = "0.1.0"\nedition = "2024"\n'
+                                         '[lib]\ncrate-type = ["cdylib"]\n[profile.release]\npanic = "unwind"\n')
+    env = {**os.environ, "PATH": f"{pathlib.Path(zigbuild).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
+    subprocess.run([zigbuild, "build", "--release", "--quiet", "--target", "x86_64-unknown-linux-gnu.2.17"],
+                   cwd=tmp_path, env=env, check=True, capture_output=True)
+    so = tmp_path / "target" / "x86_64-unknown-linux-gnu" / "release" / "libunwind_probe.so"
+    needed, versions = elf_needs(so.read_bytes())
+    assert "libgcc_s.so.1" not in needed and max(glibc_versions(versions)) <= (2, 17)
+    lib = ctypes.CDLL(str(so))
+    assert lib.probe(0) == 0
+    assert lib.probe(1) == -1
+
+
 def zig(*args):
     return subprocess.run([sys.executable, "-m", "ziglang", *args], check=True, capture_output=True, text=True,
                           env={**os.environ, "ZIG_GLOBAL_CACHE_DIR": os.environ.get("ZIG_GLOBAL_CACHE_DIR", str(
