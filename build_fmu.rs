@@ -205,3 +205,24 @@ in-plane error magnitude, <code>error.out_of_plane</code> the signed error along
 "#
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(args: &[&str]) -> Result<Args, String> {
+        Args::parse(args.iter().map(|s| s.to_string()))
+    }
+
+    #[test]
+    fn flags_parse_repeat_and_fail_clearly() {
+        let a = parse(&["--binary", "win64=a.dll", "--target", "x86_64-apple-darwin", "--binary", "darwin64=b.dylib", "--out", "x.fmu"]).unwrap();
+        assert_eq!(a.binaries, ["win64=a.dll", "darwin64=b.dylib"]);
+        assert_eq!(a.targets, ["x86_64-apple-darwin"]);
+        assert_eq!(a.out, Some(PathBuf::from("x.fmu")));
+        assert!(!a.update_model_description && !a.host_glibc && a.cross_check.is_none());
+        assert!(parse(&["--cross-check"]).unwrap_err().starts_with("--cross-check needs a value"));
+        assert!(parse(&["--tether", "3"]).unwrap_err().starts_with("unknown option `--tether`"));
+        assert!(parse(&["--help"]).unwrap().help);
+    }
+}

@@ -332,3 +332,37 @@ pub fn check_format(platform: Platform, bytes: &[u8]) -> Result<(), String> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn triples_map_to_fmi_platform_folders() {
+        assert_eq!(Platform::of_triple("x86_64-unknown-linux-gnu.2.17"), Ok(Platform::Linux64));
+        assert_eq!(Platform::of_triple("x86_64-pc-windows-msvc"), Ok(Platform::Win64));
+        assert_eq!(Platform::of_triple("aarch64-apple-darwin"), Ok(Platform::Darwin64));
+        assert!(Platform::of_triple("i686-pc-windows-msvc").is_err());
+        assert_eq!(strip_glibc_suffix("x86_64-unknown-linux-gnu.2.17"), "x86_64-unknown-linux-gnu");
+        assert_eq!(Platform::Win64.archive_path(), format!("binaries/win64/{MODEL_IDENTIFIER}.dll"));
+        assert_eq!(Platform::Darwin64.archive_path(), format!("binaries/darwin64/{MODEL_IDENTIFIER}.dylib"));
+    }
+
+    #[test]
+    fn a_file_of_another_kind_is_refused_with_a_reason() {
+        for p in [Platform::Linux64, Platform::Win64, Platform::Darwin64] {
+            assert!(check_format(p, b"").is_err());
+            assert!(check_format(p, b"#!/bin/sh\necho not a library\n").is_err());
+        }
+        // A 32-bit ELF header (EI_CLASS 1) is an ELF, but not for linux64.
+        let mut elf32 = b"\x7fELF\x01\x01\x01".to_vec();
+        elf32.resize(64, 0);
+        assert!(check_format(Platform::Linux64, &elf32).unwrap_err().contains("not an x86-64"));
+        // This packager's own executable is a library of no other platform.
+        let exe = std::fs::read(std::env::current_exe().unwrap()).unwrap();
+        if cfg!(target_os = "linux") {
+            assert!(check_format(Platform::Win64, &exe).unwrap_err().contains("not a PE"));
+            assert!(check_format(Platform::Darwin64, &exe).unwrap_err().contains("not a 64-bit Mach-O"));
+        }
+    }
+}

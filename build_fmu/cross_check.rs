@@ -221,3 +221,26 @@ ignores them.
         version = env!("CARGO_PKG_VERSION"),
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn payouts_follow_the_ramps_linearly_and_hold_after_the_last_row() {
+        assert_eq!(payout_at(0.5), [0.0, 0.0, 0.0]);
+        assert_eq!(payout_at(2.0), [1.0, 0.0, 0.0]);
+        assert_eq!(payout_at(9.5), [2.0, -1.125, 0.0]);
+        assert_eq!(payout_at(13.0), [1.0, -1.5, 0.5]);
+        assert_eq!(payout_at(STOP_S + 5.0), [0.0, -1.5, 1.0]);
+    }
+
+    #[test]
+    fn every_column_is_an_output_and_the_inputs_span_the_run() {
+        for name in COLUMNS {
+            assert!(matches!(table().iter().find(|v| v.name == name).map(|v| v.access), Some(Access::Output(..))), "{name}");
+        }
+        assert_eq!((INPUTS[0].0, INPUTS[INPUTS.len() - 1].0), (START_S, STOP_S));
+        assert!(INPUTS.windows(2).all(|w| w[0].0 < w[1].0));
+    }
+}
