@@ -1,41 +1,72 @@
 //! Packager: builds the cdylib, writes modelDescription.xml from the variable
 //! table, and zips `target/fmu/TetheredAerostat.fmu`.
 //!
-//! `cargo run --release --bin build_fmu` builds the paper's three-tether FMU;
-//! `-- --tethers N` the FMU of N tethers (3 to 64), `TetheredAerostatN.fmu`,
-//! from the same table and the same library (an instance knows its number of
-//! tethers from the GUID it is given);
-//! `-- --update-model-description` also rewrites the checked-in
-//! `modelDescription/modelDescription.xml` (the paper's).
+//! `cargo run --release --bin build_fmu` builds the FMU and prints its path on
+//! its last line; `-- --help` lists the options. `--tethers N` builds the FMU
+//! of N tethers (`TetheredAerostatN.fmu`) from the same table and the same
+//! library: an instance knows its number of tethers from the GUID it is given. How the libraries are built
+//! and where they go is in `build_fmu/binaries.rs`, the cross-check bundle in
+//! `build_fmu/cross_check.rs`.
 
+#[path = "build_fmu/binaries.rs"]
+mod binaries;
+#[path = "build_fmu/cross_check.rs"]
+mod cross_check;
+
+use binaries::{Binary, BuildContext, LinuxBuild};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 use tethered_aerostat::fmu::{Variant, model_description};
 
-/// What the command line asks for.
-struct Options {
-    variant: Variant,
+const USAGE: &str = "usage: build_fmu [options]
+  --tethers N                 the FMU of N tethers (3 to 64; default 3): TetheredAerostatN.fmu
+  --update-model-description  also rewrite modelDescription/modelDescription.xml (three tethers)
+  --target TRIPLE             build the library for TRIPLE instead of this machine (repeatable),
+                              e.g. x86_64-unknown-linux-gnu.2.17 (zig), x86_64-pc-windows-msvc,
+                              x86_64-apple-darwin (those need their Rust standard library)
+  --binary PLATFORM=FILE      add a library built elsewhere: linux64=*.so, win64=*.dll,
+                              darwin64=*.dylib (checked to be one; repeatable)
+  --host-glibc                build the Linux library with the host toolchain, not zig
+  --out FILE                  write the FMU there (default target/fmu/TetheredAerostat.fmu)
+  --cross-check DIR           also write the FMU with reference results in the FMI
+                              cross-check layout under DIR (see README)";
+
+/// The command line.
+#[derive(Debug, Default)]
+struct Args {
+    variant: Option<Variant>,
     update_model_description: bool,
+    targets: Vec<String>,
+    binaries: Vec<String>,
+    host_glibc: bool,
+    out: Option<PathBuf>,
+    cross_check: Option<PathBuf>,
+    help: bool,
 }
 
-fn options() -> Result<Options, String> {
-    let mut o = Options { variant: Variant::PAPER, update_model_description: false };
-    let mut args = std::env::args().skip(1);
-    while let Some(a) = args.next() {
-        match a.as_str() {
-            "--update-model-description" => o.update_model_description = true,
-            "--tethers" => {
-                let n = args.next().ok_or("--tethers needs a number")?;
-                o.variant = Variant::new(n.parse().map_err(|_| format!("--tethers {n}: not a number"))?)?;
+impl Args {
+    /// Parses `args` (without the program name); an unknown flag or a missing value is an error.
+    fn parse(mut args: impl Iterator<Item = String>) -> Result<Args, String> {
+        let mut a = Args::default();
+        while let Some(flag) = args.next() {
+            let mut value = || args.next().ok_or_else(|| format!("{flag} needs a value\n{USAGE}"));
+            match flag.as_str() {
+                "--update-model-description" => a.update_model_description = true,
+                "--tethers" => {
+                    let n = value()?;
+                    a.variant = Some(Variant::new(n.parse().map_err(|_| format!("--tethers {n}: not a number\n{USAGE}"))?)?);
+                }
+                "--target" => a.targets.push(value()?),
+                "--binary" => a.binaries.push(value()?),
+                "--host-glibc" => a.host_glibc = true,
+                "--out" => a.out = Some(value()?.into()),
+                "--cross-check" => a.cross_check = Some(value()?.into()),
+                "-h" | "--help" => a.help = true,
+                _ => return Err(format!("unknown option `{flag}`\n{USAGE}")),
             }
-            other => return Err(format!("unknown argument {other} (use --tethers N, --update-model-description)")),
         }
+        Ok(a)
     }
-    if o.update_model_description && o.variant != Variant::PAPER {
-        return Err("--update-model-description writes the paper's three-tether XML; leave out --tethers".into());
-    }
-    Ok(o)
 }
 
 fn main() {
@@ -46,10 +77,19 @@ fn main() {
 }
 
 fn run() -> Result<(), String> {
-    let opts = options()?;
+    let args = Args::parse(std::env::args().skip(1))?;
+    if args.help {
+        println!("{USAGE}");
+        return Ok(());
+    }
+    let variant = args.variant.unwrap_or(Variant::PAPER);
+    if variant != Variant::PAPER && (args.update_model_description || args.cross_check.is_some()) {
+        return Err("--update-model-description and --cross-check are for the paper's three tethers; leave out --tethers".into());
+    }
+    let id = variant.model_identifier();
     let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let xml = model_description::xml(opts.variant);
-    if opts.update_model_description {
+    let xml = model_description::xml(variant);
+    if args.update_model_description {
         let path = manifest.join("modelDescription/modelDescription.xml");
         std::fs::write(&path, &xml).map_err(|e| format!("{}: {e}", path.display()))?;
         println!("{}", path.display());
@@ -57,39 +97,69 @@ fn run() -> Result<(), String> {
 
     // Build the shared library with the same profile as this packager.
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
-    let profile_dir = exe.parent().ok_or("no target directory")?.to_path_buf();
+    let profile_dir = exe.parent().ok_or("no target directory")?;
     let release = profile_dir.file_name().is_some_and(|n| n == "release");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(&manifest).args(["build", "--lib"]);
-    if release {
-        cmd.arg("--release");
+    let target_dir = profile_dir.parent().ok_or("no target directory")?.to_path_buf();
+    let ctx = BuildContext { manifest, target_dir: target_dir.clone(), release };
+    let libs = libraries(&ctx, &args)?;
+
+    let fmu = match &args.out {
+        Some(p) => p.clone(),
+        None => target_dir.join("fmu").join(format!("{id}.fmu")),
+    };
+    if let Some(dir) = fmu.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err("cargo build --lib failed".into());
+    write_fmu(variant, &fmu, &xml, &libs)?;
+    for b in &libs {
+        eprintln!("build_fmu: {} <- {}", b.platform.archive_path(&id), b.path.display());
     }
-    let so = profile_dir.join("libtethered_aerostat.so");
-    let target = profile_dir.parent().ok_or("no target directory")?;
-    let out_dir = target.join("fmu");
-    std::fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
-    let fmu = out_dir.join(format!("{}.fmu", opts.variant.model_identifier()));
-    write_fmu(opts.variant, &fmu, &xml, &so)?;
-    println!("{}", fmu.display());
+    match &args.cross_check {
+        Some(dir) => {
+            let bundled = cross_check::write(dir, &fmu)?;
+            println!("{}", cross_check::model_dir(dir).display());
+            println!("{}", bundled.display());
+        }
+        None => println!("{}", fmu.display()),
+    }
     Ok(())
 }
 
-fn write_fmu(variant: Variant, path: &Path, xml: &str, so: &Path) -> Result<(), String> {
+/// The libraries to place: those of `--target` and `--binary`, or, with
+/// neither, this machine's; at most one per platform folder.
+fn libraries(ctx: &BuildContext, args: &Args) -> Result<Vec<Binary>, String> {
+    let mut libs = Vec::new();
+    for t in &args.targets {
+        libs.push(binaries::build_target(ctx, t)?);
+    }
+    for spec in &args.binaries {
+        libs.push(binaries::prebuilt(spec)?);
+    }
+    if args.targets.is_empty() && args.binaries.iter().all(|s| !s.starts_with("linux64=")) {
+        let linux = if args.host_glibc { LinuxBuild::HostGlibc } else { LinuxBuild::Auto };
+        libs.insert(0, binaries::build_host(ctx, linux)?);
+    }
+    for (i, b) in libs.iter().enumerate() {
+        if libs[..i].iter().any(|a| a.platform == b.platform) {
+            return Err(format!("two libraries for binaries/{}", b.platform.dir()));
+        }
+        let bytes = std::fs::read(&b.path).map_err(|e| format!("{}: {e}", b.path.display()))?;
+        binaries::check_format(b.platform, &bytes).map_err(|e| format!("{}: {e}", b.path.display()))?;
+    }
+    Ok(libs)
+}
+
+fn write_fmu(variant: Variant, path: &Path, xml: &str, libs: &[Binary]) -> Result<(), String> {
     let id = variant.model_identifier();
-    let lib = std::fs::read(so).map_err(|e| format!("{}: {e}", so.display()))?;
     let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let entries: [(String, Vec<u8>); 3] = [
-        ("modelDescription.xml".into(), xml.as_bytes().to_vec()),
-        (format!("binaries/linux64/{id}.so"), lib),
-        ("documentation/index.html".into(), documentation(variant).into_bytes()),
-    ];
+    let mut entries: Vec<(String, Vec<u8>)> = vec![("modelDescription.xml".into(), xml.as_bytes().to_vec())];
+    for b in libs {
+        let data = std::fs::read(&b.path).map_err(|e| format!("{}: {e}", b.path.display()))?;
+        entries.push((b.platform.archive_path(&id), data));
+    }
+    entries.push(("documentation/index.html".into(), documentation(variant).into_bytes()));
     for (name, data) in entries {
         zip.start_file(name, opts).map_err(|e| e.to_string())?;
         zip.write_all(&data).map_err(|e| e.to_string())?;
@@ -102,7 +172,8 @@ fn write_fmu(variant: Variant, path: &Path, xml: &str, so: &Path) -> Result<(), 
 fn documentation(variant: Variant) -> String {
     let id = variant.model_identifier();
     let n = variant.tethers();
-    let (count, spacing) = (if n == 3 { "three".to_string() } else { n.to_string() }, format!("{:.4}", 360.0 / n as f64).trim_end_matches('0').trim_end_matches('.').to_string());
+    let count = if n == 3 { "three".to_string() } else { n.to_string() };
+    let spacing = format!("{:.4}", 360.0 / n as f64).trim_end_matches('0').trim_end_matches('.').to_string();
     let mut rows = String::new();
     for (vr, v) in variant.table().iter().enumerate() {
         rows += &format!(
@@ -151,4 +222,25 @@ in-plane error magnitude, <code>error.out_of_plane</code> the signed error along
 </body></html>
 "#
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(args: &[&str]) -> Result<Args, String> {
+        Args::parse(args.iter().map(|s| s.to_string()))
+    }
+
+    #[test]
+    fn flags_parse_repeat_and_fail_clearly() {
+        let a = parse(&["--binary", "win64=a.dll", "--target", "x86_64-apple-darwin", "--binary", "darwin64=b.dylib", "--out", "x.fmu"]).unwrap();
+        assert_eq!(a.binaries, ["win64=a.dll", "darwin64=b.dylib"]);
+        assert_eq!(a.targets, ["x86_64-apple-darwin"]);
+        assert_eq!(a.out, Some(PathBuf::from("x.fmu")));
+        assert!(!a.update_model_description && !a.host_glibc && a.cross_check.is_none());
+        assert!(parse(&["--cross-check"]).unwrap_err().starts_with("--cross-check needs a value"));
+        assert!(parse(&["--tether", "3"]).unwrap_err().starts_with("unknown option `--tether`"));
+        assert!(parse(&["--help"]).unwrap().help);
+    }
 }

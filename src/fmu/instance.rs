@@ -347,12 +347,8 @@ impl Instance {
             out[k] = match v.access {
                 Access::Real(get, _) => get(&self.params),
                 Access::Payout(j) => self.payout_m[j],
-                Access::Output(f, _) => match self.current_outputs(forces) {
-                    Ok(o) => f(o),
-                    Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
-                },
-                Access::Winch(kind, j) => match self.current_outputs(forces) {
-                    Ok(o) => kind.value(o, j),
+                Access::Output(..) | Access::Winch(..) => match self.current_outputs(forces) {
+                    Ok(o) => v.output_value(o).expect("an output"),
                     Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
                 },
                 _ => return self.error(&format!("fmi2GetReal: {} is not a Real", v.name)),

@@ -101,6 +101,15 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// Its value in `o` when it is an output.
+    pub fn output_value(&self, o: &Outputs) -> Option<f64> {
+        match self.access {
+            Access::Output(f, _) => Some(f(o)),
+            Access::Winch(kind, j) => Some(kind.value(o, j)),
+            _ => None,
+        }
+    }
+
     /// Whether reading it needs the forces (see [`Outputs::has_forces`]).
     pub fn needs_forces(&self) -> bool {
         matches!(self.access, Access::Output(_, true) | Access::Winch(WinchOutput::Tension, _))
