@@ -51,21 +51,25 @@ run_valgrind() {
   cargo run --release --quiet --bin build_fmu >/dev/null
   echo "== fmpy tests under valgrind memcheck"
   log="$(mktemp)"
-  # PYTHONMALLOC=malloc: memcheck sees every Python allocation (no pymalloc
-  # arenas). Leaks of the interpreter itself are reported as "possibly lost" or
-  # "still reachable"; only "definitely lost" counts, and any memory error.
+  # PYTHONMALLOC=malloc: memcheck sees every allocation. CPython 3.11 and its
+  # extensions report their own uninitialised reads and exit-time leaks
+  # (thousands, none through the FMU); so every error and "definitely lost"
+  # record is counted, and a record with a frame in the FMU's library (an
+  # fmi2* export or a tethered_aerostat function) fails the run.
   status=0
   PYTHONMALLOC=malloc valgrind --tool=memcheck --leak-check=full --show-leak-kinds=definite \
-    --errors-for-leak-kinds=definite --error-exitcode=99 --suppressions=tests/valgrind.supp \
-    --log-file="$log" \
+    --num-callers=40 --log-file="$log" \
     .venv/bin/python -m pytest tests/python/test_fmu.py -q -p no:cacheprovider \
       -k "validate_fmu_finds_no_problem or start_values_equal or variable_communication_step or reusing_one_instance" || status=$?
-  grep -E "ERROR SUMMARY|definitely lost" "$log" || true
-  if [ "$status" -ne 0 ]; then
-    sed -n '1,200p' "$log"
-    echo "valgrind: errors or definite leaks (exit $status), full log in $log"
+  [ "$status" -eq 0 ] || { echo "pytest under valgrind failed (exit $status)"; exit 1; }
+  # Records are separated by "==PID== " lines; keep those that name the FMU.
+  fmu_records="$(awk '/^==[0-9]+== $/ { if (rec ~ /(fmi2[A-Z]|tethered_aerostat|TetheredAerostat)/ && rec ~ /(Invalid|uninitialised|Conditional jump|definitely lost|Mismatched|overlap)/) { print rec; n++ } rec = ""; next } { rec = rec "\n" $0 } END { exit n > 0 }' "$log")" || {
+    echo "$fmu_records" | head -100
+    echo "valgrind: memory errors or definite leaks through the FMU; full log in $log"
     exit 1
-  fi
+  }
+  grep -E "ERROR SUMMARY|definitely lost:" "$log" | sed 's/^/  interpreter total: /'
+  echo "  errors and definite leaks with a frame in the FMU: 0"
   rm -f "$log"
 }
 
