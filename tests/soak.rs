@@ -155,7 +155,7 @@ fn scenario_a_adaptive(seconds: usize, settle: usize) -> LongRun {
 /// this sees a drift of the pieces, the travel or the phases over a long run.
 fn payload_gust_variance(seconds: usize) -> [f64; 3] {
     let mut p = tethered_aerostat::Params::default();
-    p.solver.method = tethered_aerostat::params::Method::from_code(2);
+    p.solver.method = tethered_aerostat::params::Method::Rk43;
     let mut sim = tethered_aerostat::Simulator::new(p).expect("scenario A builds");
     let (mut sum, mut sum2, mut n) = ([0.0; 3], [0.0; 3], 0.0);
     for k in 6..=seconds {
