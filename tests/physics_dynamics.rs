@@ -103,7 +103,7 @@ fn axial_wave_speed_is_sqrt_e_over_rho() {
 }
 
 #[test]
-fn first_transverse_mode_of_a_taut_tether_is_the_string_mode() {
+fn long_first_transverse_mode_of_a_taut_tether_is_the_string_mode() {
     // String theory: f = sqrt(T/μ_s) / (2L), μ_s = μ L0 / L the mass per
     // stretched length; the chain's first mode is slower by the same dispersion
     // factor as above (0.1 %), included in the expected value.
@@ -161,7 +161,7 @@ fn energy_drift(d: Vector3<f64>, h: f64, t_end: f64) -> (f64, f64) {
 }
 
 #[test]
-fn mechanical_energy_is_conserved_without_drag_and_damping() {
+fn long_mechanical_energy_is_conserved_without_drag_and_damping() {
     // Kinetic + elastic + gravity + buoyancy potential stays constant: the
     // forces are conservative and consistent with the energy. The 1 m kick
     // slackens some element in every direction (the leash's stretch is 0.32 m,

@@ -101,7 +101,7 @@ fn still_air_equilibrium_is_quiet_at_zenith_0_and_60() {
 }
 
 #[test]
-fn scenario_a_focal_plane_error_is_of_the_papers_order_and_pid_keeps_it_under_5_cm() {
+fn long_scenario_a_focal_plane_error_is_of_the_papers_order_and_pid_keeps_it_under_5_cm() {
     let (free, pid) = scenario_a();
     report("scenario A, uncontrolled", free);
     report("scenario A, PID (kd 2 s, kp 5, ki 5 1/s)", pid);
@@ -113,7 +113,7 @@ fn scenario_a_focal_plane_error_is_of_the_papers_order_and_pid_keeps_it_under_5_
 }
 
 #[test]
-fn scenario_b_is_stable_and_the_pid_helps_less_than_in_a() {
+fn long_scenario_b_is_stable_and_the_pid_helps_less_than_in_a() {
     let free = run(Params::scenario_b(), false, 60.0);
     let pid = run(Params::scenario_b(), true, 60.0);
     report("scenario B, uncontrolled", &free);
@@ -138,7 +138,7 @@ fn scenario_b_is_stable_and_the_pid_helps_less_than_in_a() {
 }
 
 #[test]
-fn large_payout_does_not_break_the_mesh() {
+fn long_large_payout_does_not_break_the_mesh() {
     // ±30 m on winch 1, as a 10 s ramp (3 m/s) and as a step. The length change
     // is spread over all elements by design (3 m each, 2.3 %), so no element can
     // be driven toward zero length. Controller off, so the payload really moves.

@@ -42,7 +42,7 @@ fn record_variance(field: &GustField, h: f64, length: f64, samples: usize) -> [f
 }
 
 #[test]
-fn gust_variance_matches_sigma_squared_of_the_intensity_laws() {
+fn long_gust_variance_matches_sigma_squared_of_the_intensity_laws() {
     // The longest component (Ω ≈ 1.5e-4 rad/m) has a 40 km wavelength: 1200 km
     // holds ~30 of them. The 2 m spacing aliases the shortest waves (1.4 m),
     // which does not bias a variance: no wave number sits on a multiple of
@@ -294,7 +294,7 @@ fn a_step_from_inside_the_previous_piece_does_not_renew() {
 /// 20 s at 36 km of run; over the 10 s here 3.2 mm and 35 N). The pieces now
 /// shorten with the sweep.
 #[test]
-fn regression_gust_pieces_follow_the_field_after_an_hour_of_wind() {
+fn long_regression_gust_pieces_follow_the_field_after_an_hour_of_wind() {
     use tethered_aerostat::{Params, Simulator};
     let mut pieces = Simulator::new(Params::scenario_a()).unwrap();
     pieces.advance_to(10.0).unwrap();

@@ -61,7 +61,7 @@ fn cycles(warmup: usize, n: usize) -> (usize, usize, usize) {
 }
 
 #[test]
-fn instance_cycles_keep_resident_memory_flat() {
+fn long_instance_cycles_keep_resident_memory_flat() {
     let _g = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let (base, peak, _) = cycles(200, 2_000);
     assert!(peak <= base + CYCLE_RSS_BOUND, "RSS grew from {base} to {peak} bytes over 2000 cycles");
@@ -93,7 +93,7 @@ fn scenario_a_bits(name: &str, seconds: f64) -> Vec<Vec<u64>> {
 }
 
 #[test]
-fn eight_threads_each_with_an_instance_match_a_lone_run_bit_for_bit() {
+fn long_eight_threads_each_with_an_instance_match_a_lone_run_bit_for_bit() {
     let _g = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let lone = scenario_a_bits("lone", 60.0);
     assert_eq!(lone.len(), 6000);
@@ -203,7 +203,7 @@ fn soak_one_day_of_scenario_a_adaptive_stays_finite_flat_and_gusty() {
 /// checks after the first 10 (the variance needs the day: the longest wave is
 /// 40 km of travel).
 #[test]
-fn half_an_hour_of_scenario_a_adaptive_stays_finite_and_flat() {
+fn long_half_an_hour_of_scenario_a_adaptive_stays_finite_and_flat() {
     let _g = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let r = scenario_a_adaptive(1_800, 600);
     assert!(r.rss_peak <= r.rss_after_first_hour + MIB, "RSS grew from {} to {} bytes after the first 10 minutes", r.rss_after_first_hour, r.rss_peak);

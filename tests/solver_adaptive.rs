@@ -22,7 +22,7 @@ fn max_gap(a: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
 }
 
 #[test]
-fn ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
+fn long_ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
     for turbulence in [true, false] {
         let mut p = Params::scenario_a();
         p.turbulence.enabled = turbulence;

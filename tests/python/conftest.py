@@ -8,6 +8,10 @@ import pytest
 REPO = pathlib.Path(__file__).resolve().parents[2]
 
 
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: a long run, left out of the quick tier (tests/run_all.sh --quick)")
+
+
 def build_fmu() -> pathlib.Path:
     """Builds target/fmu/TetheredAerostat.fmu with the packager and returns its path."""
     out = subprocess.run(

@@ -24,6 +24,9 @@ import build_ssp  # noqa: E402
 import coupled  # noqa: E402
 import plain_master  # noqa: E402
 
+# Long runs: left out of the quick tier (tests/run_all.sh --quick).
+pytestmark = pytest.mark.slow
+
 STEP = 0.01
 STOP = 20.0
 # Focal-plane error bound [m]: our FMU alone peaks at 4.4 cm with its internal PID and

@@ -22,6 +22,9 @@ MODEL = "TetheredAerostat"
 sys.path.insert(0, str(HERE))
 from fmu_helpers import Aerostat  # noqa: E402
 
+# Long runs: left out of the quick tier (tests/run_all.sh --quick).
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def bundle(tmp_path_factory):

@@ -1,3 +1,4 @@
+import pytest
 """A recording written by examples/record.rs against the FMU run through fmpy:
 at every recorded time the payload's and the aerostat's nodes in the file are
 the FMU's payload.* and aerostat.* outputs, and the file's errors its error.*
@@ -9,6 +10,9 @@ import numpy as np
 
 import recording_format
 from fmu_helpers import Aerostat, run
+
+# Long runs: left out of the quick tier (tests/run_all.sh --quick).
+pytestmark = pytest.mark.slow
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 

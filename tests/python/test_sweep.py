@@ -57,6 +57,7 @@ def dask_dir(tmp_path):
     return d
 
 
+@pytest.mark.slow
 def test_dask_table_is_bit_identical_to_one_by_one_runs(fmu_path, tmp_path):
     cases = four_cases()
     serial = run_sweep(cases, fmu_path, tmp_path / "serial.csv", serial=True, fresh_instance=True, progress=False)
@@ -77,6 +78,7 @@ def test_dask_table_is_bit_identical_to_one_by_one_runs(fmu_path, tmp_path):
     assert len({r["worker"] for r in b}) == 2
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_without_recomputing(fmu_path, tmp_path):
     table = tmp_path / "cases.csv"
     grid = ["--zenith", "0,30,60", "--azimuth", "0", "--wind-direction", "0,60", "--controller", "on,off",
@@ -126,6 +128,7 @@ def test_killed_sweep_resumes_without_recomputing(fmu_path, tmp_path):
     assert run_sweep(cases, fmu_path, table, serial=True, progress=False).computed == 0
 
 
+@pytest.mark.slow
 def test_killed_worker_loses_only_its_case_in_flight(fmu_path, tmp_path):
     cases = [Case(zenith_deg=z, azimuth_deg=0.0, wind_speed_m_s=10.0, wind_direction_deg=0.0, controller=c, seed=1,
                   duration_s=10.0) for z in (0.0, 30.0, 60.0) for c in (ON, Controller.off())]
@@ -240,6 +243,7 @@ def external_cluster(tmp_path):
         yield address
 
 
+@pytest.mark.slow
 def test_existing_scheduler_by_address(fmu_path, tmp_path, external_cluster):
     """--scheduler: the worker code is uploaded; two FMU instances share one worker process (2 threads),
     each FMU message reaches its own case."""
@@ -312,6 +316,7 @@ def _worker_pids(client):
         return set()
 
 
+@pytest.mark.slow
 def test_external_cluster_survives_a_killed_worker(fmu_path, tmp_path):
     """`dask scheduler` + two `dask worker` (nannies) on 127.0.0.1; one worker process is killed mid-study.
     Its nanny restarts it, the restarted worker gets the plugin and the code from the scheduler (nothing
@@ -551,6 +556,7 @@ def test_interrupted_runs_leave_no_temporary_directories(fmu_path, tmp_path):
     assert not [p.name for p in tmp.iterdir() if p.name.startswith("aerostat")]
 
 
+@pytest.mark.slow
 def test_case_list_latin_hypercube_parquet_and_time_series(fmu_path, tmp_path):
     import pyarrow.parquet as pq
 

@@ -217,6 +217,7 @@ def test_tether_colour_changes_between_taut_and_slack(payout):
     assert checked >= 1, "no slack element of tether 1 was visible on the canvas"
 
 
+@pytest.mark.slow
 def test_scenario_a_at_the_gust_peak_and_a_storm_with_a_slack_tether(browser):
     """The README's pictures: scenario A at its peak focal-plane error, and the
     25 m/s storm once tether 1 lies slack; both pages load cleanly."""
