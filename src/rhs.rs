@@ -9,6 +9,7 @@ use crate::fastmath::{self, Arith, Fused, Plain, Simd, at_level, in_chunks, map_
 use crate::forcing::{Forcing, Gusts, winch};
 use crate::integrate::{OdeSystem, ShiftedSolve};
 use crate::model::{Model, NodeView};
+use crate::params::Wind;
 use crate::wind::{mean, schedule::GustPieces};
 use crate::workspace::Workspace;
 use nalgebra::Vector3;
@@ -51,152 +52,10 @@ impl Rhs<'_> {
 
     /// The wind direction's unit vector, recomputed only when the direction
     /// changes (a sine and a cosine per evaluation otherwise).
-    fn wind_direction(&mut self) -> [f64; 2] {
-        let key = self.forcing.wind.direction_deg.to_bits();
-        if self.ws.direction_cache.0 != Some(key) {
-            self.ws.direction_cache = (Some(key), mean::direction(self.forcing.wind));
-        }
-        self.ws.direction_cache.1
-    }
-
-    /// The mass of every node (bodies plus half of each adjacent element, for
-    /// the current cable lengths; added mass not yet included) [kg], and each
-    /// element's unstretched length into the batch. The lumping per metre of
-    /// cable is made once, by the model's builder; here it is scaled by the lengths.
-    #[inline(always)]
-    fn element_props_and_masses(&mut self) {
-        let (m, ws) = (self.model, &mut *self.ws);
-        let n = m.n_nodes();
-        let mass = &mut ws.mass[..n];
-        mass.copy_from_slice(&m.body_mass_kg);
-        for ((&l, e), per_m) in ws.cable_length_m.iter().zip(m.cable_first_element.windows(2)).zip(m.cable_mass_per_m.chunks_exact(n)) {
-            scale_into(&mut ws.elements.lu[e[0]..e[1]], &m.el_share[e[0]..e[1]], l);
-            add_scaled(mass, per_m, l);
-        }
-    }
-
-    /// Mean wind speed at every node into `wind_u`: exactly (polynomial
-    /// power) where a node moved more than 1e-3 of its height since the last
-    /// exact value, else from that value by the binomial series of
-    /// (1 + δz/z₀)^α to fourth order (truncation below a rounding for
-    /// exponents up to ~1). The series starts afresh at every advance
-    /// ([`Workspace::begin`]), so a rollback re-steps bit for bit.
-    #[inline(always)]
-    fn mean_speeds<A: Arith>(&mut self, ug: f64) {
-        // |δz/z₀| up to which the series is used: its first omitted term,
-        // C(α, 5)·1e-15 ≈ 2.5e-17 for α = 0.19, is below a rounding.
-        const NEAR: f64 = 1e-3;
-        let n = self.model.n_nodes();
-        let ws = &mut *self.ws;
-        let (hg, alpha) = (self.forcing.wind.gradient_height_m, self.forcing.wind.exponent);
-        let key = (hg.to_bits(), alpha.to_bits());
-        if ws.u_cache_key != Some(key) {
-            ws.u_cache_key = Some(key);
-            ws.u_z0.fill(0.0);
-        }
-        let c1 = alpha;
-        let c2 = c1 * (alpha - 1.0) / 2.0;
-        let c3 = c2 * (alpha - 2.0) / 3.0;
-        let c4 = c3 * (alpha - 3.0) / 4.0;
-        let (z, z0, inv_z0, r0, u) = (&ws.pos[2][..n], &mut ws.u_z0[..n], &mut ws.u_inv_z0[..n], &mut ws.u_r0[..n], &mut ws.wind_u[..n]);
-        let mut stale = false;
-        for i in 0..n {
-            let r = (z[i] - z0[i]) * inv_z0[i];
-            let near = r.abs() <= NEAR && z0[i] > 0.0;
-            let below = 0.0 < z[i] && z[i] < hg;
-            stale |= below && !near;
-            let ratio = r0[i] * A::fma(r, A::fma(r, A::fma(r, A::fma(r, c4, c3), c2), c1), 1.0);
-            u[i] = if z[i] <= 0.0 || ug == 0.0 { 0.0 } else if z[i] >= hg { ug } else { ug * ratio };
-        }
-        if stale {
-            for i in 0..n {
-                let r = (z[i] - z0[i]) * inv_z0[i];
-                if 0.0 < z[i] && z[i] < hg && !(r.abs() <= NEAR && z0[i] > 0.0) {
-                    (z0[i], inv_z0[i], r0[i]) = (z[i], 1.0 / z[i], fastmath::pow::<A>(z[i] / hg, alpha));
-                    u[i] = if ug == 0.0 { 0.0 } else { ug * r0[i] };
-                }
-            }
-        }
-    }
-
     #[inline(always)]
     fn evaluate_with<A: Arith>(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
-        let model = self.model;
-        let (nf, n) = (model.n_free(), model.n_nodes());
-        let layout = model.layout;
-        {
-            let [px, py, pz] = &mut self.ws.pos;
-            let [vx, vy, vz] = &mut self.ws.vel;
-            let (px, py, pz, vx, vy, vz) = (&mut px[..nf], &mut py[..nf], &mut pz[..nf], &mut vx[..nf], &mut vy[..nf], &mut vz[..nf]);
-            for (k, (p, v)) in [px, py, pz].into_iter().zip([vx, vy, vz]).enumerate() {
-                p.copy_from_slice(&y[layout.position_run(k)]);
-                v.copy_from_slice(&y[layout.velocity_run(k)]);
-            }
-        }
-        winch::cable_lengths(model, &self.forcing, y, &mut self.ws.cable_length_m, Some(&mut dy[layout.integral_run()]));
-        self.element_props_and_masses();
-
-        let g = model.env.gravity_m_s2;
-        let [dx, dyw] = self.wind_direction();
-        let ug = self.forcing.gradient_speed();
-        self.mean_speeds::<A>(ug);
-        {
-            let ws = &mut *self.ws;
-            let [gu, gv, gw] = &mut ws.gust_now;
-            let [px, py, pz] = &ws.pos;
-            self.gusts.now_with::<A>(self.pieces, &self.forcing, self.simd, t, nf, [px, py, pz], &ws.wind_u, [dx, dyw], [gu, gv, gw]);
-            let [wx, wy, wz] = &mut ws.rel_air;
-            let [vx, vy, vz] = &ws.vel;
-            let [gu, gv, gw] = &ws.gust_now;
-            relative_air([dx, dyw], &ws.wind_u[..n], [&gu[..n], &gv[..n], &gw[..n]], [&vx[..n], &vy[..n], &vz[..n]], [&mut wx[..n], &mut wy[..n], &mut wz[..n]]);
-            let [fx, fy, fz] = &mut ws.force;
-            start_forces(g, &model.body_buoyancy_n[..n], &model.body_added_mass_kg[..n], &mut ws.mass[..n], &mut fx[..n], &mut fy[..n], &mut fz[..n]);
-        }
-        self.cable_forces::<A>();
-        let ws = &mut *self.ws;
-        for (load, f) in model.loads.iter().zip(&ws.load_force) {
-            for (&i, f) in load.load().nodes().iter().zip(f) {
-                for (force, f) in ws.force.iter_mut().zip(f) {
-                    force[i] += f;
-                }
-            }
-        }
-        // dy: the velocities, and the accelerations written straight into it.
-        let np = 3 * nf;
-        let (dp, dv) = dy[..2 * np].split_at_mut(np);
-        dp.copy_from_slice(&y[layout.velocities()]);
-        let (ax, rest) = dv.split_at_mut(nf);
-        let (ay, az) = rest.split_at_mut(nf);
-        let [fx, fy, fz] = &ws.force;
-        accelerations(&ws.mass[..nf], &fx[..nf], &fy[..nf], &fz[..nf], ax, ay, az);
-    }
-
-    /// Gathers every cable element's end-node data, computes all element
-    /// forces in one batch, and scatters them back (in the cables' order, so
-    /// the sums are those of the element-by-element loop). Chain runs are
-    /// handled as contiguous slices, one pass per component.
-    #[inline(always)]
-    fn cable_forces<A: Arith>(&mut self) {
-        let (model, ws) = (self.model, &mut *self.ws);
-        let el = &mut ws.elements;
-        // Along a chain run element j joins nodes a₀ + j and a₀ + j + 1: the
-        // differences are of neighbouring entries of contiguous slices.
-        for k in 0..3 {
-            gather_runs(&model.el_runs, &model.el_nodes, [&ws.pos[k], &ws.vel[k], &ws.rel_air[k]], [&mut el.dx[k], &mut el.dv[k], &mut el.rel[k]]);
-        }
-        el.forces_with::<A>();
-        // The node loads (the spheres' drag) while the elements' long chains
-        // of square roots and divisions finish; they are added after the
-        // elements, as the sums have always been made.
-        let view = NodeView { pos: ws.pos.each_ref().map(|v| &v[..]), vel: ws.vel.each_ref().map(|v| &v[..]), rel_air: ws.rel_air.each_ref().map(|v| &v[..]) };
-        for (load, out) in model.loads.iter().zip(&mut ws.load_force) {
-            load.load().evaluate(&view, &model.env, out);
-        }
-        // In element order; along a run an inner node gets its left element's
-        // B-end force, then its right element's A-end force, as element by element.
-        for k in 0..3 {
-            scatter_runs(&model.el_runs, &model.el_nodes, &el.fa[k], &el.fb[k], &mut ws.force[k]);
-        }
+        let Rhs { model, forcing, gusts, pieces, ws, simd } = self;
+        evaluate_in::<A>(model, forcing, gusts, pieces, ws, *simd, t, y, dy);
     }
 
     /// Refreshes the cable tensions and lengths for state `y` (for outputs):
@@ -223,7 +82,7 @@ impl Rhs<'_> {
     /// gravitational − buoyancy work, for state `y` with the cable lengths it implies.
     pub fn mechanical_energy_j(&mut self, y: &[f64]) -> f64 {
         self.set_cable_lengths(y);
-        self.element_props_and_masses();
+        element_props_and_masses(self.model, self.ws);
         let (model, ws) = (self.model, &*self.ws);
         let g = model.env.gravity_m_s2;
         let pos = model.node_positions(y);
@@ -239,6 +98,156 @@ impl Rhs<'_> {
         e + model.cables.iter().zip(&ws.cable_length_m).map(|(c, &l)| c.elastic_energy_j(&pos, l)).sum::<f64>()
     }
 }
+
+// The evaluation, with the model, the forcing, the gusts and the workspace
+// as parameters of their own (the compiler then knows they do not overlap).
+
+/// The wind direction's unit vector, recomputed only when the direction
+/// changes (a sine and a cosine per evaluation otherwise).
+#[inline(always)]
+fn wind_direction(ws: &mut Workspace, wind: &Wind) -> [f64; 2] {
+    let key = wind.direction_deg.to_bits();
+    if ws.direction_cache.0 != Some(key) {
+        ws.direction_cache = (Some(key), mean::direction(wind));
+    }
+    ws.direction_cache.1
+}
+
+/// The mass of every node (bodies plus half of each adjacent element, for
+/// the current cable lengths; added mass not yet included) [kg], and each
+/// element's unstretched length into the batch. The lumping per metre of
+/// cable is made once, by the model's builder; here it is scaled by the lengths.
+#[inline(always)]
+fn element_props_and_masses(m: &Model, ws: &mut Workspace) {
+    let n = m.n_nodes();
+    let mass = &mut ws.mass[..n];
+    mass.copy_from_slice(&m.body_mass_kg);
+    for ((&l, e), per_m) in ws.cable_length_m.iter().zip(m.cable_first_element.windows(2)).zip(m.cable_mass_per_m.chunks_exact(n)) {
+        scale_into(&mut ws.elements.lu[e[0]..e[1]], &m.el_share[e[0]..e[1]], l);
+        add_scaled(mass, per_m, l);
+    }
+}
+
+/// Mean wind speed at every node into `wind_u`: exactly (polynomial
+/// power) where a node moved more than 1e-3 of its height since the last
+/// exact value, else from that value by the binomial series of
+/// (1 + δz/z₀)^α to fourth order (truncation below a rounding for
+/// exponents up to ~1). The series starts afresh at every advance
+/// ([`Workspace::begin`]), so a rollback re-steps bit for bit.
+#[inline(always)]
+fn mean_speeds<A: Arith>(model: &Model, ws: &mut Workspace, wind: &Wind, ug: f64) {
+    // |δz/z₀| up to which the series is used: its first omitted term,
+    // C(α, 5)·1e-15 ≈ 2.5e-17 for α = 0.19, is below a rounding.
+    const NEAR: f64 = 1e-3;
+    let n = model.n_nodes();
+    let (hg, alpha) = (wind.gradient_height_m, wind.exponent);
+    let key = (hg.to_bits(), alpha.to_bits());
+    if ws.u_cache_key != Some(key) {
+        ws.u_cache_key = Some(key);
+        ws.u_z0.fill(0.0);
+    }
+    let c1 = alpha;
+    let c2 = c1 * (alpha - 1.0) / 2.0;
+    let c3 = c2 * (alpha - 2.0) / 3.0;
+    let c4 = c3 * (alpha - 3.0) / 4.0;
+    let (z, z0, inv_z0, r0, u) = (&ws.pos[2][..n], &mut ws.u_z0[..n], &mut ws.u_inv_z0[..n], &mut ws.u_r0[..n], &mut ws.wind_u[..n]);
+    let mut stale = false;
+    for i in 0..n {
+        let r = (z[i] - z0[i]) * inv_z0[i];
+        let near = r.abs() <= NEAR && z0[i] > 0.0;
+        let below = 0.0 < z[i] && z[i] < hg;
+        stale |= below && !near;
+        let ratio = r0[i] * A::fma(r, A::fma(r, A::fma(r, A::fma(r, c4, c3), c2), c1), 1.0);
+        u[i] = if z[i] <= 0.0 || ug == 0.0 { 0.0 } else if z[i] >= hg { ug } else { ug * ratio };
+    }
+    if stale {
+        for i in 0..n {
+            let r = (z[i] - z0[i]) * inv_z0[i];
+            if 0.0 < z[i] && z[i] < hg && !(r.abs() <= NEAR && z0[i] > 0.0) {
+                (z0[i], inv_z0[i], r0[i]) = (z[i], 1.0 / z[i], fastmath::pow::<A>(z[i] / hg, alpha));
+                u[i] = if ug == 0.0 { 0.0 } else { ug * r0[i] };
+            }
+        }
+    }
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pieces: &GustPieces, ws: &mut Workspace, simd: Simd, t: f64, y: &[f64], dy: &mut [f64]) {
+    let (nf, n) = (model.n_free(), model.n_nodes());
+    let layout = model.layout;
+    {
+        let [px, py, pz] = &mut ws.pos;
+        let [vx, vy, vz] = &mut ws.vel;
+        let (px, py, pz, vx, vy, vz) = (&mut px[..nf], &mut py[..nf], &mut pz[..nf], &mut vx[..nf], &mut vy[..nf], &mut vz[..nf]);
+        for (k, (p, v)) in [px, py, pz].into_iter().zip([vx, vy, vz]).enumerate() {
+            p.copy_from_slice(&y[layout.position_run(k)]);
+            v.copy_from_slice(&y[layout.velocity_run(k)]);
+        }
+    }
+    winch::cable_lengths(model, forcing, y, &mut ws.cable_length_m, Some(&mut dy[layout.integral_run()]));
+    element_props_and_masses(model, ws);
+
+    let g = model.env.gravity_m_s2;
+    let [dx, dyw] = wind_direction(ws, forcing.wind);
+    let ug = forcing.gradient_speed();
+    mean_speeds::<A>(model, ws, forcing.wind, ug);
+    {
+        let [gu, gv, gw] = &mut ws.gust_now;
+        let [px, py, pz] = &ws.pos;
+        gusts.now_with::<A>(pieces, forcing, simd, t, nf, [px, py, pz], &ws.wind_u, [dx, dyw], [gu, gv, gw]);
+        let [wx, wy, wz] = &mut ws.rel_air;
+        let [vx, vy, vz] = &ws.vel;
+        let [gu, gv, gw] = &ws.gust_now;
+        relative_air([dx, dyw], &ws.wind_u[..n], [&gu[..n], &gv[..n], &gw[..n]], [&vx[..n], &vy[..n], &vz[..n]], [&mut wx[..n], &mut wy[..n], &mut wz[..n]]);
+        let [fx, fy, fz] = &mut ws.force;
+        start_forces(g, &model.body_buoyancy_n[..n], &model.body_added_mass_kg[..n], &mut ws.mass[..n], &mut fx[..n], &mut fy[..n], &mut fz[..n]);
+    }
+    cable_forces::<A>(model, ws);
+    for (load, f) in model.loads.iter().zip(&ws.load_force) {
+        for (&i, f) in load.nodes().iter().zip(f) {
+            for (force, f) in ws.force.iter_mut().zip(f) {
+                force[i] += f;
+            }
+        }
+    }
+    // dy: the velocities, and the accelerations written straight into it.
+    let np = 3 * nf;
+    let (dp, dv) = dy[..2 * np].split_at_mut(np);
+    dp.copy_from_slice(&y[layout.velocities()]);
+    let (ax, rest) = dv.split_at_mut(nf);
+    let (ay, az) = rest.split_at_mut(nf);
+    let [fx, fy, fz] = &ws.force;
+    accelerations(&ws.mass[..nf], &fx[..nf], &fy[..nf], &fz[..nf], ax, ay, az);
+}
+
+/// Gathers every cable element's end-node data, computes all element
+/// forces in one batch, and scatters them back (in the cables' order, so
+/// the sums are those of the element-by-element loop). Chain runs are
+/// handled as contiguous slices, one pass per component.
+#[inline(always)]
+fn cable_forces<A: Arith>(model: &Model, ws: &mut Workspace) {
+    let el = &mut ws.elements;
+    // Along a chain run element j joins nodes a₀ + j and a₀ + j + 1: the
+    // differences are of neighbouring entries of contiguous slices.
+    for k in 0..3 {
+        gather_runs(&model.el_runs, &model.el_nodes, [&ws.pos[k], &ws.vel[k], &ws.rel_air[k]], [&mut el.dx[k], &mut el.dv[k], &mut el.rel[k]]);
+    }
+    el.forces_with::<A>();
+    // The node loads (the spheres' drag) while the elements' long chains
+    // of square roots and divisions finish; they are added after the
+    // elements, as the sums have always been made.
+    let view = NodeView { pos: ws.pos.each_ref().map(|v| &v[..]), vel: ws.vel.each_ref().map(|v| &v[..]), rel_air: ws.rel_air.each_ref().map(|v| &v[..]) };
+    for (load, out) in model.loads.iter().zip(&mut ws.load_force) {
+        load.evaluate(&view, &model.env, out);
+    }
+    // In element order; along a run an inner node gets its left element's
+    // B-end force, then its right element's A-end force, as element by element.
+    for k in 0..3 {
+        scatter_runs(&model.el_runs, &model.el_nodes, &el.fa[k], &el.fb[k], &mut ws.force[k]);
+    }
+}
+
 
 impl OdeSystem for Rhs<'_> {
     fn dim(&self) -> usize {
@@ -264,7 +273,7 @@ impl ShiftedSolve for Rhs<'_> {
         let model = self.model;
         let nf = model.n_free();
         self.set_cable_lengths(y);
-        self.element_props_and_masses();
+        element_props_and_masses(self.model, self.ws);
         let ws = &mut *self.ws;
         let Some(tree) = ws.tree.as_mut() else { return false };
         tree.clear();
@@ -274,20 +283,21 @@ impl ShiftedSolve for Rhs<'_> {
             tree.add_diag(i, &[m, 0.0, 0.0, 0.0, m, 0.0, 0.0, 0.0, m]);
         }
         // Node loads with a stiff part of their own (none of the spheres).
-        for k in 0..3 {
-            ws.pos[k][..nf].copy_from_slice(&y[model.layout.position_run(k)]);
-            ws.vel[k][..nf].copy_from_slice(&y[model.layout.velocity_run(k)]);
-        }
-        let view = NodeView { pos: ws.pos.each_ref().map(|v| &v[..]), vel: ws.vel.each_ref().map(|v| &v[..]), rel_air: ws.rel_air.each_ref().map(|v| &v[..]) };
-        for (((load, kb), cb), stiff) in model.loads.iter().zip(&mut ws.load_k).zip(&mut ws.load_c).zip(&mut ws.load_stiff) {
-            let load = load.load();
-            kb.fill([0.0; 9]);
-            cb.fill([0.0; 9]);
-            *stiff = load.stiffness(&view, kb, cb);
-            if *stiff {
-                for ((&i, k), c) in load.nodes().iter().zip(&*kb).zip(&*cb) {
-                    if i < nf {
-                        tree.add_diag(i, &std::array::from_fn(|r| g * c[r] + g * g * k[r]));
+        if model.stiff_loads {
+            for k in 0..3 {
+                ws.pos[k][..nf].copy_from_slice(&y[model.layout.position_run(k)]);
+                ws.vel[k][..nf].copy_from_slice(&y[model.layout.velocity_run(k)]);
+            }
+            let view = NodeView { pos: ws.pos.each_ref().map(|v| &v[..]), vel: ws.vel.each_ref().map(|v| &v[..]), rel_air: ws.rel_air.each_ref().map(|v| &v[..]) };
+            for ((load, kb), cb) in model.loads.iter().zip(&mut ws.load_k).zip(&mut ws.load_c) {
+                let load = load.load();
+                kb.fill([0.0; 9]);
+                cb.fill([0.0; 9]);
+                if load.has_stiffness() && load.stiffness(&view, kb, cb) {
+                    for ((&i, k), c) in load.nodes().iter().zip(&*kb).zip(&*cb) {
+                        if i < nf {
+                            tree.add_diag(i, &std::array::from_fn(|r| g * c[r] + g * g * k[r]));
+                        }
                     }
                 }
             }
@@ -331,34 +341,38 @@ impl ShiftedSolve for Rhs<'_> {
     }
 
     fn solve_shifted(&mut self, b: &mut [f64]) {
-        let (model, ws) = (self.model, &mut *self.ws);
-        let nf = model.n_free();
-        let np = 3 * nf;
-        let g = ws.jac_g;
-        // S b_x, element by element (fixed nodes have no displacement), node
-        // by node as the tree's blocks are.
-        let sx = &mut ws.jac_sx;
-        sx.fill(0.0);
-        for (e, &(a, bn)) in model.el_nodes.iter().enumerate() {
-            let k = &ws.jac_k[e];
-            let xa = if a < nf { [b[a], b[nf + a], b[2 * nf + a]] } else { [0.0; 3] };
-            let xb = if bn < nf { [b[bn], b[nf + bn], b[2 * nf + bn]] } else { [0.0; 3] };
-            let d = [xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]];
-            for r in 0..3 {
-                let f = k[3 * r] * d[0] + k[3 * r + 1] * d[1] + k[3 * r + 2] * d[2];
-                if a < nf {
-                    sx[3 * a + r] += f;
-                }
-                if bn < nf {
-                    sx[3 * bn + r] -= f;
-                }
+        solve_shifted(self.model, self.ws, b);
+    }
+}
+
+/// [`ShiftedSolve::solve_shifted`] with the model, the workspace and `b` as
+/// parameters of their own: the compiler then knows that they do not overlap.
+fn solve_shifted(model: &Model, ws: &mut Workspace, b: &mut [f64]) {
+    let nf = model.n_free();
+    let np = 3 * nf;
+    let g = ws.jac_g;
+    // S b_x, element by element (fixed nodes have no displacement), node
+    // by node as the tree's blocks are.
+    let sx = &mut ws.jac_sx;
+    sx.fill(0.0);
+    for (e, &(a, bn)) in model.el_nodes.iter().enumerate() {
+        let k = &ws.jac_k[e];
+        let xa = if a < nf { [b[a], b[nf + a], b[2 * nf + a]] } else { [0.0; 3] };
+        let xb = if bn < nf { [b[bn], b[nf + bn], b[2 * nf + bn]] } else { [0.0; 3] };
+        let d = [xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]];
+        for r in 0..3 {
+            let f = k[3 * r] * d[0] + k[3 * r + 1] * d[1] + k[3 * r + 2] * d[2];
+            if a < nf {
+                sx[3 * a + r] += f;
+            }
+            if bn < nf {
+                sx[3 * bn + r] -= f;
             }
         }
-        for ((load, kb), &stiff) in model.loads.iter().zip(&ws.load_k).zip(&ws.load_stiff) {
-            if !stiff {
-                continue;
-            }
-            for (&i, k) in load.load().nodes().iter().zip(kb) {
+    }
+    if model.stiff_loads {
+        for (load, kb) in model.loads.iter().zip(&ws.load_k) {
+            for (&i, k) in load.nodes().iter().zip(kb) {
                 if i < nf {
                     let x = [b[i], b[nf + i], b[2 * nf + i]];
                     for r in 0..3 {
@@ -367,21 +381,21 @@ impl ShiftedSolve for Rhs<'_> {
                 }
             }
         }
-        let bv = &mut ws.jac_bv;
-        for i in 0..nf {
-            for r in 0..3 {
-                bv[3 * i + r] = ws.jac_mass[i] * b[np + r * nf + i] - g * sx[3 * i + r];
-            }
-        }
-        ws.tree.as_ref().expect("factored").solve(bv);
-        for i in 0..nf {
-            for r in 0..3 {
-                b[np + r * nf + i] = bv[3 * i + r];
-                b[r * nf + i] += g * bv[3 * i + r];
-            }
-        }
-        // The controller integrals are outside J: their rows of W are the identity.
     }
+    let bv = &mut ws.jac_bv;
+    for i in 0..nf {
+        for r in 0..3 {
+            bv[3 * i + r] = ws.jac_mass[i] * b[np + r * nf + i] - g * sx[3 * i + r];
+        }
+    }
+    ws.tree.as_ref().expect("factored").solve(bv);
+    for i in 0..nf {
+        for r in 0..3 {
+            b[np + r * nf + i] = bv[3 * i + r];
+            b[r * nf + i] += g * bv[3 * i + r];
+        }
+    }
+    // The controller integrals are outside J: their rows of W are the identity.
 }
 
 // The node loops of the right-hand side, each its own function with every

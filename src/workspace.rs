@@ -21,10 +21,10 @@ pub struct Workspace {
     pub(crate) wind_u: Vec<f64>,
     // Forces of each node load, in the model's load order.
     pub(crate) load_force: Vec<Vec<[f64; 3]>>,
-    // Stiff parts ∂F/∂x, ∂F/∂v of each node load, per node.
+    // Stiff parts −∂F/∂x, −∂F/∂v of each node load, per node (zero for a
+    // load without one, so the solve may add them all).
     pub(crate) load_k: Vec<Vec<M3>>,
     pub(crate) load_c: Vec<Vec<M3>>,
-    pub(crate) load_stiff: Vec<bool>,
     // Current unstretched length of every cable [m].
     pub(crate) cable_length_m: Vec<f64>,
     // Mean-wind series per node: height, its reciprocal and (z₀/h_g)^α at the
@@ -77,7 +77,6 @@ impl Workspace {
             load_force: model.loads.iter().map(|l| vec![[0.0; 3]; l.load().nodes().len()]).collect(),
             load_k: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
             load_c: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
-            load_stiff: vec![false; model.loads.len()],
             cable_length_m: model.cables.iter().map(|c| c.length_m).collect(),
             u_cache_key: None,
             u_z0: vec![0.0; n],

@@ -18,12 +18,12 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, y: &[f64], length_m: &mut
     let (p, v) = (layout.position(y, m), layout.velocity(y, m));
     let integrals = &y[layout.integral_run()];
     let gains = forcing.controller;
-    for (j, w) in model.winches.iter().enumerate() {
+    for (j, ((w, &payout), &integral)) in model.winches.iter().zip(forcing.payout_m).zip(integrals).enumerate() {
         let (l, ldot) = control::distance_and_rate(&w.position, &p, &v);
         let e = w.desired_distance_m - l;
-        let mut length = w.base_length_m + forcing.payout_m[j];
+        let mut length = w.base_length_m + payout;
         if gains.enabled {
-            length += control::correction_m(gains, e, -ldot, integrals[j]);
+            length += control::correction_m(gains, e, -ldot, integral);
         }
         length_m[w.cable] = length.max(model.min_length_fraction * w.base_length_m);
         if let Some(r) = integral_rate.as_deref_mut() {

@@ -144,23 +144,22 @@ impl StepControl {
     }
 }
 
-/// The error norm: the root mean square of `sq(j)` (the scaled squared
-/// error of component j) over `n` components, in four partial sums so that
-/// it vectorises.
+/// The error norm: the root mean square of `sq(a_j, b_j)` (the scaled
+/// squared error of component j from two stage vectors) over every
+/// component, in four partial sums so that it vectorises.
 #[inline(always)]
-pub fn rms_norm(n: usize, mut sq: impl FnMut(usize) -> f64) -> f64 {
+pub fn rms_norm(a: &[f64], b: &[f64], sq: impl Fn(f64, f64) -> f64) -> f64 {
+    debug_assert_eq!(a.len(), b.len());
     let mut acc = [0.0; 4];
-    let full = n / 4 * 4;
-    let mut c = 0;
-    while c < full {
-        for (j, a) in acc.iter_mut().enumerate() {
-            *a += sq(c + j);
+    let (a4, b4) = (a.as_chunks::<4>(), b.as_chunks::<4>());
+    for (x, y) in a4.0.iter().zip(b4.0) {
+        for j in 0..4 {
+            acc[j] += sq(x[j], y[j]);
         }
-        c += 4;
     }
-    for i in full..n {
-        acc[0] += sq(i);
+    for (x, y) in a4.1.iter().zip(b4.1) {
+        acc[0] += sq(*x, *y);
     }
     let sum = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    (sum / n as f64).sqrt()
+    (sum / a.len() as f64).sqrt()
 }

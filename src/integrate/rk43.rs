@@ -75,9 +75,8 @@ impl Rk43 {
             sys.rhs(t + h, &self.tmp, k5);
             c.stats.evaluations += 4;
             let scale = h / 6.0 / c.atol;
-            let (a, b) = (&k4[..n], &k5[..n]);
-            let err = rms_norm(n, |j| {
-                let e = scale * (a[j] - b[j]);
+            let err = rms_norm(&k4[..n], &k5[..n], |a, b| {
+                let e = scale * (a - b);
                 e * e
             });
             if err <= 1.0 && err.is_finite() {

@@ -101,11 +101,12 @@ impl Ros2 {
             }
             sys.solve_shifted(&mut self.k2);
             c.stats.evaluations += 2;
+            for (((t, y), k1), k2) in self.tmp.iter_mut().zip(&*y).zip(&self.k1).zip(&self.k2) {
+                *t = y + h * (1.5 * k1 + 0.5 * k2);
+            }
             let atol = c.atol;
-            let (tmp, yv, a, b) = (&mut self.tmp[..n], &y[..n], &self.k1[..n], &self.k2[..n]);
-            let err = rms_norm(n, |j| {
-                tmp[j] = yv[j] + h * (1.5 * a[j] + 0.5 * b[j]);
-                let e = 0.5 * h * (a[j] + b[j]) / atol;
+            let err = rms_norm(&self.k1[..n], &self.k2[..n], |a, b| {
+                let e = 0.5 * h * (a + b) / atol;
                 e * e
             });
             if err <= 1.0 && err.is_finite() {

@@ -88,6 +88,7 @@ impl Stepper {
     /// Advances `y` from `t` towards `stop` (RK4: one step of its size, or the
     /// rest when shorter; the adaptive schemes: to `stop`), never past the
     /// limit the system sets before each step.
+    #[inline(always)]
     pub fn advance<S: ShiftedSolve>(&mut self, simd: Simd, sys: &mut S, t: f64, stop: f64, y: &mut [f64]) -> Reached {
         match self {
             Stepper::Rk4(rk, dt) => {

@@ -26,6 +26,11 @@ pub trait NodeLoad {
     fn nodes(&self) -> &[usize];
     /// Its force on each of its nodes [N].
     fn evaluate(&self, view: &NodeView, env: &Environment, out: &mut [[f64; 3]]);
+    /// Whether it has a stiff part for the linearly implicit scheme (a
+    /// property of the kind: the solves skip the loads that have none).
+    fn has_stiffness(&self) -> bool {
+        false
+    }
     /// Its stiff part per node for the linearly implicit scheme, written into
     /// `k` = −∂F/∂x and `c` = −∂F/∂v (row-major 3 × 3, zeroed before the
     /// call); false (the default) when it has none worth the solve (it then
@@ -48,6 +53,23 @@ impl LoadKind {
     pub fn load(&self) -> &dyn NodeLoad {
         match self {
             LoadKind::Spheres(s) => s,
+        }
+    }
+
+    /// The nodes it acts on (statically dispatched: the hot loop's call).
+    #[inline(always)]
+    pub fn nodes(&self) -> &[usize] {
+        match self {
+            LoadKind::Spheres(s) => s.nodes(),
+        }
+    }
+
+    /// [`NodeLoad::evaluate`], statically dispatched and inlined into the
+    /// right-hand side's SIMD build.
+    #[inline(always)]
+    pub fn evaluate(&self, view: &NodeView, env: &Environment, out: &mut [[f64; 3]]) {
+        match self {
+            LoadKind::Spheres(s) => s.evaluate(view, env, out),
         }
     }
 }

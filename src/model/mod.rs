@@ -69,6 +69,8 @@ pub struct Model {
     pub body_added_mass_kg: Vec<f64>,
     /// Node loads, evaluated in this order after the cable elements.
     pub loads: Vec<LoadKind>,
+    /// Whether any load has a stiff part (ROS2's solves take it in).
+    pub stiff_loads: bool,
     /// End nodes (A, B) of every element of every cable, in order.
     pub el_nodes: Vec<(usize, usize)>,
     /// (first element, count, first A node) of each run of elements along a
@@ -193,7 +195,9 @@ impl ModelBuilder {
             bodies[..n_free].iter().enumerate().filter(|(_, b)| b.sphere_diameter_m > 0.0).map(|(i, b)| (i, b.sphere_diameter_m)).unzip();
         let mut loads = vec![LoadKind::Spheres(Spheres::new(sphere_nodes, sphere_d))];
         loads.extend(extra_loads);
+        let stiff_loads = loads.iter().any(|l| l.load().has_stiffness());
         Model {
+            stiff_loads,
             layout: StateLayout::new(n_free, winches.len()),
             fixed_positions,
             winches,

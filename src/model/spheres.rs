@@ -30,9 +30,11 @@ impl Spheres {
 }
 
 impl NodeLoad for Spheres {
+    #[inline(always)]
     fn nodes(&self) -> &[usize] {
         &self.nodes
     }
+    #[inline(always)]
     fn evaluate(&self, view: &NodeView, env: &Environment, out: &mut [[f64; 3]]) {
         let (rho, mu) = (env.air_density_kg_m3, env.air_viscosity_pa_s);
         let [wx, wy, wz] = view.rel_air;
