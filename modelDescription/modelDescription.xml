@@ -120,22 +120,22 @@
       <Real start="0.0" unit="deg" min="0.0" max="89.99"/>
     </ScalarVariable>
     <ScalarVariable name="payload.azimuth" valueReference="25" description="Desired payload azimuth angle" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="deg"/>
+      <Real start="0.0" unit="deg" min="-360.0" max="360.0"/>
     </ScalarVariable>
     <ScalarVariable name="wind.speed" valueReference="26" description="Mean wind speed U_g at and above the gradient height" causality="parameter" variability="tunable" initial="exact">
       <Real start="10.0" unit="m/s" min="0.0" max="100.0"/>
     </ScalarVariable>
     <ScalarVariable name="wind.direction" valueReference="27" description="Azimuth the wind blows toward (0: toward +X, winch 1)" causality="parameter" variability="tunable" initial="exact">
-      <Real start="0.0" unit="deg"/>
+      <Real start="0.0" unit="deg" min="-360.0" max="360.0"/>
     </ScalarVariable>
     <ScalarVariable name="wind.onset" valueReference="28" description="Time at which the wind and gusts switch on" causality="parameter" variability="tunable" initial="exact">
       <Real start="5.0" unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="wind.exponent" valueReference="29" description="Power-law exponent alpha of the mean profile" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.19" min="0.0"/>
+      <Real start="0.19" min="0.0" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="wind.gradient_height" valueReference="30" description="Gradient height h_g of the mean profile" causality="parameter" variability="fixed" initial="exact">
-      <Real start="500.0" unit="m"/>
+      <Real start="500.0" unit="m" min="10.0" max="5000.0"/>
     </ScalarVariable>
     <ScalarVariable name="turbulence.enabled" valueReference="31" description="Von Karman gusts on or off" causality="parameter" variability="fixed" initial="exact">
       <Boolean start="true"/>
@@ -159,79 +159,79 @@
       <Real start="2.0" unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="tether.elements" valueReference="38" description="Lumped-mass elements per tether (n_t), 1 or more" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="10" min="1" max="10000"/>
+      <Integer start="10" min="1" max="200"/>
     </ScalarVariable>
     <ScalarVariable name="leash.elements" valueReference="39" description="Lumped-mass elements in the leash (n_l), 1 or more" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="2" min="1" max="10000"/>
+      <Integer start="2" min="1" max="50"/>
     </ScalarVariable>
     <ScalarVariable name="leash.length" valueReference="40" description="Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="100.0" unit="m"/>
+      <Real start="100.0" unit="m" min="1.0" max="2000.0"/>
     </ScalarVariable>
     <ScalarVariable name="solver.step" valueReference="41" description="Internal fixed integration step of RK4 (solver.method = 0)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.001" unit="s" min="1e-6" max="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="geometry.hemisphere_radius" valueReference="42" description="Hemisphere radius R (payload distance from the reflector centre)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="500.0" unit="m"/>
+      <Real start="500.0" unit="m" min="10.0" max="5000.0"/>
     </ScalarVariable>
     <ScalarVariable name="geometry.winch_radius" valueReference="43" description="Radius of the winch circle" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1200.0" unit="m"/>
+      <Real start="1200.0" unit="m" min="20.0" max="20000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tether.diameter" valueReference="44" description="Tether rope diameter" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0185" unit="m"/>
+      <Real start="0.0185" unit="m" min="0.001" max="0.2"/>
     </ScalarVariable>
     <ScalarVariable name="tether.density" valueReference="45" description="Tether rope material density" causality="parameter" variability="fixed" initial="exact">
-      <Real start="840.0" unit="kg/m3"/>
+      <Real start="840.0" unit="kg/m3" min="100.0" max="20000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tether.youngs_modulus" valueReference="46" description="Tether rope effective Young&apos;s modulus" causality="parameter" variability="fixed" initial="exact">
-      <Real start="17000000000.0" unit="Pa"/>
+      <Real start="17000000000.0" unit="Pa" min="100000000.0" max="400000000000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tether.drag_coefficient" valueReference="47" description="Tether normal drag coefficient" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.2" min="0.0"/>
+      <Real start="1.2" min="0.0" max="3.0"/>
     </ScalarVariable>
     <ScalarVariable name="tether.damping_ratio" valueReference="48" description="Tether internal damping as a fraction of each element&apos;s critical axial damping" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.02" min="0.0"/>
+      <Real start="0.02" min="0.0" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="leash.diameter" valueReference="49" description="Leash rope diameter" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0185" unit="m"/>
+      <Real start="0.0185" unit="m" min="0.001" max="0.2"/>
     </ScalarVariable>
     <ScalarVariable name="leash.density" valueReference="50" description="Leash rope material density" causality="parameter" variability="fixed" initial="exact">
-      <Real start="840.0" unit="kg/m3"/>
+      <Real start="840.0" unit="kg/m3" min="100.0" max="20000.0"/>
     </ScalarVariable>
     <ScalarVariable name="leash.youngs_modulus" valueReference="51" description="Leash rope effective Young&apos;s modulus" causality="parameter" variability="fixed" initial="exact">
-      <Real start="17000000000.0" unit="Pa"/>
+      <Real start="17000000000.0" unit="Pa" min="100000000.0" max="400000000000.0"/>
     </ScalarVariable>
     <ScalarVariable name="leash.drag_coefficient" valueReference="52" description="Leash normal drag coefficient" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.2" min="0.0"/>
+      <Real start="1.2" min="0.0" max="3.0"/>
     </ScalarVariable>
     <ScalarVariable name="leash.damping_ratio" valueReference="53" description="Leash internal damping as a fraction of each element&apos;s critical axial damping" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.02" min="0.0"/>
+      <Real start="0.02" min="0.0" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="payload.mass" valueReference="54" description="Payload (receiver) mass" causality="parameter" variability="fixed" initial="exact">
-      <Real start="500.0" unit="kg"/>
+      <Real start="500.0" unit="kg" min="1.0" max="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="payload.diameter" valueReference="55" description="Payload sphere diameter" causality="parameter" variability="fixed" initial="exact">
-      <Real start="6.0" unit="m"/>
+      <Real start="6.0" unit="m" min="0.1" max="100.0"/>
     </ScalarVariable>
     <ScalarVariable name="payload.buoyancy" valueReference="56" description="Payload buoyancy (the paper: 0)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="0.0" unit="N" min="0.0"/>
+      <Real start="0.0" unit="N" min="0.0" max="10000000.0"/>
     </ScalarVariable>
     <ScalarVariable name="aerostat.mass" valueReference="57" description="Aerostat mass" causality="parameter" variability="fixed" initial="exact">
-      <Real start="610.0" unit="kg"/>
+      <Real start="610.0" unit="kg" min="1.0" max="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="aerostat.diameter" valueReference="58" description="Aerostat sphere diameter" causality="parameter" variability="fixed" initial="exact">
-      <Real start="19.7" unit="m"/>
+      <Real start="19.7" unit="m" min="0.5" max="200.0"/>
     </ScalarVariable>
     <ScalarVariable name="aerostat.buoyancy" valueReference="59" description="Aerostat gross buoyancy, net of the lifting gas" causality="parameter" variability="fixed" initial="exact">
-      <Real start="40870.0" unit="N"/>
+      <Real start="40870.0" unit="N" min="0.0" max="10000000.0"/>
     </ScalarVariable>
     <ScalarVariable name="environment.gravity" valueReference="60" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact">
-      <Real start="9.81" unit="m/s2" min="0.0"/>
+      <Real start="9.81" unit="m/s2" min="0.0" max="30.0"/>
     </ScalarVariable>
     <ScalarVariable name="environment.air_density" valueReference="61" description="Air density" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.225" unit="kg/m3" min="0.0"/>
+      <Real start="1.225" unit="kg/m3" min="0.0" max="2.0"/>
     </ScalarVariable>
     <ScalarVariable name="environment.air_viscosity" valueReference="62" description="Air dynamic viscosity (sphere Reynolds number)" causality="parameter" variability="fixed" initial="exact">
-      <Real start="1.8e-5" unit="Pa.s"/>
+      <Real start="1.8e-5" unit="Pa.s" min="1e-6" max="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="solver.method" valueReference="63" description="Integration scheme: 0 = RK4 at solver.step (the paper&apos;s), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit (both to solver.tolerance)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0" min="0" max="2"/>

@@ -87,6 +87,77 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     let model: Model = builder.build();
     let gusts = Gusts::new(&params.turbulence, params.wind.gradient_height_m, n_free);
     let y0 = model.layout.state_at(&pos[..n_free]);
+    check_initial_state(params, &model, &eq, &pos)?;
     let plant = Plant::with_forcing(model, gusts, params.wind.clone(), params.controller.clone());
     Ok(Antenna { plant, y0, equilibrium: eq, leash, aerostat })
+}
+
+/// Largest static strain a rope may hold at rest: synthetic and steel ropes
+/// break between 2 and 10 % (a stretch beyond it means the rope is far too
+/// soft for its load, not a state the model describes).
+pub const MAX_STATIC_STRAIN: f64 = 0.1;
+
+/// Largest ω·h of the stiffest element mode at which RK4 is stable (its
+/// stability region meets the imaginary axis at 2√2 ≈ 2.83).
+pub const RK4_STABLE_OMEGA_H: f64 = 2.8;
+
+/// Refuses an equilibrium no real antenna has, naming the cause: a rope
+/// stretched beyond [`MAX_STATIC_STRAIN`], a node off the domain (below the
+/// ground, beyond 100 km, or not finite), or, with RK4, a step above the
+/// stability limit of the stiffest element mode (a Gershgorin bound of the
+/// axial stiffness over the lumped masses: conservative).
+fn check_initial_state(params: &Params, model: &Model, eq: &Equilibrium, pos: &[Vector3<f64>]) -> Result<(), String> {
+    let (tp, lp) = (&params.tether, &params.leash);
+    let strain = |t: f64, rope: &crate::params::Rope| t / rope.axial_stiffness_n();
+    let leash_strain = eq.leash_tension_n.iter().map(|&t| strain(t, lp)).fold(0.0, f64::max);
+    if !(leash_strain <= MAX_STATIC_STRAIN) {
+        let top = eq.leash_positions.last().map_or(f64::NAN, |p| p.z);
+        return Err(format!(
+            "leash too soft to hold the aerostat: static strain {leash_strain:.3e} (at most {MAX_STATIC_STRAIN}) would put the aerostat at z = {top:.3e} m; \
+             raise leash.youngs_modulus or leash.diameter"
+        ));
+    }
+    for (j, c) in eq.tethers.iter().enumerate() {
+        let s = c.tension_n.iter().map(|&t| strain(t, tp)).fold(0.0, f64::max);
+        if !(s <= MAX_STATIC_STRAIN) {
+            return Err(format!("tether {} too soft to hold the payload: static strain {s:.3e} (at most {MAX_STATIC_STRAIN}); raise tether.youngs_modulus or tether.diameter", j + 1));
+        }
+    }
+    for (i, p) in pos.iter().enumerate() {
+        if !p.iter().all(|v| v.is_finite()) || p.norm() > 1e5 || p.z < -1e-6 {
+            let what = if i == PAYLOAD { "the payload".to_string() } else if i == params.geometry.leash_elements { "the aerostat".into() } else { format!("node {i}") };
+            return Err(format!("the equilibrium puts {what} at {p:?} m, off the domain (finite, within 100 km, not below the ground): check the tether, leash and sphere parameters"));
+        }
+    }
+    if params.solver.method == crate::params::Method::Rk4 {
+        let (omega, node) = stiffest_mode(model);
+        let h = params.solver.step_s;
+        if omega * h > RK4_STABLE_OMEGA_H {
+            return Err(format!(
+                "solver.step = {h} s is above RK4's stability limit for this mesh: its stiffest element mode ({omega:.0} rad/s, at node {node}) needs a step under {:.3e} s; \
+                 lower solver.step, use fewer elements, or use solver.method = 1 (ROS2)",
+                RK4_STABLE_OMEGA_H / omega
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Gershgorin bound of the stiffest axial mode [rad/s] and the free node
+/// where it is reached: ω² ≤ 2 Σ EA/l over the node's elements, over its mass.
+fn stiffest_mode(model: &Model) -> (f64, usize) {
+    let (n, nf) = (model.n_nodes(), model.n_free());
+    let mut mass: Vec<f64> = (0..n).map(|i| model.body_mass_kg[i] + model.body_added_mass_kg[i]).collect();
+    let mut stiffness = vec![0.0; n];
+    for (c, cable) in model.cables.iter().enumerate() {
+        for (i, m) in mass.iter_mut().enumerate() {
+            *m += model.cable_mass_per_m[c * n + i] * cable.length_m;
+        }
+        for (e, props) in cable.props.iter().enumerate() {
+            let k = props.ea_n / cable.element_length_m(e, cable.length_m);
+            stiffness[cable.nodes[e]] += k;
+            stiffness[cable.nodes[e + 1]] += k;
+        }
+    }
+    (0..nf).map(|i| ((2.0 * stiffness[i] / mass[i]).sqrt(), i)).fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
 }

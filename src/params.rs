@@ -28,6 +28,66 @@ fn err(name: &str, reason: impl Into<String>) -> ParamError {
     ParamError { name: name.to_string(), reason: reason.into() }
 }
 
+/// The ranges a real system could have, declared as min/max in the
+/// modelDescription (the FMU's table reads them from here) and enforced by
+/// validation: no rope, sphere or atmosphere lies outside them.
+pub mod limits {
+    /// A closed interval [min, max].
+    pub type Range = (f64, f64);
+    /// Rope diameter [m]: a 1 mm line to a 20 cm hawser.
+    pub const ROPE_DIAMETER_M: Range = (1e-3, 0.2);
+    /// Rope material density [kg/m³]: foamed polymer to tungsten.
+    pub const ROPE_DENSITY_KG_M3: Range = (100.0, 20_000.0);
+    /// Rope effective Young's modulus [Pa]: soft nylon (0.1 GPa) to carbon fibre (400 GPa).
+    pub const ROPE_MODULUS_PA: Range = (1e8, 4e11);
+    /// Rope normal drag coefficient [-].
+    pub const ROPE_DRAG: Range = (0.0, 3.0);
+    /// Rope damping as a fraction of critical [-].
+    pub const ROPE_DAMPING: Range = (0.0, 1.0);
+    /// Sphere mass [kg].
+    pub const SPHERE_MASS_KG: Range = (1.0, 1e5);
+    /// Payload sphere diameter [m].
+    pub const PAYLOAD_DIAMETER_M: Range = (0.1, 100.0);
+    /// Aerostat sphere diameter [m].
+    pub const AEROSTAT_DIAMETER_M: Range = (0.5, 200.0);
+    /// Sphere buoyancy [N].
+    pub const BUOYANCY_N: Range = (0.0, 1e7);
+    /// Gravity [m/s²] (0: the closed-form tests in vacuum).
+    pub const GRAVITY_M_S2: Range = (0.0, 30.0);
+    /// Air density [kg/m³] (0: vacuum).
+    pub const AIR_DENSITY_KG_M3: Range = (0.0, 2.0);
+    /// Air dynamic viscosity [Pa·s].
+    pub const AIR_VISCOSITY_PA_S: Range = (1e-6, 1e-3);
+    /// Power-law exponent of the mean wind [-].
+    pub const WIND_EXPONENT: Range = (0.0, 1.0);
+    /// Gradient height [m].
+    pub const GRADIENT_HEIGHT_M: Range = (10.0, 5000.0);
+    /// Hemisphere radius [m].
+    pub const HEMISPHERE_RADIUS_M: Range = (10.0, 5000.0);
+    /// Winch circle radius [m].
+    pub const WINCH_RADIUS_M: Range = (20.0, 20_000.0);
+    /// Unstretched leash length [m].
+    pub const LEASH_LENGTH_M: Range = (1.0, 2000.0);
+    /// An angle in degrees (azimuths, the wind's direction).
+    pub const ANGLE_DEG: Range = (-360.0, 360.0);
+    /// Elements per tether: beyond 200 a run costs more than it resolves
+    /// (benches/README.md's scaling table ends at 160).
+    pub const TETHER_ELEMENTS: (usize, usize) = (1, 200);
+    /// Elements in the leash.
+    pub const LEASH_ELEMENTS: (usize, usize) = (1, 50);
+}
+
+/// Checks that `v` is finite and within `range`.
+fn within(name: &str, v: f64, (lo, hi): limits::Range) -> Result<(), ParamError> {
+    if !v.is_finite() {
+        return Err(err(name, format!("must be finite, got {v}")));
+    }
+    if !(lo..=hi).contains(&v) {
+        return Err(err(name, format!("must be in [{lo}, {hi}], got {v}")));
+    }
+    Ok(())
+}
+
 /// Checks that `v` is finite and strictly positive.
 fn positive(name: &str, v: f64) -> Result<(), ParamError> {
     if !v.is_finite() {
@@ -106,11 +166,11 @@ impl Rope {
     }
 
     fn validate(&self, p: &str) -> Result<(), ParamError> {
-        positive(&format!("{p}.diameter_m"), self.diameter_m)?;
-        positive(&format!("{p}.density_kg_m3"), self.density_kg_m3)?;
-        positive(&format!("{p}.youngs_modulus_pa"), self.youngs_modulus_pa)?;
-        non_negative(&format!("{p}.drag_coefficient"), self.drag_coefficient)?;
-        non_negative(&format!("{p}.damping_ratio"), self.damping_ratio)
+        within(&format!("{p}.diameter_m"), self.diameter_m, limits::ROPE_DIAMETER_M)?;
+        within(&format!("{p}.density_kg_m3"), self.density_kg_m3, limits::ROPE_DENSITY_KG_M3)?;
+        within(&format!("{p}.youngs_modulus_pa"), self.youngs_modulus_pa, limits::ROPE_MODULUS_PA)?;
+        within(&format!("{p}.drag_coefficient"), self.drag_coefficient, limits::ROPE_DRAG)?;
+        within(&format!("{p}.damping_ratio"), self.damping_ratio, limits::ROPE_DAMPING)
     }
 }
 
@@ -150,10 +210,10 @@ impl Sphere {
         self.added_mass_coefficient * air_density * self.volume_m3()
     }
 
-    fn validate(&self, p: &str) -> Result<(), ParamError> {
-        positive(&format!("{p}.mass_kg"), self.mass_kg)?;
-        positive(&format!("{p}.diameter_m"), self.diameter_m)?;
-        non_negative(&format!("{p}.buoyancy_n"), self.buoyancy_n)?;
+    fn validate(&self, p: &str, diameter: limits::Range) -> Result<(), ParamError> {
+        within(&format!("{p}.mass_kg"), self.mass_kg, limits::SPHERE_MASS_KG)?;
+        within(&format!("{p}.diameter_m"), self.diameter_m, diameter)?;
+        within(&format!("{p}.buoyancy_n"), self.buoyancy_n, limits::BUOYANCY_N)?;
         non_negative(&format!("{p}.added_mass_coefficient"), self.added_mass_coefficient)
     }
 }
@@ -213,8 +273,8 @@ impl Geometry {
     }
 
     fn validate(&self) -> Result<(), ParamError> {
-        positive("geometry.hemisphere_radius_m", self.hemisphere_radius_m)?;
-        positive("geometry.winch_radius_m", self.winch_radius_m)?;
+        within("geometry.hemisphere_radius_m", self.hemisphere_radius_m, limits::HEMISPHERE_RADIUS_M)?;
+        within("geometry.winch_radius_m", self.winch_radius_m, limits::WINCH_RADIUS_M)?;
         if self.tethers < 3 {
             return Err(err("geometry.tethers", format!("needs at least 3 tethers to hold the payload, got {}", self.tethers)));
         }
@@ -225,14 +285,16 @@ impl Geometry {
         if !(0.0..90.0).contains(&self.zenith_deg) {
             return Err(err("geometry.zenith_deg", format!("must be in [0, 90), got {}", self.zenith_deg)));
         }
-        finite("geometry.azimuth_deg", self.azimuth_deg)?;
-        if self.tether_elements == 0 || self.tether_elements > 10_000 {
-            return Err(err("geometry.tether_elements", format!("must be 1..=10000, got {}", self.tether_elements)));
+        within("geometry.azimuth_deg", self.azimuth_deg, limits::ANGLE_DEG)?;
+        let (lo, hi) = limits::TETHER_ELEMENTS;
+        if !(lo..=hi).contains(&self.tether_elements) {
+            return Err(err("geometry.tether_elements", format!("must be {lo}..={hi}, got {}", self.tether_elements)));
         }
-        if self.leash_elements == 0 || self.leash_elements > 10_000 {
-            return Err(err("geometry.leash_elements", format!("must be 1..=10000, got {}", self.leash_elements)));
+        let (lo, hi) = limits::LEASH_ELEMENTS;
+        if !(lo..=hi).contains(&self.leash_elements) {
+            return Err(err("geometry.leash_elements", format!("must be {lo}..={hi}, got {}", self.leash_elements)));
         }
-        positive("geometry.leash_length_m", self.leash_length_m)?;
+        within("geometry.leash_length_m", self.leash_length_m, limits::LEASH_LENGTH_M)?;
         if self.winch_radius_m <= self.hemisphere_radius_m * (self.zenith_deg.to_radians().sin()) {
             return Err(err("geometry.winch_radius_m", "the payload must lie inside the winch circle"));
         }
@@ -260,9 +322,9 @@ impl Default for Environment {
 
 impl Environment {
     fn validate(&self) -> Result<(), ParamError> {
-        non_negative("environment.gravity_m_s2", self.gravity_m_s2)?;
-        non_negative("environment.air_density_kg_m3", self.air_density_kg_m3)?;
-        positive("environment.air_viscosity_pa_s", self.air_viscosity_pa_s)
+        within("environment.gravity_m_s2", self.gravity_m_s2, limits::GRAVITY_M_S2)?;
+        within("environment.air_density_kg_m3", self.air_density_kg_m3, limits::AIR_DENSITY_KG_M3)?;
+        within("environment.air_viscosity_pa_s", self.air_viscosity_pa_s, limits::AIR_VISCOSITY_PA_S)
     }
 }
 
@@ -295,10 +357,10 @@ impl Wind {
         if self.speed_m_s > 100.0 {
             return Err(err("wind.speed_m_s", format!("at most 100 m/s, got {}", self.speed_m_s)));
         }
-        finite("wind.direction_deg", self.direction_deg)?;
+        within("wind.direction_deg", self.direction_deg, limits::ANGLE_DEG)?;
         finite("wind.onset_s", self.onset_s)?;
-        non_negative("wind.exponent", self.exponent)?;
-        positive("wind.gradient_height_m", self.gradient_height_m)
+        within("wind.exponent", self.exponent, limits::WIND_EXPONENT)?;
+        within("wind.gradient_height_m", self.gradient_height_m, limits::GRADIENT_HEIGHT_M)
     }
 }
 
@@ -504,8 +566,8 @@ impl Params {
         self.geometry.validate()?;
         self.tether.validate("tether")?;
         self.leash.validate("leash")?;
-        self.payload.validate("payload")?;
-        self.aerostat.validate("aerostat")?;
+        self.payload.validate("payload", limits::PAYLOAD_DIAMETER_M)?;
+        self.aerostat.validate("aerostat", limits::AEROSTAT_DIAMETER_M)?;
         self.environment.validate()?;
         self.wind.validate()?;
         self.turbulence.validate()?;

@@ -444,7 +444,12 @@ fn declared_min_and_max_are_what_the_fmu_enforces() {
         for (bound, outside) in [(lo, lo.map(|x| x - step(x))), (hi, hi.map(above))] {
             let (Some(bound), Some(outside)) = (bound, outside) else { continue };
             let f = Fmu::new("range");
-            assert_eq!(f.set(&[(v.name, as_val(bound))]), Fmi2Status::Ok, "{} at its declared bound {bound}", v.name);
+            // A bound is accepted, unless a rule between parameters refuses it
+            // with its own reason (a payload of 1e5 kg outweighs the default
+            // aerostat's lift).
+            if f.set(&[(v.name, as_val(bound))]) != Fmi2Status::Ok {
+                f.assert_logged(Fmi2Status::Error, &[v.name, "lift must exceed the weight"]);
+            }
             let g = Fmu::new("range");
             assert_eq!(g.set(&[(v.name, as_val(outside))]), Fmi2Status::Error, "{} = {outside} is outside its declared range", v.name);
             g.assert_logged(Fmi2Status::Error, &[v.name]);

@@ -348,7 +348,12 @@ impl Instance {
                 Access::Real(get, _) => get(&self.params),
                 Access::Payout(j) => self.payout_m[j],
                 Access::Output(..) | Access::Winch(..) => match self.current_outputs(forces) {
-                    Ok(o) => v.output_value(o).expect("an output"),
+                    Ok(o) => match v.output_value(o).expect("an output") {
+                        x if x.is_finite() => x,
+                        // Never a non-finite output with OK (the step guard
+                        // should have stopped the run first).
+                        x => return self.error(&format!("fmi2GetReal: {} is {x}: the state is not physical", v.name)),
+                    },
                     Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
                 },
                 _ => return self.error(&format!("fmi2GetReal: {} is not a Real", v.name)),

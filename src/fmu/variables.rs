@@ -4,7 +4,7 @@
 //! values are read from `Params::default()`, so they always equal the FMU's
 //! defaults.
 
-use crate::params::{Method, Params};
+use crate::params::{Method, Params, limits};
 use crate::sim::Outputs;
 use std::sync::OnceLock;
 
@@ -113,6 +113,11 @@ impl Variable {
     /// Whether reading it needs the forces (see [`Outputs::has_forces`]).
     pub fn needs_forces(&self) -> bool {
         matches!(self.access, Access::Output(_, true) | Access::Winch(WinchOutput::Tension, _))
+    }
+
+    /// The same variable with the declared bounds of a physical range.
+    pub const fn within(self, (lo, hi): limits::Range) -> Self {
+        self.range(Some(lo), Some(hi))
     }
 
     /// The same variable with declared inclusive bounds.
@@ -333,12 +338,12 @@ fn build_table(tethers: usize) -> Vec<Variable> {
     ]);
     v.extend([
         real_param!("payload.zenith", Fixed, Some("deg"), "Desired payload zenith angle, 0 to below 90", geometry.zenith_deg).range(Some(0.0), Some(89.99)),
-        real_param!("payload.azimuth", Fixed, Some("deg"), "Desired payload azimuth angle", geometry.azimuth_deg),
+        real_param!("payload.azimuth", Fixed, Some("deg"), "Desired payload azimuth angle", geometry.azimuth_deg).within(limits::ANGLE_DEG),
         real_param!("wind.speed", Tunable, Some("m/s"), "Mean wind speed U_g at and above the gradient height", wind.speed_m_s).range(Some(0.0), Some(100.0)),
-        real_param!("wind.direction", Tunable, Some("deg"), "Azimuth the wind blows toward (0: toward +X, winch 1)", wind.direction_deg),
+        real_param!("wind.direction", Tunable, Some("deg"), "Azimuth the wind blows toward (0: toward +X, winch 1)", wind.direction_deg).within(limits::ANGLE_DEG),
         real_param!("wind.onset", Tunable, Some("s"), "Time at which the wind and gusts switch on", wind.onset_s),
-        real_param!("wind.exponent", Fixed, None, "Power-law exponent alpha of the mean profile", wind.exponent).range(Some(0.0), None),
-        real_param!("wind.gradient_height", Fixed, Some("m"), "Gradient height h_g of the mean profile", wind.gradient_height_m),
+        real_param!("wind.exponent", Fixed, None, "Power-law exponent alpha of the mean profile", wind.exponent).within(limits::WIND_EXPONENT),
+        real_param!("wind.gradient_height", Fixed, Some("m"), "Gradient height h_g of the mean profile", wind.gradient_height_m).within(limits::GRADIENT_HEIGHT_M),
         bool_param!("turbulence.enabled", Fixed, "Von Karman gusts on or off", turbulence.enabled),
         Variable {
             name: "turbulence.seed",
@@ -361,7 +366,7 @@ fn build_table(tethers: usize) -> Vec<Variable> {
             unit: None,
             description: "Lumped-mass elements per tether (n_t), 1 or more",
             access: Access::Integer(|p| p.geometry.tether_elements as i32, |p, v| Ok(p.geometry.tether_elements = v as usize)),
-            range: (Some(1.0), Some(10000.0)),
+            range: (Some(limits::TETHER_ELEMENTS.0 as f64), Some(limits::TETHER_ELEMENTS.1 as f64)),
         },
         Variable {
             name: "leash.elements",
@@ -370,31 +375,31 @@ fn build_table(tethers: usize) -> Vec<Variable> {
             unit: None,
             description: "Lumped-mass elements in the leash (n_l), 1 or more",
             access: Access::Integer(|p| p.geometry.leash_elements as i32, |p, v| Ok(p.geometry.leash_elements = v as usize)),
-            range: (Some(1.0), Some(10000.0)),
+            range: (Some(limits::LEASH_ELEMENTS.0 as f64), Some(limits::LEASH_ELEMENTS.1 as f64)),
         },
-        real_param!("leash.length", Fixed, Some("m"), "Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)", geometry.leash_length_m),
+        real_param!("leash.length", Fixed, Some("m"), "Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)", geometry.leash_length_m).within(limits::LEASH_LENGTH_M),
         real_param!("solver.step", Fixed, Some("s"), "Internal fixed integration step of RK4 (solver.method = 0)", solver.step_s).range(Some(1e-6), Some(0.1)),
-        real_param!("geometry.hemisphere_radius", Fixed, Some("m"), "Hemisphere radius R (payload distance from the reflector centre)", geometry.hemisphere_radius_m),
-        real_param!("geometry.winch_radius", Fixed, Some("m"), "Radius of the winch circle", geometry.winch_radius_m),
-        real_param!("tether.diameter", Fixed, Some("m"), "Tether rope diameter", tether.diameter_m),
-        real_param!("tether.density", Fixed, Some("kg/m3"), "Tether rope material density", tether.density_kg_m3),
-        real_param!("tether.youngs_modulus", Fixed, Some("Pa"), "Tether rope effective Young's modulus", tether.youngs_modulus_pa),
-        real_param!("tether.drag_coefficient", Fixed, None, "Tether normal drag coefficient", tether.drag_coefficient).range(Some(0.0), None),
-        real_param!("tether.damping_ratio", Fixed, None, "Tether internal damping as a fraction of each element's critical axial damping", tether.damping_ratio).range(Some(0.0), None),
-        real_param!("leash.diameter", Fixed, Some("m"), "Leash rope diameter", leash.diameter_m),
-        real_param!("leash.density", Fixed, Some("kg/m3"), "Leash rope material density", leash.density_kg_m3),
-        real_param!("leash.youngs_modulus", Fixed, Some("Pa"), "Leash rope effective Young's modulus", leash.youngs_modulus_pa),
-        real_param!("leash.drag_coefficient", Fixed, None, "Leash normal drag coefficient", leash.drag_coefficient).range(Some(0.0), None),
-        real_param!("leash.damping_ratio", Fixed, None, "Leash internal damping as a fraction of each element's critical axial damping", leash.damping_ratio).range(Some(0.0), None),
-        real_param!("payload.mass", Fixed, Some("kg"), "Payload (receiver) mass", payload.mass_kg),
-        real_param!("payload.diameter", Fixed, Some("m"), "Payload sphere diameter", payload.diameter_m),
-        real_param!("payload.buoyancy", Fixed, Some("N"), "Payload buoyancy (the paper: 0)", payload.buoyancy_n).range(Some(0.0), None),
-        real_param!("aerostat.mass", Fixed, Some("kg"), "Aerostat mass", aerostat.mass_kg),
-        real_param!("aerostat.diameter", Fixed, Some("m"), "Aerostat sphere diameter", aerostat.diameter_m),
-        real_param!("aerostat.buoyancy", Fixed, Some("N"), "Aerostat gross buoyancy, net of the lifting gas", aerostat.buoyancy_n),
-        real_param!("environment.gravity", Fixed, Some("m/s2"), "Gravitational acceleration", environment.gravity_m_s2).range(Some(0.0), None),
-        real_param!("environment.air_density", Fixed, Some("kg/m3"), "Air density", environment.air_density_kg_m3).range(Some(0.0), None),
-        real_param!("environment.air_viscosity", Fixed, Some("Pa.s"), "Air dynamic viscosity (sphere Reynolds number)", environment.air_viscosity_pa_s),
+        real_param!("geometry.hemisphere_radius", Fixed, Some("m"), "Hemisphere radius R (payload distance from the reflector centre)", geometry.hemisphere_radius_m).within(limits::HEMISPHERE_RADIUS_M),
+        real_param!("geometry.winch_radius", Fixed, Some("m"), "Radius of the winch circle", geometry.winch_radius_m).within(limits::WINCH_RADIUS_M),
+        real_param!("tether.diameter", Fixed, Some("m"), "Tether rope diameter", tether.diameter_m).within(limits::ROPE_DIAMETER_M),
+        real_param!("tether.density", Fixed, Some("kg/m3"), "Tether rope material density", tether.density_kg_m3).within(limits::ROPE_DENSITY_KG_M3),
+        real_param!("tether.youngs_modulus", Fixed, Some("Pa"), "Tether rope effective Young's modulus", tether.youngs_modulus_pa).within(limits::ROPE_MODULUS_PA),
+        real_param!("tether.drag_coefficient", Fixed, None, "Tether normal drag coefficient", tether.drag_coefficient).within(limits::ROPE_DRAG),
+        real_param!("tether.damping_ratio", Fixed, None, "Tether internal damping as a fraction of each element's critical axial damping", tether.damping_ratio).within(limits::ROPE_DAMPING),
+        real_param!("leash.diameter", Fixed, Some("m"), "Leash rope diameter", leash.diameter_m).within(limits::ROPE_DIAMETER_M),
+        real_param!("leash.density", Fixed, Some("kg/m3"), "Leash rope material density", leash.density_kg_m3).within(limits::ROPE_DENSITY_KG_M3),
+        real_param!("leash.youngs_modulus", Fixed, Some("Pa"), "Leash rope effective Young's modulus", leash.youngs_modulus_pa).within(limits::ROPE_MODULUS_PA),
+        real_param!("leash.drag_coefficient", Fixed, None, "Leash normal drag coefficient", leash.drag_coefficient).within(limits::ROPE_DRAG),
+        real_param!("leash.damping_ratio", Fixed, None, "Leash internal damping as a fraction of each element's critical axial damping", leash.damping_ratio).within(limits::ROPE_DAMPING),
+        real_param!("payload.mass", Fixed, Some("kg"), "Payload (receiver) mass", payload.mass_kg).within(limits::SPHERE_MASS_KG),
+        real_param!("payload.diameter", Fixed, Some("m"), "Payload sphere diameter", payload.diameter_m).within(limits::PAYLOAD_DIAMETER_M),
+        real_param!("payload.buoyancy", Fixed, Some("N"), "Payload buoyancy (the paper: 0)", payload.buoyancy_n).within(limits::BUOYANCY_N),
+        real_param!("aerostat.mass", Fixed, Some("kg"), "Aerostat mass", aerostat.mass_kg).within(limits::SPHERE_MASS_KG),
+        real_param!("aerostat.diameter", Fixed, Some("m"), "Aerostat sphere diameter", aerostat.diameter_m).within(limits::AEROSTAT_DIAMETER_M),
+        real_param!("aerostat.buoyancy", Fixed, Some("N"), "Aerostat gross buoyancy, net of the lifting gas", aerostat.buoyancy_n).within(limits::BUOYANCY_N),
+        real_param!("environment.gravity", Fixed, Some("m/s2"), "Gravitational acceleration", environment.gravity_m_s2).within(limits::GRAVITY_M_S2),
+        real_param!("environment.air_density", Fixed, Some("kg/m3"), "Air density", environment.air_density_kg_m3).within(limits::AIR_DENSITY_KG_M3),
+        real_param!("environment.air_viscosity", Fixed, Some("Pa.s"), "Air dynamic viscosity (sphere Reynolds number)", environment.air_viscosity_pa_s).within(limits::AIR_VISCOSITY_PA_S),
         Variable {
             name: "solver.method",
             causality: Causality::Parameter,
