@@ -442,7 +442,7 @@ pub const GUSTY: &[(&str, Val)] = &[("wind.onset", Val::R(0.5)), ("turbulence.se
 /// the harness passes them null or a live instance only, which is their whole
 /// contract.
 pub mod api {
-    #![allow(non_snake_case, clippy::missing_safety_doc)]
+    #![allow(non_snake_case, unused_imports, clippy::missing_safety_doc)]
     use std::ffi::c_int;
     use tethered_aerostat::fmi2::export as x;
     use tethered_aerostat::fmi2::types::*;
