@@ -178,7 +178,8 @@ fn main() {
             break;
         }
         if args.mode != Mode::NoRecord {
-            let frame = recording::frame_of(&mut sim, &mut buf);
+            let o = sim.outputs();
+            let frame = recording::frame_of(&sim, &o, &mut buf);
             if let Some(rec) = recorder.as_mut() {
                 rec.push_frame(&frame).unwrap_or_else(|e| panic!("{e}"));
             }

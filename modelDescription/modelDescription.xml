@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TetheredAerostat" guid="{f50aae75-95db-d5df-49b3-5f88c7e82064}" description="Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)" version="0.1.0" generationTool="tethered_aerostat 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TetheredAerostat" guid="{e4af67db-dd9c-7ae0-0201-9a8889613670}" description="Triple-tethered aerostat holding the receiver of the Large Adaptive Reflector radio telescope: lumped-mass elastic tethers and leash, spherical payload and aerostat, power-law wind with von Karman gusts, PID winch control (Nahon et al.)" version="0.1.0" generationTool="tethered_aerostat 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TetheredAerostat" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="m">
@@ -238,6 +238,9 @@
     </ScalarVariable>
     <ScalarVariable name="solver.tolerance" valueReference="64" description="Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state&apos;s units (m, m/s)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0001" min="1e-12" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="viewer.record_file" valueReference="65" description="Recording of the run for the 3-D viewer (every node, element tension, the desired point and the wind at each communication point), written to this file; empty: off" causality="parameter" variability="fixed" initial="exact">
+      <String start=""/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>

@@ -714,7 +714,7 @@ mod tests {
 // From a simulator: what the examples and the FMU record
 // ---------------------------------------------------------------------------
 
-use crate::sim::Simulator;
+use crate::sim::{Outputs, Simulator};
 
 /// Reused buffers of one frame (so a frame allocates nothing of its own).
 #[derive(Default)]
@@ -751,11 +751,13 @@ pub fn header_of(sim: &Simulator, title: &str, precision: Precision) -> Header {
     }
 }
 
-/// The frame at the simulator's current time (tensions refreshed by `outputs`).
-pub fn frame_of<'a>(sim: &mut Simulator, buf: &'a mut FrameBuffers) -> Frame<'a> {
-    let o = sim.outputs();
+/// The frame at the simulator's current time, with its outputs `o` (read with the
+/// forces, which also refreshes the element tensions the frame takes).
+pub fn frame_of<'a>(sim: &Simulator, o: &Outputs, buf: &'a mut FrameBuffers) -> Frame<'a> {
+    debug_assert!(o.has_forces, "the frame's tensions are those of outputs with forces");
+    let (model, y) = (sim.model(), &sim.state().y);
     buf.positions.clear();
-    buf.positions.extend(sim.node_positions().iter().map(|r| [r.x, r.y, r.z]));
+    buf.positions.extend((0..model.n_nodes()).map(|i| <[f64; 3]>::from(model.node_position(y, i))));
     buf.tensions.clear();
     for c in 0..sim.model().cables.len() {
         buf.tensions.extend_from_slice(sim.element_tensions_n(c));

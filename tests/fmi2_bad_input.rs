@@ -396,7 +396,7 @@ fn unsupported_functions_return_error_and_say_why() {
         ("fmi2SetRealInputDerivatives", Box::new(|f| fmi2SetRealInputDerivatives(f.c, null(), 0, null(), null())), &["canInterpolateInputs"]),
         ("fmi2GetRealOutputDerivatives", Box::new(|f| fmi2GetRealOutputDerivatives(f.c, null(), 0, null(), null_mut())), &["maxOutputDerivativeOrder"]),
         ("fmi2CancelStep", Box::new(|f| fmi2CancelStep(f.c)), &["illegal call sequence"]),
-        ("fmi2SetString", Box::new(|f| unsafe { fmi2SetString(f.c, [0].as_ptr(), 1, [c"x".as_ptr()].as_ptr()) }), &["not a String", "has none"]),
+        ("fmi2SetString", Box::new(|f| unsafe { fmi2SetString(f.c, [0].as_ptr(), 1, [c"x".as_ptr()].as_ptr()) }), &["winch1.payout", "not a String"]),
     ];
     for (name, call, why) in &cases {
         let f = Fmu::new("unsupported");

@@ -329,37 +329,44 @@ setter!(fmi2SetReal, "fmi2SetReal", Fmi2Real, set_real, |v: &f64| *v);
 setter!(fmi2SetInteger, "fmi2SetInteger", Fmi2Integer, set_integer, |v: &i32| *v);
 setter!(fmi2SetBoolean, "fmi2SetBoolean", Fmi2Boolean, set_boolean, |v: &i32| *v != 0);
 
-/// Body of fmi2GetString/fmi2SetString: the model has no String variables.
+/// `fmi2GetString`: the strings stay valid until the instance's next
+/// fmi2GetString (or its freeing).
+///
 /// # Safety
-/// As the exports': `c` null or an instance, `vr` holding `nvr` elements.
-unsafe fn no_strings(function: &str, c: Fmi2Component, allowed: Mask, vr: *const Fmi2ValueReference, nvr: usize) -> Fmi2Status {
-    guard!(c, function, allowed, |inst| {
-        let vrs = try_status!(unsafe { slice(inst, function, "vr", vr, nvr) });
-        match vrs.first() {
-            None => Status::Ok,
-            Some(v) => inst.error(&format!("{function}: value reference {v} is not a String (the model has none)")),
+/// `vr` and `value` must hold `nvr` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *mut Fmi2String) -> Fmi2Status {
+    guard!(c, "fmi2GetString", mask::GET, |inst| {
+        let vrs = try_status!(unsafe { slice(inst, "fmi2GetString", "vr", vr, nvr) });
+        let out = try_status!(unsafe { slice_mut(inst, "fmi2GetString", "value", value, nvr) });
+        let s = inst.get_string(vrs);
+        if s == Status::Ok {
+            for (o, v) in out.iter_mut().zip(&inst.strings_out) {
+                *o = v.as_ptr();
+            }
         }
+        s
     })
 }
 
-/// `fmi2GetString`: the model has no String variables.
+/// `fmi2SetString`.
 ///
 /// # Safety
-/// `vr` and `value` must hold `nvr` elements.
+/// `vr` and `value` must hold `nvr` elements, each string null-terminated.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, _value: *mut Fmi2String) -> Fmi2Status {
-    // SAFETY: the export's contract.
-    unsafe { no_strings("fmi2GetString", c, mask::GET, vr, nvr) }
-}
-
-/// `fmi2SetString`: the model has no String variables.
-///
-/// # Safety
-/// `vr` and `value` must hold `nvr` elements.
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, _value: *const Fmi2String) -> Fmi2Status {
-    // SAFETY: the export's contract.
-    unsafe { no_strings("fmi2SetString", c, mask::SET, vr, nvr) }
+pub unsafe extern "C" fn fmi2SetString(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, value: *const Fmi2String) -> Fmi2Status {
+    guard!(c, "fmi2SetString", mask::SET, |inst| {
+        let vrs = try_status!(unsafe { slice(inst, "fmi2SetString", "vr", vr, nvr) });
+        let vals = try_status!(unsafe { slice(inst, "fmi2SetString", "value", value, nvr) });
+        let mut strings = Vec::with_capacity(nvr);
+        for &p in vals {
+            match unsafe { c_str(p) } {
+                Some(s) => strings.push(s),
+                None => return inst.error("fmi2SetString: a value is a null pointer"),
+            }
+        }
+        inst.set_string(vrs, &strings)
+    })
 }
 
 /// `fmi2GetFMUstate`: saves a snapshot (reusing `*state` if it points to one).

@@ -5,6 +5,7 @@
 use super::variables::{Access, Causality, Variability, Variable, Variant};
 use super::{CATEGORIES, Category, Logger, Status};
 use crate::params::Params;
+use crate::recording::{self, FrameBuffers, Precision, Recorder};
 use crate::sim::{Outputs, SimError, SimState, Simulator};
 use serde::{Deserialize, Serialize};
 
@@ -145,6 +146,12 @@ pub struct Instance {
     pub state: State,
     params: Params,
     payout_m: Vec<f64>,
+    record_file: String,
+    recorder: Option<Recorder>,
+    frame: FrameBuffers,
+    /// The String values last read ([`get_string`](Self::get_string)): an
+    /// importer may hold them until its next call.
+    pub strings_out: Vec<std::ffi::CString>,
     sim: Option<Simulator>,
     outputs: Option<Outputs>,
     start_time: f64,
@@ -164,6 +171,10 @@ impl Instance {
             state: State::Instantiated,
             params: Self::default_params(variant),
             payout_m: vec![0.0; variant.tethers()],
+            record_file: String::new(),
+            recorder: None,
+            frame: FrameBuffers::default(),
+            strings_out: Vec::new(),
             sim: None,
             outputs: None,
             start_time: 0.0,
@@ -286,8 +297,8 @@ impl Instance {
 
     /// fmi2ExitInitializationMode: solves the equilibrium.
     pub fn exit_initialization(&mut self) -> Status {
-        match self.ensure_sim() {
-            Ok(_) => {
+        match self.ensure_sim().map(|_| ()).and_then(|()| self.start_recording()) {
+            Ok(()) => {
                 self.state = State::StepComplete;
                 self.log(Status::Ok, Category::Events, "left initialization mode: equilibrium found");
                 Status::Ok
@@ -296,9 +307,45 @@ impl Instance {
         }
     }
 
-    /// fmi2Terminate.
+    /// Opens `viewer.record_file` (if set) and records the initial frame: a
+    /// path that cannot be written is an error here, not later.
+    fn start_recording(&mut self) -> Result<(), String> {
+        self.recorder = None;
+        if self.record_file.is_empty() {
+            return Ok(());
+        }
+        let sim = self.sim.as_mut().expect("built");
+        let header = recording::header_of(sim, &self.name, Precision::F32);
+        let mut r = Recorder::create(&self.record_file, &header).map_err(|e| format!("viewer.record_file: {e}"))?;
+        let o = sim.outputs();
+        r.push_frame(&recording::frame_of(sim, &o, &mut self.frame)).map_err(|e| format!("viewer.record_file: {e}"))?;
+        self.outputs = Some(o);
+        self.recorder = Some(r);
+        Ok(())
+    }
+
+    /// Records the frame of the current state, with the outputs (they are
+    /// then cached for the importer's reads). A write that fails stops the
+    /// recording with a warning; the run goes on.
+    fn record_frame(&mut self) {
+        let (Some(r), Some(sim)) = (self.recorder.as_mut(), self.sim.as_mut()) else { return };
+        let o = sim.outputs();
+        let result = r.push_frame(&recording::frame_of(sim, &o, &mut self.frame));
+        self.outputs = Some(o);
+        if let Err(e) = result {
+            self.recorder = None;
+            self.log(Status::Warning, Category::Warning, &format!("viewer.record_file: recording stopped: {e}"));
+        }
+    }
+
+    /// fmi2Terminate: the recording is finished and flushed.
     pub fn terminate(&mut self) -> Status {
         self.state = State::Terminated;
+        if let Some(mut r) = self.recorder.take()
+            && let Err(e) = r.finish()
+        {
+            return self.error(&format!("fmi2Terminate: viewer.record_file: {e}"));
+        }
         Status::Ok
     }
 
@@ -306,6 +353,8 @@ impl Instance {
     pub fn reset(&mut self) -> Status {
         self.params = Self::default_params(self.variant);
         self.payout_m.fill(0.0);
+        self.record_file.clear();
+        self.recorder = None;
         self.sim = None;
         self.outputs = None;
         self.start_time = 0.0;
@@ -386,6 +435,43 @@ impl Instance {
     /// fmi2GetBoolean.
     pub fn get_boolean(&mut self, vrs: &[ValueReference], out: &mut [bool]) -> Status {
         self.get_params("fmi2GetBoolean", "a Boolean", vrs, out, |a, p| if let Access::Boolean(get, _) = a { Some(get(p)) } else { None })
+    }
+
+    /// fmi2GetString: the values into [`strings_out`](Self::strings_out).
+    pub fn get_string(&mut self, vrs: &[ValueReference]) -> Status {
+        let mut out = Vec::with_capacity(vrs.len());
+        for &vr in vrs {
+            let v = match self.variable("fmi2GetString", vr) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            match v.access {
+                Access::RecordFile => out.push(std::ffi::CString::new(self.record_file.as_str()).unwrap_or_default()),
+                _ => return self.error(&format!("fmi2GetString: {} is not a String", v.name)),
+            }
+        }
+        self.strings_out = out;
+        Status::Ok
+    }
+
+    /// fmi2SetString (all or nothing).
+    pub fn set_string(&mut self, vrs: &[ValueReference], values: &[String]) -> Status {
+        let mut file = self.record_file.clone();
+        for (&vr, value) in vrs.iter().zip(values) {
+            let v = match self.variable("fmi2SetString", vr) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if let Err(e) = self.settable(&v) {
+                return self.error(&format!("fmi2SetString: {e}; nothing was changed"));
+            }
+            match v.access {
+                Access::RecordFile => file.clone_from(value),
+                _ => return self.error(&format!("fmi2SetString: {} is not a String; nothing was changed", v.name)),
+            }
+        }
+        self.record_file = file;
+        Status::Ok
     }
 
     /// Whether variable `v` may be set now; an error message otherwise.
@@ -497,6 +583,7 @@ impl Instance {
         match result {
             Ok(()) => {
                 self.last_successful_time = t + h;
+                self.record_frame();
                 Status::Ok
             }
             Err(SimError::Diverged { last_good_s }) => {

@@ -105,6 +105,7 @@ pub fn xml(variant: Variant) -> String {
             VarType::Real => "Real",
             VarType::Integer => "Integer",
             VarType::Boolean => "Boolean",
+            VarType::String => "String",
         };
         let mut e = BytesStart::new(ty);
         if let Some(s) = v.start_text() {

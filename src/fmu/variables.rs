@@ -17,6 +17,8 @@ pub enum VarType {
     Integer,
     /// fmi2Boolean.
     Boolean,
+    /// fmi2String.
+    String,
 }
 
 /// FMI causality.
@@ -54,6 +56,8 @@ pub enum Access {
     Payout(usize),
     /// An output of winch `j` (0-based).
     Winch(WinchOutput, usize),
+    /// The recording's file (a String parameter the instance holds).
+    RecordFile,
     /// An output computed from the simulator's outputs; `true` when it needs
     /// the forces (see [`Outputs::has_forces`]).
     Output(fn(&Outputs) -> f64, bool),
@@ -131,6 +135,7 @@ impl Variable {
         match self.access {
             Access::Integer(..) => VarType::Integer,
             Access::Boolean(..) => VarType::Boolean,
+            Access::RecordFile => VarType::String,
             _ => VarType::Real,
         }
     }
@@ -143,6 +148,7 @@ impl Variable {
             Access::Integer(get, _) => Some(get(&d).to_string()),
             Access::Boolean(get, _) => Some(get(&d).to_string()),
             Access::Payout(_) => Some("0".into()),
+            Access::RecordFile => Some(String::new()),
             Access::Output(..) | Access::Winch(..) => None,
         }
     }
@@ -410,6 +416,15 @@ fn build_table(tethers: usize) -> Vec<Variable> {
             range: (Some(0.0), Some(2.0)),
         },
         real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state's units (m, m/s)", solver.tolerance).range(Some(1e-12), Some(1.0)),
+        Variable {
+            name: "viewer.record_file",
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            unit: None,
+            description: "Recording of the run for the 3-D viewer (every node, element tension, the desired point and the wind at each communication point), written to this file; empty: off",
+            access: Access::RecordFile,
+            range: (None, None),
+        },
     ]);
     v
 }

@@ -413,9 +413,11 @@ pub fn with(base: &[(&'static str, Val)], extra: &[(&'static str, Val)]) -> Vec<
     base.iter().chain(extra).copied().collect()
 }
 
-/// Parameters with which the second 0.5 s communication step diverges
-/// (an RK4 step of 0.1 s is far beyond the stability limit of the tethers' axial modes).
-pub const UNSTABLE: &[(&str, Val)] = &[("turbulence.enabled", Val::B(false)), ("wind.onset", Val::R(0.5)), ("solver.step", Val::R(0.1))];
+/// Parameters with which the run diverges within a second or two: a negative
+/// derivative gain (the sweep's diverging gain set) drives the winches
+/// against the payload's motion. (An RK4 step beyond the stability limit is
+/// refused at initialisation now, so it no longer serves.)
+pub const UNSTABLE: &[(&str, Val)] = &[("turbulence.enabled", Val::B(false)), ("wind.onset", Val::R(0.5)), ("controller.kd", Val::R(-50.0))];
 
 /// Steps by `h` until a step is not fmi2OK (at most `max` steps); that status
 /// and the communication point of the failing step.

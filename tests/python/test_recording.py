@@ -1,4 +1,3 @@
-import pytest
 """A recording written by examples/record.rs against the FMU run through fmpy:
 at every recorded time the payload's and the aerostat's nodes in the file are
 the FMU's payload.* and aerostat.* outputs, and the file's errors its error.*
@@ -7,6 +6,8 @@ import pathlib
 import subprocess
 
 import numpy as np
+import pytest
+from fmpy import simulate_fmu
 
 import recording_format
 from fmu_helpers import Aerostat, run
@@ -48,3 +49,36 @@ def test_example_recording_matches_the_fmu_outputs(fmu_path, tmp_path):
     # Every tether ends at its winch in every frame.
     for c, w in zip([c for c in rec["cables"] if c["kind"] == "tether"], rec["winches"]):
         np.testing.assert_allclose(positions[:, c["elements"][0][0]], np.broadcast_to(w, (len(t), 3)), atol=1e-9)
+
+
+def test_the_fmus_own_recording_through_fmpy_round_trips(fmu_path, tmp_path):
+    """`viewer.record_file` set through fmpy: the FMU writes a frame at the
+    start and at every communication point, flushed at fmi2Terminate; every
+    frame's payload and aerostat nodes are the outputs fmpy recorded then
+    (to the file's f32 positions), and its tensions are the winch outputs."""
+    path = tmp_path / "fmu.rec"
+    names = ["payload.x", "payload.y", "payload.z", "aerostat.x", "aerostat.y", "aerostat.z",
+             "winch1.tension", "winch2.tension", "winch3.tension", "error.focal_plane"]
+    res = simulate_fmu(str(fmu_path), stop_time=7.0, output_interval=0.01, output=names,
+                       start_values={"viewer.record_file": str(path), "wind.onset": 1.0})
+    rec = recording_format.read(path)
+    t = rec["t"]
+    np.testing.assert_allclose(t, res["time"], atol=1e-9)
+    body = {b["kind"]: b["node"] for b in rec["bodies"]}
+    pos = rec["positions"]
+    for k, axis in enumerate("xyz"):
+        np.testing.assert_allclose(pos[:, body["payload"], k], res[f"payload.{axis}"], rtol=0, atol=1e-3)
+        np.testing.assert_allclose(pos[:, body["aerostat"], k], res[f"aerostat.{axis}"], rtol=0, atol=1e-3)
+    np.testing.assert_allclose(rec["focal_plane"], res["error.focal_plane"], rtol=1e-6, atol=1e-7)
+    # The first element of tether j (its winch end) carries winch j's tension.
+    first = np.cumsum([0] + [len(c["elements"]) for c in rec["cables"]])[:-1]
+    for j in range(3):
+        np.testing.assert_allclose(rec["tensions"][:, first[j]], res[f"winch{j + 1}.tension"], rtol=1e-6)
+    assert np.ptp(res["payload.x"]) > 1e-3  # the wind moved it: not a still picture
+
+
+def test_a_recording_path_that_cannot_be_written_is_an_error_at_initialisation(fmu_path, tmp_path):
+    from fmpy.fmi1 import FMICallException
+    bad = tmp_path / "no" / "such" / "dir" / "x.rec"
+    with pytest.raises(FMICallException, match="fmi2ExitInitializationMode"):
+        simulate_fmu(str(fmu_path), stop_time=0.1, start_values={"viewer.record_file": str(bad)})
