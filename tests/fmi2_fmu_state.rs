@@ -108,7 +108,9 @@ fn deserialising_into_an_existing_state_overwrites_it_in_place() {
     f.init();
     let mut t = 0.0;
     f.run(&mut t, H, 300);
-    let bytes = f.serialize(f.get_state());
+    let saved = f.get_state();
+    let bytes = f.serialize(saved);
+    f.free_state(saved);
     f.run(&mut t, H, 100);
     let mut st = f.get_state();
     let alias = st;
