@@ -97,22 +97,34 @@ fn runs_or_is_refused_clearly(values: &[(&str, Val)]) -> bool {
     true
 }
 
-#[test]
-fn long_every_physical_parameter_at_its_declared_bounds_runs_or_is_refused_clearly() {
+/// Every parameter with a declared range at its `which` bound (0: min, 1:
+/// max), alone and paired with each element count's bounds.
+fn every_parameter_at_its_bound(which: usize) -> (usize, usize) {
     let table = Variant::PAPER.table();
     let counts = [("tether.elements", 1), ("tether.elements", 200), ("leash.elements", 1), ("leash.elements", 50)];
     let (mut ran, mut refused) = (0, 0);
     for v in table.iter().filter(|v| v.causality == Causality::Parameter) {
         let (Some(lo), Some(hi)) = v.range else { continue };
-        for bound in [lo, hi] {
-            let val = if v.var_type() == VarType::Integer { Val::I(bound as i32) } else { Val::R(bound) };
-            let mut cases = vec![vec![(v.name, val)]];
-            cases.extend(counts.iter().filter(|(n, _)| *n != v.name).map(|&(n, c)| vec![(v.name, val), (n, Val::I(c))]));
-            for case in cases {
-                if runs_or_is_refused_clearly(&case) { ran += 1 } else { refused += 1 }
-            }
+        let bound = [lo, hi][which];
+        let val = if v.var_type() == VarType::Integer { Val::I(bound as i32) } else { Val::R(bound) };
+        let mut cases = vec![vec![(v.name, val)]];
+        cases.extend(counts.iter().filter(|(n, _)| *n != v.name).map(|&(n, c)| vec![(v.name, val), (n, Val::I(c))]));
+        for case in cases {
+            if runs_or_is_refused_clearly(&case) { ran += 1 } else { refused += 1 }
         }
     }
-    println!("{ran} runs ran 1 s with finite outputs, {refused} were refused with a clear error");
-    assert!(ran > 100 && refused > 10, "{ran} ran, {refused} refused");
+    println!("at the {} bounds: {ran} runs ran 1 s with finite outputs, {refused} were refused with a clear error", ["min", "max"][which]);
+    (ran, refused)
+}
+
+#[test]
+fn long_every_physical_parameter_at_its_declared_min_runs_or_is_refused_clearly() {
+    let (ran, refused) = every_parameter_at_its_bound(0);
+    assert!(ran > 50 && refused > 5, "{ran} ran, {refused} refused");
+}
+
+#[test]
+fn long_every_physical_parameter_at_its_declared_max_runs_or_is_refused_clearly() {
+    let (ran, refused) = every_parameter_at_its_bound(1);
+    assert!(ran > 50 && refused > 5, "{ran} ran, {refused} refused");
 }
