@@ -41,11 +41,8 @@ fn taut_tether() -> (Plant, Vec<f64>, f64) {
     nodes.push(n_free + 1);
     let cable = Cable::uniform(nodes, props, l0);
     let sys = Plant::new(ModelBuilder::new(n_free, vec![NodeBody::default(); N + 1], &fixed, vacuum()).cable(cable).build());
-    let mut y = vec![0.0; 6 * n_free];
-    // The x of every node: the state holds all x, then all y, ...
-    for (i, x) in y[..n_free].iter_mut().enumerate() {
-        *x = (i + 1) as f64 * L / N as f64;
-    }
+    let at: Vec<Vector3<f64>> = (0..n_free).map(|i| Vector3::new((i + 1) as f64 * L / N as f64, 0.0, 0.0)).collect();
+    let y = sys.model.layout.state_at(&at);
     (sys, y, l0)
 }
 
@@ -58,7 +55,7 @@ fn measured_first_mode_period(axis: usize, amplitude: f64, t_end: f64, h: f64) -
     // sin(π i/N) is an exact eigenvector of the uniform fixed-fixed chain, so
     // the release excites this mode alone.
     for i in 0..n_free {
-        y[axis * n_free + i] += amplitude * (PI * (i + 1) as f64 / N as f64).sin();
+        y[sys.model.layout.position_index(i, axis)] += amplitude * (PI * (i + 1) as f64 / N as f64).sin();
     }
     let mid = N / 2 - 1; // free node at s = L/2
     let rest = if axis == 0 { L / 2.0 } else { 0.0 };
@@ -68,7 +65,7 @@ fn measured_first_mode_period(axis: usize, amplitude: f64, t_end: f64, h: f64) -
     for k in 0..steps {
         rk.step(&mut sys, k as f64 * h, h, &mut y);
         t.push((k + 1) as f64 * h);
-        x.push(y[axis * n_free + mid] - rest);
+        x.push(y[sys.model.layout.position_index(mid, axis)] - rest);
     }
     common::period_from_zero_crossings(&t, &x)
 }

@@ -125,12 +125,7 @@ fn dynamic_force_model_is_in_equilibrium_at_the_static_shape() {
         nodes.push(n_free + 1);
         let cable = Cable::uniform(nodes, rope_props(), L0);
         let mut sys = Plant::new(ModelBuilder::new(n_free, bodies, &fixed, Environment::default()).cable(cable).build());
-        let mut y = vec![0.0; 6 * n_free];
-        for i in 0..n_free {
-            for k in 0..3 {
-                y[k * n_free + i] = cab.positions[i + 1][k]; // all x, then all y, then all z
-            }
-        }
+        let y = sys.model.layout.state_at(&cab.positions[1..n]);
         let r = sys.rhs().static_residual(&y);
         let worst = r.iter().map(|f| f.norm()).fold(0.0, f64::max);
         let t_top = cab.tension_n[n - 1];
