@@ -93,11 +93,9 @@ fn a_panic_becomes_fmi2fatal_and_only_free_instance_remains() {
     f.assert_logged(Fmi2Status::Fatal, &["fmi2Test", "panic", "boom 42"]);
     assert!(f.lines().iter().all(|l| l.category == "logStatusError" || l.status != Fmi2Status::Fatal as c_int));
 
-    let st = {
-        let d = Fmu::new("donor");
-        d.init();
-        d.get_state()
-    };
+    let donor = Fmu::new("donor");
+    donor.init();
+    let st = donor.get_state();
     // SAFETY (all closures): valid arguments; only the instance's state is wrong.
     let after: Vec<(&str, BoundCall<'_>)> = vec![
         ("fmi2DoStep", Box::new(|| f.step(0.0, H))),
@@ -119,4 +117,5 @@ fn a_panic_becomes_fmi2fatal_and_only_free_instance_remains() {
     assert_eq!(unsafe { guarded(f.c, "fmi2Test", u32::MAX, |_| panic!("again")) }, Fmi2Status::Fatal);
     drop(after);
     drop(f); // fmi2FreeInstance
+    donor.free_state(st);
 }
