@@ -109,8 +109,11 @@ pub const RK4_STABLE_OMEGA_H: f64 = 2.8;
 fn check_initial_state(params: &Params, model: &Model, eq: &Equilibrium, pos: &[Vector3<f64>]) -> Result<(), String> {
     let (tp, lp) = (&params.tether, &params.leash);
     let strain = |t: f64, rope: &crate::params::Rope| t / rope.axial_stiffness_n();
-    let leash_strain = eq.leash_tension_n.iter().map(|&t| strain(t, lp)).fold(0.0, f64::max);
-    if !(leash_strain <= MAX_STATIC_STRAIN) {
+    // The largest, NaN if any is (f64::max would skip a NaN).
+    let worst = |a: f64, b: f64| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) };
+    let leash_strain = eq.leash_tension_n.iter().map(|&t| strain(t, lp)).fold(0.0, worst);
+    // NaN fails too.
+    if leash_strain.is_nan() || leash_strain > MAX_STATIC_STRAIN {
         let top = eq.leash_positions.last().map_or(f64::NAN, |p| p.z);
         return Err(format!(
             "leash too soft to hold the aerostat: static strain {leash_strain:.3e} (at most {MAX_STATIC_STRAIN}) would put the aerostat at z = {top:.3e} m; \
@@ -118,8 +121,8 @@ fn check_initial_state(params: &Params, model: &Model, eq: &Equilibrium, pos: &[
         ));
     }
     for (j, c) in eq.tethers.iter().enumerate() {
-        let s = c.tension_n.iter().map(|&t| strain(t, tp)).fold(0.0, f64::max);
-        if !(s <= MAX_STATIC_STRAIN) {
+        let s = c.tension_n.iter().map(|&t| strain(t, tp)).fold(0.0, worst);
+        if s.is_nan() || s > MAX_STATIC_STRAIN {
             return Err(format!("tether {} too soft to hold the payload: static strain {s:.3e} (at most {MAX_STATIC_STRAIN}); raise tether.youngs_modulus or tether.diameter", j + 1));
         }
     }

@@ -357,7 +357,10 @@ fn build_table(tethers: usize) -> Vec<Variable> {
             variability: Variability::Fixed,
             unit: None,
             description: "Seed of the gust field (same seed, same gusts), 0 or more",
-            access: Access::Integer(|p| p.turbulence.seed as i32, |p, v| Ok(p.turbulence.seed = v as u64)),
+            access: Access::Integer(|p| p.turbulence.seed as i32, |p, v| {
+                p.turbulence.seed = v as u64;
+                Ok(())
+            }),
             range: (Some(0.0), None),
         },
         real_param!("turbulence.sample_interval", Fixed, Some("s"), "Interval between gust samples of the shortest waves at each node, joined by cubic pieces in time (shortened for strong winds and long runs; longer waves are sampled 4, 16 and 64 times less often)", turbulence.sample_interval_s).range(Some(1e-4), Some(1.0)),
@@ -371,7 +374,10 @@ fn build_table(tethers: usize) -> Vec<Variable> {
             variability: Variability::Fixed,
             unit: None,
             description: "Lumped-mass elements per tether (n_t), 1 or more",
-            access: Access::Integer(|p| p.geometry.tether_elements as i32, |p, v| Ok(p.geometry.tether_elements = v as usize)),
+            access: Access::Integer(|p| p.geometry.tether_elements as i32, |p, v| {
+                p.geometry.tether_elements = v as usize;
+                Ok(())
+            }),
             range: (Some(limits::TETHER_ELEMENTS.0 as f64), Some(limits::TETHER_ELEMENTS.1 as f64)),
         },
         Variable {
@@ -380,7 +386,10 @@ fn build_table(tethers: usize) -> Vec<Variable> {
             variability: Variability::Fixed,
             unit: None,
             description: "Lumped-mass elements in the leash (n_l), 1 or more",
-            access: Access::Integer(|p| p.geometry.leash_elements as i32, |p, v| Ok(p.geometry.leash_elements = v as usize)),
+            access: Access::Integer(|p| p.geometry.leash_elements as i32, |p, v| {
+                p.geometry.leash_elements = v as usize;
+                Ok(())
+            }),
             range: (Some(limits::LEASH_ELEMENTS.0 as f64), Some(limits::LEASH_ELEMENTS.1 as f64)),
         },
         real_param!("leash.length", Fixed, Some("m"), "Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)", geometry.leash_length_m).within(limits::LEASH_LENGTH_M),
@@ -412,7 +421,10 @@ fn build_table(tethers: usize) -> Vec<Variable> {
             variability: Variability::Fixed,
             unit: None,
             description: "Integration scheme: 0 = RK4 at solver.step (the paper's), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit (both to solver.tolerance)",
-            access: Access::Integer(|p| method_code(p.solver.method), |p, v| Ok(p.solver.method = method_from_code(v)?)),
+            access: Access::Integer(|p| method_code(p.solver.method), |p, v| {
+                p.solver.method = method_from_code(v)?;
+                Ok(())
+            }),
             range: (Some(0.0), Some(2.0)),
         },
         real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state's units (m, m/s)", solver.tolerance).range(Some(1e-12), Some(1.0)),

@@ -37,6 +37,10 @@ impl std::ops::Add for StepStats {
     }
 }
 
+/// A step under the controller's divergence floor: the run has diverged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct UnderFloor;
+
 /// The step controller's settings and memory.
 #[derive(Debug, Clone)]
 pub struct StepControl {
@@ -106,7 +110,7 @@ impl StepControl {
     /// look like a run-away). Err when a full-length step was under the
     /// floor: the solution runs away faster than any physics here.
     #[inline]
-    pub fn accept(&mut self, h: f64, h_try: f64, err: f64, floor: f64) -> Result<(), ()> {
+    pub fn accept(&mut self, h: f64, h_try: f64, err: f64, floor: f64) -> Result<(), UnderFloor> {
         self.stats.steps += 1;
         let fac = match self.law {
             StepLaw::Integral => Self::integral_factor(err),
@@ -121,13 +125,13 @@ impl StepControl {
         let next = (h * fac).min(2.0 * h_try).max(0.2 * h);
         let next = if h < h_try { next.max(floor) } else { next };
         self.h = next.min(self.max_step);
-        if h >= h_try && h < floor { Err(()) } else { Ok(()) }
+        if h >= h_try && h < floor { Err(UnderFloor) } else { Ok(()) }
     }
 
     /// A rejected step `h` with error norm `err` (maybe not finite): shrinks
     /// the step; Err when it falls under the `floor`.
     #[inline]
-    pub fn reject(&mut self, h: f64, err: f64, floor: f64) -> Result<(), ()> {
+    pub fn reject(&mut self, h: f64, err: f64, floor: f64) -> Result<(), UnderFloor> {
         self.stats.rejected += 1;
         self.rejected_last = true;
         let fac = match self.law {
@@ -135,7 +139,7 @@ impl StepControl {
             StepLaw::Pi { k } => (0.9 * err.powf(-1.0 / k)).clamp(0.2, 0.8),
         };
         self.h = h * if err.is_finite() { fac } else { 0.25 };
-        if self.h < floor { Err(()) } else { Ok(()) }
+        if self.h < floor { Err(UnderFloor) } else { Ok(()) }
     }
 
     #[inline]
