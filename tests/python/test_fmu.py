@@ -45,6 +45,10 @@ def test_start_values_equal_the_fmus_own_defaults(fmu_path):
         elif v.type == "Integer":
             got = sim.slave.getInteger([v.valueReference])[0]
             assert got == int(v.start), (v.name, got, v.start)
+        elif v.type == "String":
+            got = sim.slave.getString([v.valueReference])[0]
+            got = got.decode() if isinstance(got, bytes) else got
+            assert got == (v.start or ""), (v.name, got, v.start)
         else:
             got = sim.slave.getBoolean([v.valueReference])[0]
             assert bool(got) == (str(v.start).lower() in ("true", "1")), (v.name, got, v.start)
