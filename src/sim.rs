@@ -514,6 +514,32 @@ impl Simulator {
         }
     }
 
+    /// The outputs' partial derivatives with respect to each winch's own
+    /// payout at the current state, without a step: (∂length/∂payout,
+    /// ∂tension/∂payout) per winch [-, N/m]. The length follows the payout one
+    /// for one (zero where it is held at its minimum); the winch-end element's
+    /// tension EA (l − l_u)/l_u + C_v l̇ has ∂T/∂l_u = −EA·l/l_u², and its
+    /// l_u is its share of the tether's length (zero while it is slack).
+    /// Exact, for one evaluation of the forces.
+    pub fn winch_partials(&mut self) -> Vec<[f64; 2]> {
+        self.outputs_with(true);
+        let (model, ws) = (&self.model, &self.ws);
+        let el = ws.elements();
+        model
+            .winches
+            .iter()
+            .map(|w| {
+                let e = model.cable_first_element[w.cable];
+                let clamped = ws.cable_lengths_m()[w.cable] <= model.min_length_fraction * w.base_length_m;
+                let dl_dp = if clamped { 0.0 } else { 1.0 };
+                let l = (el.dx[0][e].powi(2) + el.dx[1][e].powi(2) + el.dx[2][e].powi(2)).sqrt();
+                let lu = el.lu[e];
+                let dt_dp = if el.t[e] > 0.0 { -el.ea[e] * l / (lu * lu) * model.el_share[e] * dl_dp } else { 0.0 };
+                [dl_dp, dt_dp]
+            })
+            .collect()
+    }
+
     /// Positions of every node, fixed winch nodes included [m].
     pub fn node_positions(&self) -> Vec<Vector3<f64>> {
         self.model.node_positions(&self.state.y)

@@ -106,6 +106,11 @@ impl Workspace {
         &self.elements.t
     }
 
+    /// The element batch of the last evaluation (differences, lengths, tensions).
+    pub fn elements(&self) -> &crate::physics::cable::ElementBatch {
+        &self.elements
+    }
+
     /// Current unstretched length of every cable at the last evaluation [m].
     pub fn cable_lengths_m(&self) -> &[f64] {
         &self.cable_length_m

@@ -505,22 +505,29 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: Fmi2Component, bytes: *const
     })
 }
 
-/// `fmi2GetDirectionalDerivative`: not provided (providesDirectionalDerivative="false").
+/// `fmi2GetDirectionalDerivative`: the outputs' partial derivatives with
+/// respect to the payout inputs, times the seed, at the current state.
 ///
 /// # Safety
-/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
+/// `c` must be null or an instance from fmi2Instantiate; `u` and `du` must
+/// hold `nu` elements, `k` and `dk` `nk`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Fmi2Component,
-    _u: *const Fmi2ValueReference,
-    _nu: usize,
-    _k: *const Fmi2ValueReference,
-    _nk: usize,
-    _dk: *const f64,
-    _du: *mut f64,
+    u: *const Fmi2ValueReference,
+    nu: usize,
+    k: *const Fmi2ValueReference,
+    nk: usize,
+    dk: *const f64,
+    du: *mut f64,
 ) -> Fmi2Status {
-    guard!(c, "fmi2GetDirectionalDerivative", mask::DERIVATIVES, |inst| {
-        inst.error("fmi2GetDirectionalDerivative: not provided by this FMU (providesDirectionalDerivative=false)")
+    const F: &str = "fmi2GetDirectionalDerivative";
+    guard!(c, F, mask::DERIVATIVES, |inst| {
+        let unknowns = try_status!(unsafe { slice(inst, F, "vUnknown_ref", u, nu) });
+        let knowns = try_status!(unsafe { slice(inst, F, "vKnown_ref", k, nk) });
+        let seed = try_status!(unsafe { slice(inst, F, "dvKnown", dk, nk) });
+        let out = try_status!(unsafe { slice_mut(inst, F, "dvUnknown", du, nu) });
+        inst.directional_derivative(unknowns, knowns, seed, out)
     })
 }
 

@@ -2,7 +2,7 @@
 //! [`Logger`], and the bridge from value references to the simulator. Nothing
 //! here is global; every instance owns all it uses.
 
-use super::variables::{Access, Causality, Variability, Variable, Variant};
+use super::variables::{Access, Causality, Variability, Variable, Variant, WinchOutput};
 use super::{CATEGORIES, Category, Logger, Status};
 use crate::params::Params;
 use crate::recording::{self, FrameBuffers, Precision, Recorder};
@@ -435,6 +435,52 @@ impl Instance {
     /// fmi2GetBoolean.
     pub fn get_boolean(&mut self, vrs: &[ValueReference], out: &mut [bool]) -> Status {
         self.get_params("fmi2GetBoolean", "a Boolean", vrs, out, |a, p| if let Access::Boolean(get, _) = a { Some(get(p)) } else { None })
+    }
+
+    /// fmi2GetDirectionalDerivative: `dv_unknown = J dv_known`, J the partial
+    /// derivatives of the outputs `unknowns` with respect to the inputs
+    /// `knowns` at the current state (direct feedthrough only: zero but for a
+    /// winch's length and tension with respect to its own payout).
+    pub fn directional_derivative(&mut self, unknowns: &[ValueReference], knowns: &[ValueReference], dv_known: &[f64], dv_unknown: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetDirectionalDerivative";
+        let mut known_winch = Vec::with_capacity(knowns.len());
+        for &vr in knowns {
+            match self.variable(F, vr) {
+                Ok(v) => match v.access {
+                    Access::Payout(j) => known_winch.push(j),
+                    _ => return self.error(&format!("{F}: {} (value reference {vr}) is not an input: only the payouts are known variables", v.name)),
+                },
+                Err(s) => return s,
+            }
+        }
+        let mut unknown = Vec::with_capacity(unknowns.len());
+        for &vr in unknowns {
+            match self.variable(F, vr) {
+                Ok(v) if v.causality == Causality::Output => unknown.push(v),
+                Ok(v) => return self.error(&format!("{F}: {} (value reference {vr}) is not an output", v.name)),
+                Err(s) => return s,
+            }
+        }
+        if let Some(x) = dv_known.iter().find(|x| !x.is_finite()) {
+            return self.error(&format!("{F}: a seed is not finite ({x})"));
+        }
+        let partials = match self.ensure_sim() {
+            Ok(sim) => sim.winch_partials(),
+            Err(e) => return self.error(&format!("{F}: {e}")),
+        };
+        self.outputs = None;
+        for (out, v) in dv_unknown.iter_mut().zip(&unknown) {
+            *out = known_winch
+                .iter()
+                .zip(dv_known)
+                .map(|(&j, &dv)| match v.access {
+                    Access::Winch(WinchOutput::Length, k) if k == j => partials[j][0] * dv,
+                    Access::Winch(WinchOutput::Tension, k) if k == j => partials[j][1] * dv,
+                    _ => 0.0,
+                })
+                .sum();
+        }
+        Status::Ok
     }
 
     /// fmi2GetString: the values into [`strings_out`](Self::strings_out).

@@ -53,7 +53,7 @@ pub fn xml(variant: Variant) -> String {
             ("canNotUseMemoryManagementFunctions", "true"),
             ("canGetAndSetFMUstate", "true"),
             ("canSerializeFMUstate", "true"),
-            ("providesDirectionalDerivative", "false"),
+            ("providesDirectionalDerivative", "true"),
         ],
     ))));
 
@@ -126,14 +126,24 @@ pub fn xml(variant: Variant) -> String {
     }
     io(w.write_event(Event::End(BytesEnd::new("ModelVariables"))));
 
-    // Outputs and InitialUnknowns: every output (1-based indices); no
-    // dependencies attribute: each may depend on every input and parameter.
+    // Outputs: what each depends on directly (1-based indices of the
+    // inputs): a winch's length and tension on its own payout, nothing else
+    // on any input. InitialUnknowns: the same inputs and every parameter
+    // (the equilibrium depends on them all).
     io(w.write_event(Event::Start(BytesStart::new("ModelStructure"))));
+    let index = |vr: usize| (vr + 1).to_string();
+    let parameters: Vec<String> = table.iter().enumerate().filter(|(_, v)| v.causality == Causality::Parameter).map(|(vr, _)| index(vr)).collect();
     for section in ["Outputs", "InitialUnknowns"] {
         io(w.write_event(Event::Start(BytesStart::new(section))));
         for (i, v) in table.iter().enumerate() {
             if v.causality == Causality::Output {
-                io(w.write_event(Event::Empty(start("Unknown", &[("index", &(i + 1).to_string())]))));
+                let mut deps: Vec<String> = v.direct_inputs().map(|j| index(variant.input_vr(j))).collect();
+                if section == "InitialUnknowns" {
+                    deps.extend(parameters.iter().cloned());
+                }
+                let kinds = vec!["dependent"; deps.len()].join(" ");
+                let deps = deps.join(" ");
+                io(w.write_event(Event::Empty(start("Unknown", &[("index", &index(i)), ("dependencies", &deps), ("dependenciesKind", &kinds)]))));
             }
         }
         io(w.write_event(Event::End(BytesEnd::new(section))));

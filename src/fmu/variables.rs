@@ -114,6 +114,18 @@ impl Variable {
         }
     }
 
+    /// The winches whose payout inputs this output depends on directly
+    /// (without a step): a winch's unstretched length and its tension at the
+    /// winch end follow its payout at once; positions, velocities, errors,
+    /// distances and the leash tension are of the state alone.
+    pub fn direct_inputs(&self) -> impl Iterator<Item = usize> {
+        match self.access {
+            Access::Winch(WinchOutput::Tension | WinchOutput::Length, j) => Some(j),
+            _ => None,
+        }
+        .into_iter()
+    }
+
     /// Whether reading it needs the forces (see [`Outputs::has_forces`]).
     pub fn needs_forces(&self) -> bool {
         matches!(self.access, Access::Output(_, true) | Access::Winch(WinchOutput::Tension, _))
@@ -213,6 +225,11 @@ impl Variant {
     pub fn guid(self) -> &'static str {
         static GUIDS: [OnceLock<String>; 65] = [const { OnceLock::new() }; 65];
         GUIDS[self.tethers].get_or_init(|| guid_of(&self.canonical()))
+    }
+
+    /// Value reference of winch `j`'s payout input.
+    pub fn input_vr(self, j: usize) -> usize {
+        self.table().iter().position(|v| matches!(v.access, Access::Payout(k) if k == j)).expect("an input per winch")
     }
 
     /// The variant whose GUID is `guid`.

@@ -174,3 +174,26 @@ def test_sweep_reusing_one_instance_through_reset_matches_fresh_instances(fmu_pa
         fresh.close()
     # The cases really differ from each other.
     assert len({rows[-1] for rows in reused_rows}) == len(cases)
+
+
+def test_fmpy_reads_directional_derivatives_that_match_set_and_get(fmu_path):
+    """providesDirectionalDerivative: fmpy's getDirectionalDerivative gives
+    d(tension, length)/d(payout) of winch 1, as a central difference of
+    Set/Get without a step says."""
+    sim = Aerostat(fmu_path)
+    try:
+        sim.start(**{"wind.onset": 0.0})
+        vr = {v.name: v.valueReference for v in sim.md.modelVariables}
+        run(sim, [0.01 * k for k in range(51)])
+        unknowns = [vr["winch1.tension"], vr["winch1.length"], vr["winch2.tension"]]
+        got = sim.slave.getDirectionalDerivative(unknowns, [vr["winch1.payout"]], [1.0])
+        h = 1e-4
+        sim.slave.setReal([vr["winch1.payout"]], [h])
+        plus = sim.slave.getReal(unknowns)
+        sim.slave.setReal([vr["winch1.payout"]], [-h])
+        minus = sim.slave.getReal(unknowns)
+        fd = [(p - m) / (2 * h) for p, m in zip(plus, minus)]
+        assert got[0] < -1e3 and got[1] == pytest.approx(1.0) and got[2] == 0.0, got
+        assert got == pytest.approx(fd, rel=1e-6, abs=1e-9)
+    finally:
+        sim.close()
