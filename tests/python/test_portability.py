@@ -22,6 +22,9 @@ import zipfile
 
 import pytest
 
+# Long runs (builds, a browser): left out of the quick tier (tests/run_all.sh --quick).
+pytestmark = pytest.mark.slow
+
 REPO = pathlib.Path(__file__).resolve().parents[2]
 HERE = pathlib.Path(__file__).resolve().parent
 SO = "binaries/linux64/TetheredAerostat.so"

@@ -154,6 +154,7 @@ def test_killed_worker_loses_only_its_case_in_flight(fmu_path, tmp_path):
     assert comparable(rows) == comparable(read_table(tmp_path / "ref.csv"))
 
 
+@pytest.mark.slow
 def test_diverging_gains_are_recorded_as_failed_and_the_sweep_goes_on(fmu_path, tmp_path):
     bad = Case(zenith_deg=0.0, azimuth_deg=0.0, wind_speed_m_s=10.0, wind_direction_deg=0.0, controller=DIVERGING,
                seed=1, duration_s=10.0)
@@ -388,6 +389,7 @@ SMALL = ["--zenith", "0", "--azimuth", "0", "--wind-direction", "0", "--controll
          "--duration", "3", "--onset", "1", "--no-report", "--no-progress"]
 
 
+@pytest.mark.slow
 def test_no_worker_and_unreachable_scheduler_are_one_line_errors(fmu_path, tmp_path):
     out = tmp_path / "c.csv"
     nobody = f"tcp://127.0.0.1:{_free_port()}"
@@ -500,6 +502,7 @@ def test_the_report_never_pools_cases_that_differ(tmp_path):
     assert len(list((tmp_path / "report").glob("heatmap_peak_focal_*.png"))) == 4
 
 
+@pytest.mark.slow
 def test_exit_codes_and_a_stop_after_identical_errors(fmu_path, tmp_path):
     out = tmp_path / "c.csv"
     common = ["--zenith", "0", "--azimuth", "0", "--wind-direction", "0", "--duration", "3", "--onset", "1",
@@ -523,6 +526,7 @@ def test_exit_codes_and_a_stop_after_identical_errors(fmu_path, tmp_path):
     assert sweep_cli("run", *common, "--controller", "on", "--seeds", "1").returncode == 0
 
 
+@pytest.mark.slow
 def test_interrupted_runs_leave_no_temporary_directories(fmu_path, tmp_path):
     tmp = tmp_path / "tmp"
     tmp.mkdir()

@@ -29,6 +29,9 @@ from selenium.webdriver.common.by import By  # noqa: E402
 from selenium.webdriver.common.keys import Keys  # noqa: E402
 from selenium.webdriver.support.ui import Select, WebDriverWait  # noqa: E402
 
+# Long runs (builds, a browser): left out of the quick tier (tests/run_all.sh --quick).
+pytestmark = pytest.mark.slow
+
 
 def need(tool: str) -> str:
     """Path of `tool`; a CI run fails without it, a developer's run skips."""
