@@ -295,6 +295,24 @@ macro_rules! bool_param {
     };
 }
 
+/// A fixed element count (a `usize` of `Params`) within `(min, max)`.
+macro_rules! count_param {
+    ($name:expr, $desc:expr, $($field:ident).+, $limits:expr) => {
+        Variable {
+            name: $name,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            unit: None,
+            description: $desc,
+            access: Access::Integer(|p| p.$($field).+ as i32, |p, v| {
+                p.$($field).+ = v as usize;
+                Ok(())
+            }),
+            range: (Some($limits.0 as f64), Some($limits.1 as f64)),
+        }
+    };
+}
+
 /// An output of the state alone (`output!`) or of the forces too (`output!(forces ...)`).
 macro_rules! output {
     (forces $name:expr, $unit:expr, $desc:expr, $f:expr) => {
@@ -385,30 +403,8 @@ fn build_table(tethers: usize) -> Vec<Variable> {
         real_param!("controller.kp", Tunable, None, "Proportional gain k_p on the payload-to-winch distance error", controller.kp),
         real_param!("controller.ki", Tunable, Some("1/s"), "Integral gain k_i", controller.ki),
         real_param!("controller.kd", Tunable, Some("s"), "Derivative gain k_d", controller.kd),
-        Variable {
-            name: "tether.elements",
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            unit: None,
-            description: "Lumped-mass elements per tether (n_t), 1 or more",
-            access: Access::Integer(|p| p.geometry.tether_elements as i32, |p, v| {
-                p.geometry.tether_elements = v as usize;
-                Ok(())
-            }),
-            range: (Some(limits::TETHER_ELEMENTS.0 as f64), Some(limits::TETHER_ELEMENTS.1 as f64)),
-        },
-        Variable {
-            name: "leash.elements",
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            unit: None,
-            description: "Lumped-mass elements in the leash (n_l), 1 or more",
-            access: Access::Integer(|p| p.geometry.leash_elements as i32, |p, v| {
-                p.geometry.leash_elements = v as usize;
-                Ok(())
-            }),
-            range: (Some(limits::LEASH_ELEMENTS.0 as f64), Some(limits::LEASH_ELEMENTS.1 as f64)),
-        },
+        count_param!("tether.elements", "Lumped-mass elements per tether (n_t), 1 or more", geometry.tether_elements, limits::TETHER_ELEMENTS),
+        count_param!("leash.elements", "Lumped-mass elements in the leash (n_l), 1 or more", geometry.leash_elements, limits::LEASH_ELEMENTS),
         real_param!("leash.length", Fixed, Some("m"), "Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)", geometry.leash_length_m).within(limits::LEASH_LENGTH_M),
         real_param!("solver.step", Fixed, Some("s"), "Internal fixed integration step of RK4 (solver.method = 0)", solver.step_s).range(Some(1e-6), Some(0.1)),
         real_param!("geometry.hemisphere_radius", Fixed, Some("m"), "Hemisphere radius R (payload distance from the reflector centre)", geometry.hemisphere_radius_m).within(limits::HEMISPHERE_RADIUS_M),
