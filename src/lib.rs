@@ -17,7 +17,8 @@
 //! - [`integrate`]: schemes and one stepper that know no physics;
 //!   [`blocktree`]: the O(n) block solver the linearly implicit one uses;
 //! - [`sim`]: the simulator (clock, sub-steps, outputs);
-//! - [`fmu`]: the version-neutral FMU core; [`fmi2`]: its thin C exports.
+//! - [`fmu`]: the version-neutral FMU core; [`fmi2`]: its thin C exports;
+//! - [`linear`]: linearisation about an operating point and modal analysis.
 #![warn(missing_docs)]
 
 pub mod blocktree;
@@ -28,6 +29,7 @@ pub mod fmu;
 pub mod forcing;
 pub mod integrate;
 pub mod lar;
+pub mod linear;
 pub mod model;
 pub mod params;
 pub mod physics;

@@ -1,0 +1,170 @@
+//! Linearises the LAR at an operating point and writes A, B, C, D (JSON), its
+//! modes (JSON) and a text report; or sweeps zenith and wind and writes the
+//! modes of every point (for `examples/linear_plots.py`).
+//!
+//! ```text
+//! cargo run --release --example linearise -- [--zenith DEG] [--azimuth DEG] [--wind M_S]
+//!     [--direction DEG] [--pid on|off] [--kp K --ki K --kd K] [--max-hz F] [-o DIR]
+//! cargo run --release --example linearise -- --sweep [-o DIR]
+//! ```
+//! Single point: `DIR/linear.json` (matrices, names, operating point),
+//! `DIR/modes.json`, `DIR/report.txt`. Sweep: `DIR/sweep.json`, and the
+//! stability boundary (wind speeds at which a tracked mode's damping
+//! crosses zero) in `DIR/sweep_report.txt`.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use tethered_aerostat::Params;
+use tethered_aerostat::linear::{self, FdSteps, modes};
+
+struct Args {
+    params: Params,
+    max_hz: f64,
+    out: PathBuf,
+    sweep: bool,
+}
+
+fn parse() -> Result<Args, String> {
+    let mut p = Params::default();
+    p.turbulence.enabled = false;
+    p.wind.speed_m_s = 0.0;
+    p.controller.enabled = false;
+    let (mut max_hz, mut out, mut sweep) = (2.0, PathBuf::from("out/linear"), false);
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        let mut val = || -> Result<f64, String> { it.next().ok_or(format!("{a} needs a value"))?.parse::<f64>().map_err(|e| format!("{a}: {e}")) };
+        match a.as_str() {
+            "--zenith" => p.geometry.zenith_deg = val()?,
+            "--azimuth" => p.geometry.azimuth_deg = val()?,
+            "--wind" => p.wind.speed_m_s = val()?,
+            "--direction" => p.wind.direction_deg = val()?,
+            "--kp" => p.controller.kp = val()?,
+            "--ki" => p.controller.ki = val()?,
+            "--kd" => p.controller.kd = val()?,
+            "--max-hz" => max_hz = val()?,
+            "--pid" => p.controller.enabled = it.next().as_deref() == Some("on"),
+            "--paper-gains" => {
+                // Scenario A's gains at zenith 0, scenario B's otherwise (the paper's).
+                p.controller = if p.geometry.zenith_deg == 0.0 { Params::scenario_a().controller } else { Params::scenario_b().controller };
+            }
+            "-o" => out = PathBuf::from(it.next().ok_or("-o needs a directory")?),
+            "--sweep" => sweep = true,
+            _ => return Err(format!("unknown argument {a}")),
+        }
+    }
+    Ok(Args { params: p, max_hz, out, sweep })
+}
+
+/// Linearisation and modes at `p`.
+fn analyse(p: &Params, max_hz: f64) -> Result<(linear::StateSpace, modes::Modes), String> {
+    let (mut plant, y, _) = linear::lar_operating_point(p).map_err(|e| e.to_string())?;
+    let steps = FdSteps::for_model(&plant.model);
+    let ss = linear::linearise(&mut plant, &y, &steps).map_err(|e| e.to_string())?;
+    let mass = modes::node_masses(&mut plant, &y);
+    let (groups, of) = linear::lar_groups(p, &plant.model);
+    let m = modes::modes(&ss, &plant.model, &mass, &groups, &of, 2.0 * std::f64::consts::PI * max_hz).map_err(|e| e.to_string())?;
+    Ok((ss, m))
+}
+
+fn table(m: &modes::Modes) -> String {
+    let mut s = String::new();
+    writeln!(s, "{:>3} {:>10} {:>9} {:>9} {:>9}  description (group axis (kinetic-energy share))", "#", "f [Hz]", "T [s]", "zeta", "Re [1/s]").unwrap();
+    for (k, md) in m.modes.iter().enumerate() {
+        let period = if md.frequency_hz > 0.0 { 1.0 / md.frequency_hz } else { f64::INFINITY };
+        writeln!(s, "{:>3} {:>10.5} {:>9.3} {:>9.5} {:>9.5}  {}", k + 1, md.frequency_hz, period, md.damping_ratio, md.re, md.description).unwrap();
+    }
+    s
+}
+
+fn single(a: &Args) -> Result<(), String> {
+    let p = &a.params;
+    let (ss, m) = analyse(p, a.max_hz)?;
+    std::fs::create_dir_all(&a.out).map_err(|e| e.to_string())?;
+    std::fs::write(a.out.join("linear.json"), serde_json::to_string(&ss).unwrap()).map_err(|e| e.to_string())?;
+    std::fs::write(a.out.join("modes.json"), serde_json::to_string(&m).unwrap()).map_err(|e| e.to_string())?;
+    let mut r = String::new();
+    writeln!(r, "LAR linearised: zenith {} deg, azimuth {} deg, steady wind {} m/s toward {} deg, PID {}", p.geometry.zenith_deg, p.geometry.azimuth_deg, p.wind.speed_m_s, p.wind.direction_deg,
+        if p.controller.enabled { format!("on (kp {}, ki {} 1/s, kd {} s)", p.controller.kp, p.controller.ki, p.controller.kd) } else { "off".into() }).unwrap();
+    writeln!(r, "states {}, inputs {} (payouts, m), outputs {} (payload x y z m, winch tensions N); equilibrium residual {:.2e}", ss.a.nrows(), ss.b.ncols(), ss.c.nrows(), ss.residual).unwrap();
+    writeln!(r, "payload at ({:.4}, {:.4}, {:.4}) m, tensions {:?} N", ss.z0[0], ss.z0[1], ss.z0[2], ss.z0[3..].iter().map(|t| t.round()).collect::<Vec<_>>()).unwrap();
+    let max_re = m.eigenvalues.iter().map(|l| l[0]).fold(f64::NEG_INFINITY, f64::max);
+    writeln!(r, "largest Re(eigenvalue) {max_re:.3e} 1/s; steady-state gain (m/m, N/m of payout), D - C A^-1 B:").unwrap();
+    if let Some(inv) = ss.a.clone().lu().try_inverse() {
+        let g = &ss.d - &ss.c * inv * &ss.b;
+        for (i, name) in ss.output_names.iter().enumerate() {
+            writeln!(r, "  {name:>10}: {}", g.row(i).iter().map(|v| format!("{v:>12.4}")).collect::<String>()).unwrap();
+        }
+    } else {
+        writeln!(r, "  (A singular: a free integrator or rigid-body mode)").unwrap();
+    }
+    writeln!(r, "\nmodes up to {} Hz:", a.max_hz).unwrap();
+    r.push_str(&table(&m));
+    std::fs::write(a.out.join("report.txt"), &r).map_err(|e| e.to_string())?;
+    print!("{r}");
+    Ok(())
+}
+
+#[derive(serde::Serialize)]
+struct Point {
+    zenith_deg: f64,
+    wind_m_s: f64,
+    pid: bool,
+    modes: Vec<modes::Mode>,
+    max_re: f64,
+}
+
+fn sweep(a: &Args) -> Result<(), String> {
+    let mut points = Vec::new();
+    let mut r = String::new();
+    for pid in [false, true] {
+        for &za in &[0.0, 15.0, 30.0, 45.0, 60.0] {
+            let mut track: Vec<Point> = Vec::new();
+            for k in 0..=20 {
+                let mut p = a.params.clone();
+                p.geometry.zenith_deg = za;
+                p.wind.speed_m_s = k as f64;
+                p.controller = if za == 0.0 { Params::scenario_a().controller } else { Params::scenario_b().controller };
+                p.controller.enabled = pid;
+                let (_, m) = analyse(&p, a.max_hz)?;
+                let max_re = m.eigenvalues.iter().map(|l| l[0]).fold(f64::NEG_INFINITY, f64::max);
+                eprintln!("zenith {za:>4} wind {k:>2} pid {pid}: {} modes, max Re {max_re:.4e}", m.modes.len());
+                track.push(Point { zenith_deg: za, wind_m_s: k as f64, pid, modes: m.modes, max_re });
+            }
+            // Follow each mode of the still-air point by its shape (MAC) and report where its damping changes sign.
+            writeln!(r, "zenith {za} deg, PID {}:", if pid { "on (paper gains)" } else { "off" }).unwrap();
+            for (k0, m0) in track[0].modes.iter().enumerate() {
+                let mut cur = m0.clone();
+                let mut crossings = Vec::new();
+                for w in 1..track.len() {
+                    let best = track[w].modes.iter().max_by(|x, y| modes::mac(&cur, x).total_cmp(&modes::mac(&cur, y)));
+                    let Some(next) = best.cloned() else { break };
+                    if cur.damping_ratio.signum() != next.damping_ratio.signum() {
+                        let (z0, z1) = (cur.damping_ratio, next.damping_ratio);
+                        let u = (w - 1) as f64 + z0 / (z0 - z1);
+                        crossings.push(format!("{} at {u:.2} m/s", if z1 < 0.0 { "unstable" } else { "stable" }));
+                    }
+                    cur = next;
+                }
+                if !crossings.is_empty() || m0.damping_ratio < 0.0 {
+                    writeln!(r, "  mode {} ({:.4} Hz, zeta {:.4} in still air; {}): {}", k0 + 1, m0.frequency_hz, m0.damping_ratio, m0.description, crossings.join(", ")).unwrap();
+                }
+            }
+            let unstable: Vec<String> = track.iter().filter(|p| p.max_re > 1e-6).map(|p| format!("{}", p.wind_m_s)).collect();
+            writeln!(r, "  wind speeds [m/s] with an eigenvalue Re > 1e-6: {}", if unstable.is_empty() { "none".into() } else { unstable.join(" ") }).unwrap();
+            points.extend(track);
+        }
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| e.to_string())?;
+    std::fs::write(a.out.join("sweep.json"), serde_json::to_string(&points).unwrap()).map_err(|e| e.to_string())?;
+    std::fs::write(a.out.join("sweep_report.txt"), &r).map_err(|e| e.to_string())?;
+    print!("{r}");
+    Ok(())
+}
+
+fn main() {
+    let result = parse().and_then(|a| if a.sweep { sweep(&a) } else { single(&a) });
+    if let Err(e) = result {
+        eprintln!("linearise: {e}");
+        std::process::exit(1);
+    }
+}
