@@ -1,5 +1,5 @@
-//! Modes of a linear model: eigenvalues of A (real Schur form by nalgebra's
-//! Francis QR, after a diagonal balancing), eigenvectors by inverse
+//! Modes of a linear model: eigenvalues of A (balancing, Hessenberg form
+//! and the double-shift QR iteration, written here), eigenvectors by inverse
 //! iteration on A − λI in complex arithmetic (nalgebra 0.33 has no general
 //! eigenvector routine for nonsymmetric matrices), and what moves in each:
 //! the share of each group of nodes in the mode's kinetic energy and its
@@ -92,17 +92,226 @@ pub fn balance(mut a: DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
     (a, d)
 }
 
-/// Every eigenvalue of `a`, by increasing modulus.
+/// Every eigenvalue of `a`, by increasing modulus: balancing, reduction
+/// to Hessenberg form by stabilised elementary similarity transforms, then
+/// the shifted double-step Francis QR iteration with exceptional shifts
+/// (the classical EISPACK `hqr` scheme, written here: nalgebra 0.33's
+/// `Schur` stalls on matrices as plain as two uncoupled oscillators of equal
+/// frequency).
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, LinearError> {
     if a.iter().any(|v| !v.is_finite()) {
         return Err(LinearError("A holds non-finite entries".into()));
     }
+    if a.nrows() != a.ncols() {
+        return Err(LinearError("A is not square".into()));
+    }
     let (ab, _) = balance(a.clone());
     let n = ab.nrows();
-    let schur = nalgebra::linalg::Schur::try_new(ab, 1e-15, 1000 * n.max(1)).ok_or_else(|| LinearError("the QR iteration did not converge".into()))?;
-    let mut ev: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    let mut h: Vec<Vec<f64>> = (0..n).map(|i| ab.row(i).iter().copied().collect()).collect();
+    hessenberg(&mut h);
+    let mut ev = hqr(&mut h).ok_or_else(|| LinearError("the QR iteration did not converge".into()))?;
     ev.sort_by(|x, y| x.norm().total_cmp(&y.norm()).then(x.im.total_cmp(&y.im)));
     Ok(ev)
+}
+
+/// Reduces `a` (rows) to upper Hessenberg form in place by Gaussian
+/// elimination with partial pivoting (similarity transforms; the part below
+/// the subdiagonal is zeroed).
+fn hessenberg(a: &mut [Vec<f64>]) {
+    let n = a.len();
+    for m in 1..n.saturating_sub(1) {
+        let (mut x, mut i) = (0.0_f64, m);
+        for j in m..n {
+            if a[j][m - 1].abs() > x.abs() {
+                (x, i) = (a[j][m - 1], j);
+            }
+        }
+        if i != m {
+            a.swap(i, m);
+            for row in a.iter_mut() {
+                row.swap(i, m);
+            }
+        }
+        if x != 0.0 {
+            for i in m + 1..n {
+                let mut y = a[i][m - 1];
+                if y != 0.0 {
+                    y /= x;
+                    a[i][m - 1] = y;
+                    for j in m..n {
+                        a[i][j] -= y * a[m][j];
+                    }
+                    for row in a.iter_mut() {
+                        row[m] += y * row[i];
+                    }
+                }
+            }
+        }
+    }
+    for (i, row) in a.iter_mut().enumerate() {
+        for v in row.iter_mut().take(i.saturating_sub(1)) {
+            *v = 0.0;
+        }
+    }
+}
+
+/// Eigenvalues of the upper Hessenberg `a` (destroyed) by the double-shift
+/// QR iteration; None if a root takes more than 60 iterations.
+#[allow(clippy::many_single_char_names)]
+fn hqr(a: &mut [Vec<f64>]) -> Option<Vec<Complex<f64>>> {
+    let n = a.len() as isize;
+    let mut out = vec![Complex::new(0.0, 0.0); n as usize];
+    let sign = |a: f64, b: f64| if b >= 0.0 { a.abs() } else { -a.abs() };
+    let mut anorm = 0.0;
+    for i in 0..n as usize {
+        for j in i.saturating_sub(1)..n as usize {
+            anorm += a[i][j].abs();
+        }
+    }
+    let mut nn = n - 1;
+    let mut t = 0.0;
+    macro_rules! a {
+        ($i:expr, $j:expr) => {
+            a[($i) as usize][($j) as usize]
+        };
+    }
+    while nn >= 0 {
+        let mut its = 0;
+        loop {
+            let mut l = nn;
+            while l >= 1 {
+                let mut s = a!(l - 1, l - 1).abs() + a!(l, l).abs();
+                if s == 0.0 {
+                    s = anorm;
+                }
+                if a!(l, l - 1).abs() + s == s {
+                    a!(l, l - 1) = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            let mut x = a!(nn, nn);
+            if l == nn {
+                out[nn as usize] = Complex::new(x + t, 0.0);
+                nn -= 1;
+                break;
+            }
+            let mut y = a!(nn - 1, nn - 1);
+            let mut w = a!(nn, nn - 1) * a!(nn - 1, nn);
+            if l == nn - 1 {
+                let p = 0.5 * (y - x);
+                let q = p * p + w;
+                let z = q.abs().sqrt();
+                x += t;
+                if q >= 0.0 {
+                    let z = p + sign(z, p);
+                    let lo = if z != 0.0 { x - w / z } else { x + z };
+                    out[(nn - 1) as usize] = Complex::new(x + z, 0.0);
+                    out[nn as usize] = Complex::new(lo, 0.0);
+                } else {
+                    out[(nn - 1) as usize] = Complex::new(x + p, -z);
+                    out[nn as usize] = Complex::new(x + p, z);
+                }
+                nn -= 2;
+                break;
+            }
+            if its == 60 {
+                return None;
+            }
+            if its > 0 && its % 10 == 0 {
+                // Exceptional shift.
+                t += x;
+                for i in 0..=nn {
+                    a!(i, i) -= x;
+                }
+                let s = a!(nn, nn - 1).abs() + a!(nn - 1, nn - 2).abs();
+                x = 0.75 * s;
+                y = x;
+                w = -0.4375 * s * s;
+            }
+            its += 1;
+            let (mut p, mut q, mut r, mut z);
+            let mut m = nn - 2;
+            loop {
+                z = a!(m, m);
+                r = x - z;
+                let s = y - z;
+                p = (r * s - w) / a!(m + 1, m) + a!(m, m + 1);
+                q = a!(m + 1, m + 1) - z - r - s;
+                r = a!(m + 2, m + 1);
+                let s = p.abs() + q.abs() + r.abs();
+                p /= s;
+                q /= s;
+                r /= s;
+                if m == l {
+                    break;
+                }
+                let u = a!(m, m - 1).abs() * (q.abs() + r.abs());
+                let v = p.abs() * (a!(m - 1, m - 1).abs() + z.abs() + a!(m + 1, m + 1).abs());
+                if u + v == v {
+                    break;
+                }
+                m -= 1;
+            }
+            for i in m + 2..=nn {
+                a!(i, i - 2) = 0.0;
+                if i != m + 2 {
+                    a!(i, i - 3) = 0.0;
+                }
+            }
+            let mut k = m;
+            while k < nn {
+                if k != m {
+                    p = a!(k, k - 1);
+                    q = a!(k + 1, k - 1);
+                    r = if k != nn - 1 { a!(k + 2, k - 1) } else { 0.0 };
+                    x = p.abs() + q.abs() + r.abs();
+                    if x != 0.0 {
+                        p /= x;
+                        q /= x;
+                        r /= x;
+                    }
+                }
+                let s = sign((p * p + q * q + r * r).sqrt(), p);
+                if s != 0.0 {
+                    if k == m {
+                        if l != m {
+                            a!(k, k - 1) = -a!(k, k - 1);
+                        }
+                    } else {
+                        a!(k, k - 1) = -s * x;
+                    }
+                    p += s;
+                    x = p / s;
+                    y = q / s;
+                    z = r / s;
+                    q /= p;
+                    r /= p;
+                    for j in k..=nn {
+                        let mut pp = a!(k, j) + q * a!(k + 1, j);
+                        if k != nn - 1 {
+                            pp += r * a!(k + 2, j);
+                            a!(k + 2, j) -= pp * z;
+                        }
+                        a!(k + 1, j) -= pp * y;
+                        a!(k, j) -= pp * x;
+                    }
+                    let mmin = if nn < k + 3 { nn } else { k + 3 };
+                    for i in l..=mmin {
+                        let mut pp = x * a!(i, k) + y * a!(i, k + 1);
+                        if k != nn - 1 {
+                            pp += z * a!(i, k + 2);
+                            a!(i, k + 2) -= pp * r;
+                        }
+                        a!(i, k + 1) -= pp * q;
+                        a!(i, k) -= pp;
+                    }
+                }
+                k += 1;
+            }
+        }
+    }
+    Some(out)
 }
 
 /// An eigenvector of `a` for eigenvalue `lambda` by inverse iteration (three
