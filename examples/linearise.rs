@@ -68,10 +68,11 @@ fn analyse(p: &Params, max_hz: f64) -> Result<(linear::StateSpace, modes::Modes)
 
 fn table(m: &modes::Modes) -> String {
     let mut s = String::new();
-    writeln!(s, "{:>3} {:>10} {:>9} {:>9} {:>9}  description (group axis (kinetic-energy share))", "#", "f [Hz]", "T [s]", "zeta", "Re [1/s]").unwrap();
+    writeln!(s, "{:>3} {:>10} {:>9} {:>9} {:>9} {:>17}  description (group axis (kinetic-energy share))", "#", "f [Hz]", "T [s]", "zeta", "Re [1/s]", "payload th/ph/n").unwrap();
     for (k, md) in m.modes.iter().enumerate() {
         let period = if md.frequency_hz > 0.0 { 1.0 / md.frequency_hz } else { f64::INFINITY };
-        writeln!(s, "{:>3} {:>10.5} {:>9.3} {:>9.5} {:>9.5}  {}", k + 1, md.frequency_hz, period, md.damping_ratio, md.re, md.description).unwrap();
+        let pa = md.measured_amplitude;
+        writeln!(s, "{:>3} {:>10.5} {:>9.3} {:>9.5} {:>9.5} {:>5.2} {:>5.2} {:>5.2}  {}", k + 1, md.frequency_hz, period, md.damping_ratio, md.re, pa[0], pa[1], pa[2], md.description).unwrap();
     }
     s
 }
@@ -108,7 +109,8 @@ fn single(a: &Args) -> Result<(), String> {
 struct Point {
     zenith_deg: f64,
     wind_m_s: f64,
-    pid: bool,
+    /// "off", "A" (k_p 5, k_i 5, k_d 2) or "B" (k_p 1, k_i 1, k_d 4).
+    controller: &'static str,
     modes: Vec<modes::Mode>,
     max_re: f64,
 }
@@ -116,41 +118,48 @@ struct Point {
 fn sweep(a: &Args) -> Result<(), String> {
     let mut points = Vec::new();
     let mut r = String::new();
-    for pid in [false, true] {
+    for ctl in ["off", "A", "B"] {
         for &za in &[0.0, 15.0, 30.0, 45.0, 60.0] {
             let mut track: Vec<Point> = Vec::new();
-            for k in 0..=20 {
+            // Finer at low wind, where the drag's damping grows fastest.
+            let winds: Vec<f64> = [0.0, 0.25, 0.5, 0.75, 1.0, 1.5].into_iter().chain((2..=20).map(f64::from)).collect();
+            for &k in &winds {
                 let mut p = a.params.clone();
                 p.geometry.zenith_deg = za;
-                p.wind.speed_m_s = k as f64;
-                p.controller = if za == 0.0 { Params::scenario_a().controller } else { Params::scenario_b().controller };
-                p.controller.enabled = pid;
+                p.wind.speed_m_s = k;
+                p.controller = if ctl == "B" { Params::scenario_b().controller } else { Params::scenario_a().controller };
+                p.controller.enabled = ctl != "off";
                 let (_, m) = analyse(&p, a.max_hz)?;
                 let max_re = m.eigenvalues.iter().map(|l| l[0]).fold(f64::NEG_INFINITY, f64::max);
-                eprintln!("zenith {za:>4} wind {k:>2} pid {pid}: {} modes, max Re {max_re:.4e}", m.modes.len());
-                track.push(Point { zenith_deg: za, wind_m_s: k as f64, pid, modes: m.modes, max_re });
+                eprintln!("zenith {za:>4} wind {k:>2} controller {ctl}: {} modes, max Re {max_re:.4e}", m.modes.len());
+                track.push(Point { zenith_deg: za, wind_m_s: k, controller: ctl, modes: m.modes, max_re });
             }
-            // Follow each mode of the still-air point by its shape (MAC) and report where its damping changes sign.
-            writeln!(r, "zenith {za} deg, PID {}:", if pid { "on (paper gains)" } else { "off" }).unwrap();
+            // Follow each mode of the still-air point by its shape (MAC) and
+            // report where its damping changes sign (|ζ| below 1e-5 is an
+            // undamped mode's rounding, not a sign).
+            let sign = |z: f64| if z > 1e-5 { 1 } else if z < -1e-5 { -1 } else { 0 };
+            writeln!(r, "zenith {za} deg, PID {}:", match ctl { "off" => "off", "A" => "scenario-A gains (kp 5, ki 5, kd 2)", _ => "scenario-B gains (kp 1, ki 1, kd 4)" }).unwrap();
             for (k0, m0) in track[0].modes.iter().enumerate() {
                 let mut cur = m0.clone();
                 let mut crossings = Vec::new();
                 for w in 1..track.len() {
                     let best = track[w].modes.iter().max_by(|x, y| modes::mac(&cur, x).total_cmp(&modes::mac(&cur, y)));
                     let Some(next) = best.cloned() else { break };
-                    if cur.damping_ratio.signum() != next.damping_ratio.signum() {
+                    let (s0, s1) = (sign(cur.damping_ratio), sign(next.damping_ratio));
+                    if s0 * s1 < 0 || (s0 == 0 && s1 < 0) {
                         let (z0, z1) = (cur.damping_ratio, next.damping_ratio);
-                        let u = (w - 1) as f64 + z0 / (z0 - z1);
+                        let (u0, u1) = (track[w - 1].wind_m_s, track[w].wind_m_s);
+                        let u = u0 + (u1 - u0) * z0 / (z0 - z1);
                         crossings.push(format!("{} at {u:.2} m/s", if z1 < 0.0 { "unstable" } else { "stable" }));
                     }
                     cur = next;
                 }
-                if !crossings.is_empty() || m0.damping_ratio < 0.0 {
+                if !crossings.is_empty() || sign(m0.damping_ratio) < 0 {
                     writeln!(r, "  mode {} ({:.4} Hz, zeta {:.4} in still air; {}): {}", k0 + 1, m0.frequency_hz, m0.damping_ratio, m0.description, crossings.join(", ")).unwrap();
                 }
             }
-            let unstable: Vec<String> = track.iter().filter(|p| p.max_re > 1e-6).map(|p| format!("{}", p.wind_m_s)).collect();
-            writeln!(r, "  wind speeds [m/s] with an eigenvalue Re > 1e-6: {}", if unstable.is_empty() { "none".into() } else { unstable.join(" ") }).unwrap();
+            let unstable: Vec<String> = track.iter().filter(|p| p.max_re > 1e-5).map(|p| format!("{}", p.wind_m_s)).collect();
+            writeln!(r, "  wind speeds [m/s] with an eigenvalue Re > 1e-5 1/s: {}", if unstable.is_empty() { "none".into() } else { unstable.join(" ") }).unwrap();
             points.extend(track);
         }
     }

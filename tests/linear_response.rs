@@ -72,6 +72,10 @@ fn prony(s: &[f64], p: usize) -> Vec<(Complex<f64>, f64)> {
 /// trimmed state of `p`, sampled every DT from `skip` s to `t_end` s, and
 /// the linearisation's eigenvalues.
 fn step_response(p: &Params, skip: f64, t_end: f64) -> (Vec<f64>, Vec<Complex<f64>>) {
+    step_response_of(p, 0.01, skip, t_end)
+}
+
+fn step_response_of(p: &Params, payout_m: f64, skip: f64, t_end: f64) -> (Vec<f64>, Vec<Complex<f64>>) {
     let (mut plant, y, _) = linear::lar_operating_point(p).unwrap();
     let st = FdSteps::for_model(&plant.model);
     let ss = linear::linearise(&mut plant, &y, &st).unwrap();
@@ -81,7 +85,7 @@ fn step_response(p: &Params, skip: f64, t_end: f64) -> (Vec<f64>, Vec<Complex<f6
     s.y = y;
     sim.restore(&s).unwrap();
     for j in 0..3 {
-        sim.set_payout(j, 0.01).unwrap();
+        sim.set_payout(j, payout_m).unwrap();
     }
     let mut out = Vec::new();
     let steps = (t_end / DT).round() as usize;
@@ -137,3 +141,22 @@ fn closed_loop_eigenvalues_predict_the_decay() {
     assert!((3.5..4.5).contains(&period), "the closed loop's dominant vertical mode has a period of {period} s");
 }
 
+
+/// At zenith 60° the scenario-A gains (k_p 5, k_i 5, k_d 2) make the
+/// closed loop unstable in steady 10 m/s wind: the linear model has one
+/// growing mode, and a millimetre payout step grows at its rate in the
+/// nonlinear simulation (within 10 %).
+#[test]
+fn zenith_60_with_the_scenario_a_gains_grows_at_the_predicted_rate() {
+    let mut p = params(true);
+    p.geometry.zenith_deg = 60.0;
+    let (s, ev) = step_response_of(&p, 1e-3, 0.0, 60.0);
+    let growing: Vec<&Complex<f64>> = ev.iter().filter(|l| l.re > 1e-4 && l.im >= 0.0).collect();
+    assert_eq!(growing.len(), 1, "one growing mode expected: {growing:?}");
+    let fit = prony(&s, ORDER);
+    let (l, _) = *fit.iter().filter(|(l, _)| l.re > 0.0 && l.im > 0.01).max_by(|a, b| a.1.total_cmp(&b.1)).expect("a growing oscillation in the simulation");
+    let e = *growing[0];
+    eprintln!("growing: fitted pole {l}, eigenvalue {e}");
+    assert!(((l.re - e.re) / e.re).abs() < 0.10, "simulated growth rate {} 1/s against the eigenvalue's {}", l.re, e.re);
+    assert!(((l.im - e.im) / e.im).abs() < 0.05, "simulated frequency {} rad/s against the eigenvalue's {}", l.im, e.im);
+}

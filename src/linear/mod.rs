@@ -11,8 +11,8 @@
 //! Every matrix comes from the real right-hand side ([`crate::rhs`]) by
 //! central finite differences, one column per state or input component, with
 //! the steps of [`FdSteps`] (documented and tested there). With the
-//! controller off the integrals neither move nor act: they are left out of
-//! the state, so A is 6n × 6n for n free nodes; with it on they are in, and A
+//! controller off (or k_i = 0) the integrals do not act: they are left out
+//! of the state, so A is 6n × 6n for n free nodes; with it on they are in, and A
 //! is the closed loop's (the PID acts through the right-hand side itself).
 //!
 //! Operating points ([`trim`]): the still-air equilibrium of
@@ -146,14 +146,21 @@ fn rows<S: serde::Serializer>(m: &DMatrix<f64>, s: S) -> Result<S::Ok, S::Error>
 }
 
 /// The indices of the state components the linearisation keeps: every
-/// position and velocity, and the integrals when the controller is on.
+/// position and velocity, and the integrals when they act ([`integrals_act`]).
 pub fn kept_states(plant: &Plant) -> Vec<usize> {
     let layout = plant.model.layout;
     let mut idx: Vec<usize> = (0..6 * layout.free_nodes()).collect();
-    if plant.controller.enabled {
+    if integrals_act(plant) {
         idx.extend(layout.integral_run());
     }
     idx
+}
+
+/// Whether the controller integrals are states of the linear model: the
+/// controller is on and its integral gain is not zero (with k_i = 0 they
+/// neither act nor settle).
+pub fn integrals_act(plant: &Plant) -> bool {
+    plant.controller.enabled && plant.controller.ki != 0.0
 }
 
 /// Name of state component `i` of the model's state vector.
@@ -287,7 +294,7 @@ impl Default for TrimOptions {
 fn trim_indices(plant: &Plant) -> (Vec<usize>, Vec<usize>) {
     let layout = plant.model.layout;
     let (mut unknowns, mut rows): (Vec<usize>, Vec<usize>) = (layout.positions().collect(), layout.velocities().collect());
-    if plant.controller.enabled {
+    if integrals_act(plant) {
         unknowns.extend(layout.integral_run());
         rows.extend(layout.integral_run());
     }

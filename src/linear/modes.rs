@@ -30,6 +30,9 @@ pub struct Mode {
     pub direction: Vec<[f64; 3]>,
     /// Amplitude of every free node's displacement, largest 1, x, y, z [-].
     pub node_amplitude: Vec<[f64; 3]>,
+    /// Amplitude of the measured node (the payload) along its group's three
+    /// axes, relative to the largest node displacement in the mode [-].
+    pub measured_amplitude: [f64; 3],
     /// Short description: the leading group(s) and direction.
     pub description: String,
 }
@@ -397,6 +400,12 @@ pub fn modes(ss: &StateSpace, model: &Model, node_mass_kg: &[f64], groups: &[Gro
             .collect();
         let amax = x.iter().flatten().map(|c| c.norm()).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
         let node_amplitude: Vec<[f64; 3]> = x.iter().map(|n| n.map(|c| c.norm() / amax)).collect();
+        let mn = model.measured_node;
+        let measured_amplitude = if mn < nf {
+            groups[gi[mn]].axes.map(|a| (x[mn][0] * a[0] + x[mn][1] * a[1] + x[mn][2] * a[2]).norm() / amax)
+        } else {
+            [0.0; 3]
+        };
         let wn = l.norm();
         let description = describe(groups, &energy_share, &direction);
         out.push(Mode {
@@ -408,6 +417,7 @@ pub fn modes(ss: &StateSpace, model: &Model, node_mass_kg: &[f64], groups: &[Gro
             energy_share,
             direction,
             node_amplitude,
+            measured_amplitude,
             description,
         });
     }
