@@ -111,6 +111,26 @@ struct Point {
     wind_m_s: f64,
     /// "off", "A" (k_p 5, k_i 5, k_d 2) or "B" (k_p 1, k_i 1, k_d 4).
     controller: &'static str,
+    modes: Vec<Slim>,
+    max_re: f64,
+}
+
+/// A mode without its shape, for the sweep's file.
+#[derive(serde::Serialize)]
+struct Slim {
+    re: f64,
+    im: f64,
+    frequency_hz: f64,
+    damping_ratio: f64,
+    payload_amplitude: [f64; 3],
+    description: String,
+}
+
+/// Tracks follow a mode from the still-air point by its shape.
+struct Tracked {
+    zenith_deg: f64,
+    wind_m_s: f64,
+    controller: &'static str,
     modes: Vec<modes::Mode>,
     max_re: f64,
 }
@@ -120,7 +140,7 @@ fn sweep(a: &Args) -> Result<(), String> {
     let mut r = String::new();
     for ctl in ["off", "A", "B"] {
         for &za in &[0.0, 15.0, 30.0, 45.0, 60.0] {
-            let mut track: Vec<Point> = Vec::new();
+            let mut track: Vec<Tracked> = Vec::new();
             // Finer at low wind, where the drag's damping grows fastest.
             let winds: Vec<f64> = [0.0, 0.25, 0.5, 0.75, 1.0, 1.5].into_iter().chain((2..=20).map(f64::from)).collect();
             for &k in &winds {
@@ -132,7 +152,7 @@ fn sweep(a: &Args) -> Result<(), String> {
                 let (_, m) = analyse(&p, a.max_hz)?;
                 let max_re = m.eigenvalues.iter().map(|l| l[0]).fold(f64::NEG_INFINITY, f64::max);
                 eprintln!("zenith {za:>4} wind {k:>2} controller {ctl}: {} modes, max Re {max_re:.4e}", m.modes.len());
-                track.push(Point { zenith_deg: za, wind_m_s: k, controller: ctl, modes: m.modes, max_re });
+                track.push(Tracked { zenith_deg: za, wind_m_s: k, controller: ctl, modes: m.modes, max_re });
             }
             // Follow each mode of the still-air point by its shape (MAC) and
             // report where its damping changes sign (|ζ| below 1e-5 is an
@@ -146,7 +166,7 @@ fn sweep(a: &Args) -> Result<(), String> {
                     let best = track[w].modes.iter().max_by(|x, y| modes::mac(&cur, x).total_cmp(&modes::mac(&cur, y)));
                     let Some(next) = best.cloned() else { break };
                     let (s0, s1) = (sign(cur.damping_ratio), sign(next.damping_ratio));
-                    if s0 * s1 < 0 || (s0 == 0 && s1 < 0) {
+                    if s0 * s1 < 0 || (s0 == 0 && s1 < 0 && w > 1) {
                         let (z0, z1) = (cur.damping_ratio, next.damping_ratio);
                         let (u0, u1) = (track[w - 1].wind_m_s, track[w].wind_m_s);
                         let u = u0 + (u1 - u0) * z0 / (z0 - z1);
@@ -160,7 +180,17 @@ fn sweep(a: &Args) -> Result<(), String> {
             }
             let unstable: Vec<String> = track.iter().filter(|p| p.max_re > 1e-5).map(|p| format!("{}", p.wind_m_s)).collect();
             writeln!(r, "  wind speeds [m/s] with an eigenvalue Re > 1e-5 1/s: {}", if unstable.is_empty() { "none".into() } else { unstable.join(" ") }).unwrap();
-            points.extend(track);
+            points.extend(track.into_iter().map(|t| Point {
+                zenith_deg: t.zenith_deg,
+                wind_m_s: t.wind_m_s,
+                controller: t.controller,
+                max_re: t.max_re,
+                modes: t
+                    .modes
+                    .into_iter()
+                    .map(|m| Slim { re: m.re, im: m.im, frequency_hz: m.frequency_hz, damping_ratio: m.damping_ratio, payload_amplitude: m.measured_amplitude, description: m.description })
+                    .collect(),
+            }));
         }
     }
     std::fs::create_dir_all(&a.out).map_err(|e| e.to_string())?;
