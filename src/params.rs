@@ -75,6 +75,9 @@ pub mod limits {
     pub const TETHER_ELEMENTS: (usize, usize) = (1, 200);
     /// Elements in the leash.
     pub const LEASH_ELEMENTS: (usize, usize) = (1, 50);
+    /// Largest payout rate an input derivative may ask [m/s]: ten times a
+    /// fast mooring winch's line speed.
+    pub const PAYOUT_RATE_M_S: f64 = 100.0;
 }
 
 /// Checks that `v` is finite and within `range`.

@@ -26,8 +26,12 @@ pub struct Plant {
     pub wind: Wind,
     /// Winch controller.
     pub controller: Controller,
-    /// Winch payouts [m].
+    /// Winch payouts [m] at `payout_t_s`.
     pub payout_m: Vec<f64>,
+    /// Their rates [m/s] (zero: held).
+    pub payout_rate_m_s: Vec<f64>,
+    /// Time at which `payout_m` holds [s].
+    pub payout_t_s: f64,
     /// The wind's clock.
     pub clock: WindClock,
     /// Highest instruction-set level of the hot loops.
@@ -45,14 +49,22 @@ impl Plant {
     pub fn with_forcing(model: Model, gusts: Gusts, wind: Wind, controller: Controller) -> Self {
         let ws = Workspace::new(&model);
         let payout_m = vec![0.0; model.winches.len()];
-        Self { model, gusts, pieces: GustPieces::default(), ws, wind, controller, payout_m, clock: WindClock::default(), simd: Simd::detect() }
+        let payout_rate_m_s = payout_m.clone();
+        Self { model, gusts, pieces: GustPieces::default(), ws, wind, controller, payout_m, payout_rate_m_s, payout_t_s: 0.0, clock: WindClock::default(), simd: Simd::detect() }
     }
 
     /// The right-hand side with the current forcing.
     pub fn rhs(&mut self) -> Rhs<'_> {
         Rhs {
             model: &self.model,
-            forcing: Forcing { wind: &self.wind, controller: &self.controller, payout_m: &self.payout_m, clock: self.clock },
+            forcing: Forcing {
+                wind: &self.wind,
+                controller: &self.controller,
+                payout_m: &self.payout_m,
+                payout_rate_m_s: &self.payout_rate_m_s,
+                payout_t_s: self.payout_t_s,
+                clock: self.clock,
+            },
             gusts: &mut self.gusts,
             pieces: &mut self.pieces,
             ws: &mut self.ws,
@@ -74,8 +86,8 @@ impl OdeSystem for Plant {
 }
 
 impl ShiftedSolve for Plant {
-    fn factor_shifted(&mut self, y: &[f64], g: f64) -> bool {
-        Plant::rhs(self).factor_shifted(y, g)
+    fn factor_shifted(&mut self, t: f64, y: &[f64], g: f64) -> bool {
+        Plant::rhs(self).factor_shifted(t, y, g)
     }
     fn solve_shifted(&mut self, b: &mut [f64]) {
         Plant::rhs(self).solve_shifted(b)

@@ -44,10 +44,10 @@ impl Rhs<'_> {
         }
     }
 
-    /// Sets each winch-driven cable's length for state `y` (for outputs: an
-    /// evaluation does it itself).
-    pub fn set_cable_lengths(&mut self, y: &[f64]) {
-        winch::cable_lengths(self.model, &self.forcing, y, &mut self.ws.cable_length_m, None);
+    /// Sets each winch-driven cable's length for state `y` at time `t` (for
+    /// outputs: an evaluation does it itself).
+    pub fn set_cable_lengths(&mut self, t: f64, y: &[f64]) {
+        winch::cable_lengths(self.model, &self.forcing, t, y, &mut self.ws.cable_length_m, None);
     }
 
     /// The wind direction's unit vector, recomputed only when the direction
@@ -79,9 +79,10 @@ impl Rhs<'_> {
     }
 
     /// Total mechanical energy [J]: kinetic (with added mass) + elastic +
-    /// gravitational − buoyancy work, for state `y` with the cable lengths it implies.
+    /// gravitational − buoyancy work, for state `y` with the cable lengths it
+    /// implies (with the payouts at their reference time).
     pub fn mechanical_energy_j(&mut self, y: &[f64]) -> f64 {
-        self.set_cable_lengths(y);
+        self.set_cable_lengths(self.forcing.payout_t_s, y);
         element_props_and_masses(self.model, self.ws);
         let (model, ws) = (self.model, &*self.ws);
         let g = model.env.gravity_m_s2;
@@ -185,7 +186,7 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
             v.copy_from_slice(&y[layout.velocity_run(k)]);
         }
     }
-    winch::cable_lengths(model, forcing, y, &mut ws.cable_length_m, Some(&mut dy[layout.integral_run()]));
+    winch::cable_lengths(model, forcing, t, y, &mut ws.cable_length_m, Some(&mut dy[layout.integral_run()]));
     element_props_and_masses(model, ws);
 
     let g = model.env.gravity_m_s2;
@@ -269,10 +270,10 @@ impl OdeSystem for Rhs<'_> {
 /// k_x = b_x + g k_v, on the cables' tree of nodes: O(n). Drag, weight,
 /// spheres and the controller stay out of J.
 impl ShiftedSolve for Rhs<'_> {
-    fn factor_shifted(&mut self, y: &[f64], g: f64) -> bool {
+    fn factor_shifted(&mut self, t: f64, y: &[f64], g: f64) -> bool {
         let model = self.model;
         let nf = model.n_free();
-        self.set_cable_lengths(y);
+        self.set_cable_lengths(t, y);
         element_props_and_masses(self.model, self.ws);
         let ws = &mut *self.ws;
         let Some(tree) = ws.tree.as_mut() else { return false };

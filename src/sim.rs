@@ -4,12 +4,12 @@
 //! computes the outputs. No FFI here.
 
 use crate::fastmath::Simd;
-use crate::forcing::{Forcing, Gusts, WindClock};
+use crate::forcing::{Forcing, Gusts, WindClock, winch};
 use crate::integrate::stepper::Reached;
 use crate::integrate::{Scheme, StepStats, Stepper};
 use crate::lar::{self, PAYLOAD};
 use crate::model::Model;
-use crate::params::{Controller, Method, Params, Wind};
+use crate::params::{Controller, Method, Params, Wind, limits};
 use crate::rhs::Rhs;
 use crate::wind::schedule::GustPieces;
 use crate::workspace::Workspace;
@@ -73,8 +73,12 @@ pub struct SimState {
     pub adaptive_step_s: f64,
     /// See `adaptive_step_s`.
     pub adaptive_error: f64,
-    /// Winch payout inputs [m].
+    /// Winch payout inputs [m] at `payout_t_s`.
     pub payout_m: Vec<f64>,
+    /// Their rates [m/s] (input derivatives; zero: held over a step).
+    pub payout_rate_m_s: Vec<f64>,
+    /// Time at which `payout_m` holds [s].
+    pub payout_t_s: f64,
     /// Tunable wind.
     pub wind: Wind,
     /// Tunable controller.
@@ -83,18 +87,31 @@ pub struct SimState {
 
 impl Clone for SimState {
     fn clone(&self) -> Self {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, wind, controller } = self;
-        Self { t: *t, y: y.clone(), gusts: gusts.clone(), wind_run_m: *wind_run_m, adaptive_step_s: *adaptive_step_s, adaptive_error: *adaptive_error, payout_m: payout_m.clone(), wind: wind.clone(), controller: controller.clone() }
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = self;
+        Self {
+            t: *t,
+            y: y.clone(),
+            gusts: gusts.clone(),
+            wind_run_m: *wind_run_m,
+            adaptive_step_s: *adaptive_step_s,
+            adaptive_error: *adaptive_error,
+            payout_m: payout_m.clone(),
+            payout_rate_m_s: payout_rate_m_s.clone(),
+            payout_t_s: *payout_t_s,
+            wind: wind.clone(),
+            controller: controller.clone(),
+        }
     }
     /// Field by field, reusing the buffers: rollbacks (`restore`, `reset`)
     /// copy a state at every step in some importers. (The destructuring
     /// makes a new field a compile error here, not a field left behind.)
     fn clone_from(&mut self, s: &Self) {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, wind, controller } = s;
-        (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error);
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = s;
+        (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error, self.payout_t_s) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error, *payout_t_s);
         self.y.clone_from(y);
         self.gusts.clone_from(gusts);
         self.payout_m.clone_from(payout_m);
+        self.payout_rate_m_s.clone_from(payout_rate_m_s);
         self.wind.clone_from(wind);
         self.controller.clone_from(controller);
     }
@@ -117,6 +134,10 @@ pub struct Outputs {
     pub tether_length_m: Vec<f64>,
     /// Payload-to-winch distance of every tether [m].
     pub winch_distance_m: Vec<f64>,
+    /// Its rate of change [m/s].
+    pub winch_distance_rate_m_s: Vec<f64>,
+    /// Payload acceleration [m/s²] (with the forces; NaN without).
+    pub payload_acceleration_m_s2: Vector3<f64>,
     /// Aerostat position [m].
     pub aerostat_m: Vector3<f64>,
     /// Tension of the leash's bottom element, at the payload [N].
@@ -124,6 +145,16 @@ pub struct Outputs {
     /// Whether the tensions were computed (they take a right-hand-side
     /// evaluation; see [`Simulator::outputs_with`]). Without them they are NaN.
     pub has_forces: bool,
+}
+
+/// Checks a payout rate for winch `j` (0-based): finite and within what any
+/// winch reels ([`limits::PAYOUT_RATE_M_S`]).
+pub fn check_payout_rate(j: usize, rate_m_s: f64) -> Result<(), String> {
+    let max = limits::PAYOUT_RATE_M_S;
+    if !(rate_m_s.is_finite() && rate_m_s.abs() <= max) {
+        return Err(format!("winch{}.payout's rate must be finite and within ±{max} m/s, got {rate_m_s}", j + 1));
+    }
+    Ok(())
 }
 
 /// Focal-plane decomposition of the payload error: (in-plane magnitude,
@@ -159,7 +190,14 @@ macro_rules! rhs {
     ($s:ident, $clock:expr) => {
         Rhs {
             model: &$s.model,
-            forcing: Forcing { wind: &$s.state.wind, controller: &$s.state.controller, payout_m: &$s.state.payout_m, clock: $clock },
+            forcing: Forcing {
+                wind: &$s.state.wind,
+                controller: &$s.state.controller,
+                payout_m: &$s.state.payout_m,
+                payout_rate_m_s: &$s.state.payout_rate_m_s,
+                payout_t_s: $s.state.payout_t_s,
+                clock: $clock,
+            },
             gusts: &mut $s.gusts,
             pieces: &mut $s.state.gusts,
             ws: &mut $s.ws,
@@ -182,6 +220,8 @@ impl Simulator {
             adaptive_error: 1.0,
             wind_run_m: 0.0,
             payout_m: vec![0.0; params.geometry.tethers],
+            payout_rate_m_s: vec![0.0; params.geometry.tethers],
+            payout_t_s: 0.0,
             wind: params.wind.clone(),
             controller: params.controller.clone(),
         };
@@ -298,8 +338,52 @@ impl Simulator {
     /// shorten a tether below 5 % of its initial length.
     pub fn set_payout(&mut self, j: usize, payout_m: f64) -> Result<(), String> {
         self.check_payout(j, payout_m)?;
+        self.fold_payout_ramps();
         self.state.payout_m[j] = payout_m;
         Ok(())
+    }
+
+    /// Sets the payout rate of winch `j` [m/s] from now on: its payout becomes
+    /// a ramp from its present value, inside the steps too (an input
+    /// derivative). Zero holds it again.
+    pub fn set_payout_rate(&mut self, j: usize, rate_m_s: f64) -> Result<(), String> {
+        check_payout_rate(j, rate_m_s)?;
+        self.fold_payout_ramps();
+        self.state.payout_rate_m_s[j] = rate_m_s;
+        Ok(())
+    }
+
+    /// Sets every payout, its rate and the time at which the payouts hold at
+    /// once (the FMU's inputs as the importer left them); all or nothing.
+    pub fn set_payouts(&mut self, payout_m: &[f64], rate_m_s: &[f64], t_ref_s: f64) -> Result<(), String> {
+        let now = self.state.t;
+        if payout_m.len() != self.tethers() || rate_m_s.len() != self.tethers() {
+            return Err(format!("{} payouts and {} rates for {} winches", payout_m.len(), rate_m_s.len(), self.tethers()));
+        }
+        if !t_ref_s.is_finite() {
+            return Err(format!("the payouts' time must be finite, got {t_ref_s}"));
+        }
+        for (j, (&u, &r)) in payout_m.iter().zip(rate_m_s).enumerate() {
+            check_payout_rate(j, r)?;
+            self.check_payout(j, winch::ramp(u, r, t_ref_s, now))?;
+        }
+        let s = &mut self.state;
+        s.payout_m.copy_from_slice(payout_m);
+        s.payout_rate_m_s.copy_from_slice(rate_m_s);
+        s.payout_t_s = t_ref_s;
+        Ok(())
+    }
+
+    /// Winch `j`'s payout now [m] (the ramp's value, if it has a rate).
+    pub fn payout_now_m(&self, j: usize) -> f64 {
+        let s = &self.state;
+        winch::ramp(s.payout_m[j], s.payout_rate_m_s[j], s.payout_t_s, s.t)
+    }
+
+    /// Makes the payouts their ramps' values now, with the reference time now.
+    fn fold_payout_ramps(&mut self) {
+        let s = &mut self.state;
+        winch::fold_ramps(&mut s.payout_m, &s.payout_rate_m_s, &mut s.payout_t_s, s.t);
     }
 
     /// Changes the wind (tunable between steps).
@@ -457,12 +541,18 @@ impl Simulator {
 
     /// Replaces the dynamic state (a rollback); rejects a state of another shape.
     pub fn restore(&mut self, s: &SimState) -> Result<(), String> {
-        if s.y.len() != self.state.y.len() || s.payout_m.len() != self.state.payout_m.len() {
+        if s.y.len() != self.state.y.len() || s.payout_m.len() != self.state.payout_m.len() || s.payout_rate_m_s.len() != s.payout_m.len() {
             return Err("the state belongs to a model of another size".into());
         }
         s.gusts.check(self.gusts.groups(), self.model.n_free(), s.t)?;
         if !s.t.is_finite() || s.y.iter().any(|v| !v.is_finite()) {
             return Err("the state holds non-finite values".into());
+        }
+        if !s.payout_t_s.is_finite() || s.payout_m.iter().any(|v| !v.is_finite()) {
+            return Err("the state's payouts are not finite".into());
+        }
+        for (j, &r) in s.payout_rate_m_s.iter().enumerate() {
+            check_payout_rate(j, r)?;
         }
         if !(s.adaptive_step_s.is_finite() && s.adaptive_step_s >= 0.0 && s.adaptive_error.is_finite() && s.adaptive_error > 0.0) {
             return Err("the state's adaptive step is not a finite positive number".into());
@@ -489,7 +579,7 @@ impl Simulator {
             if forces {
                 rhs.observe(t, &self.state.y, &mut self.scratch);
             } else {
-                rhs.set_cable_lengths(&self.state.y);
+                rhs.set_cable_lengths(t, &self.state.y);
             }
         }
         let force = |v: f64| if forces { v } else { f64::NAN };
@@ -508,6 +598,8 @@ impl Simulator {
             winch_tension_n: winches.iter().map(|w| force(tensions[first[w.cable]])).collect(),
             tether_length_m: winches.iter().map(|w| lengths[w.cable]).collect(),
             winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
+            winch_distance_rate_m_s: winches.iter().map(|w| crate::control::distance_and_rate(&w.position, &p, &v).1).collect(),
+            payload_acceleration_m_s2: if forces { layout.velocity(&self.scratch, PAYLOAD) } else { Vector3::repeat(f64::NAN) },
             aerostat_m: layout.position(y, self.aerostat),
             leash_tension_n: force(tensions[first[self.leash]]),
             has_forces: forces,

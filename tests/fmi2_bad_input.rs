@@ -392,8 +392,6 @@ fn tunable_parameters_set_after_initialization_take_effect() {
 fn unsupported_functions_return_error_and_say_why() {
     // SAFETY (all closures): the pointers are never dereferenced by these functions.
     let cases: Vec<(&str, ApiCall<'_>, &[&str])> = vec![
-        ("fmi2SetRealInputDerivatives", Box::new(|f| fmi2SetRealInputDerivatives(f.c, null(), 0, null(), null())), &["canInterpolateInputs"]),
-        ("fmi2GetRealOutputDerivatives", Box::new(|f| fmi2GetRealOutputDerivatives(f.c, null(), 0, null(), null_mut())), &["maxOutputDerivativeOrder"]),
         ("fmi2CancelStep", Box::new(|f| fmi2CancelStep(f.c)), &["illegal call sequence"]),
         ("fmi2SetString", Box::new(|f| unsafe { fmi2SetString(f.c, [0].as_ptr(), 1, [c"x".as_ptr()].as_ptr()) }), &["winch1.payout", "not a String"]),
     ];

@@ -531,25 +531,37 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     })
 }
 
-/// `fmi2SetRealInputDerivatives`: not supported (canInterpolateInputs="false").
+/// `fmi2SetRealInputDerivatives`: payout rates, so that each payout is a
+/// ramp inside the steps (canInterpolateInputs="true"; first order only).
 ///
 /// # Safety
-/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed;
+/// `vr`, `order` and `value` must hold `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: usize, _order: *const Fmi2Integer, _value: *const f64) -> Fmi2Status {
-    guard!(c, "fmi2SetRealInputDerivatives", mask::SET, |inst| {
-        inst.error("fmi2SetRealInputDerivatives: inputs are held constant over a step (canInterpolateInputs=false)")
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, order: *const Fmi2Integer, value: *const f64) -> Fmi2Status {
+    const F: &str = "fmi2SetRealInputDerivatives";
+    guard!(c, F, mask::SET, |inst| {
+        let vrs = try_status!(unsafe { slice(inst, F, "vr", vr, nvr) });
+        let orders = try_status!(unsafe { slice(inst, F, "order", order, nvr) });
+        let values = try_status!(unsafe { slice(inst, F, "value", value, nvr) });
+        inst.set_input_derivatives(vrs, orders, values)
     })
 }
 
-/// `fmi2GetRealOutputDerivatives`: not supported (maxOutputDerivativeOrder="0").
+/// `fmi2GetRealOutputDerivatives`: the payload position's first and second
+/// time derivatives, the payload velocity's and the winch distances' first.
 ///
 /// # Safety
-/// `c` must be null or an instance from fmi2Instantiate, not yet freed.
+/// `c` must be null or an instance from fmi2Instantiate, not yet freed;
+/// `vr`, `order` and `value` must hold `nvr` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, _vr: *const Fmi2ValueReference, _nvr: usize, _order: *const Fmi2Integer, _value: *mut f64) -> Fmi2Status {
-    guard!(c, "fmi2GetRealOutputDerivatives", mask::OUTPUT_DERIVATIVES, |inst| {
-        inst.error("fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder=0)")
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: Fmi2Component, vr: *const Fmi2ValueReference, nvr: usize, order: *const Fmi2Integer, value: *mut f64) -> Fmi2Status {
+    const F: &str = "fmi2GetRealOutputDerivatives";
+    guard!(c, F, mask::OUTPUT_DERIVATIVES, |inst| {
+        let vrs = try_status!(unsafe { slice(inst, F, "vr", vr, nvr) });
+        let orders = try_status!(unsafe { slice(inst, F, "order", order, nvr) });
+        let out = try_status!(unsafe { slice_mut(inst, F, "value", value, nvr) });
+        inst.output_derivatives(vrs, orders, out)
     })
 }
 

@@ -4,7 +4,9 @@
 
 use super::variables::{Access, Causality, Variability, Variable, Variant, WinchOutput};
 use super::{CATEGORIES, Category, Logger, Status};
+use crate::forcing::winch;
 use crate::params::Params;
+use crate::sim::check_payout_rate;
 use crate::recording::{self, FrameBuffers, Precision, Recorder};
 use crate::sim::{Outputs, SimError, SimState, Simulator};
 use serde::{Deserialize, Serialize};
@@ -79,8 +81,9 @@ pub mod mask {
 
 /// Version of the serialised FMU-state format (3: the gust pieces keep the
 /// finest group's previous piece; 4: the free nodes are numbered along the
-/// leash first, and the state holds all x, then all y, ... of the nodes).
-pub const STATE_FORMAT: u32 = 4;
+/// leash first, and the state holds all x, then all y, ... of the nodes;
+/// 5: the payout inputs' rates and reference time).
+pub const STATE_FORMAT: u32 = 5;
 
 /// Where in its life an instance was when its state was saved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -108,8 +111,12 @@ pub struct FmuState {
     pub crate_version: String,
     /// Parameters in effect.
     pub params: Params,
-    /// Inputs.
+    /// Inputs at `payout_t_s`.
     pub payout_m: Vec<f64>,
+    /// Their rates (input derivatives).
+    pub payout_rate_m_s: Vec<f64>,
+    /// Time at which `payout_m` holds.
+    pub payout_t_s: f64,
     /// Life-cycle phase.
     pub phase: Phase,
     /// The simulator's dynamic state, if one was built.
@@ -145,7 +152,10 @@ pub struct Instance {
     /// Current state of the state machine.
     pub state: State,
     params: Params,
+    /// The payout inputs as ramps u_j + r_j (t − t_ref): values, rates, t_ref.
     payout_m: Vec<f64>,
+    payout_rate_m_s: Vec<f64>,
+    payout_t_s: f64,
     record_file: String,
     recorder: Option<Recorder>,
     frame: FrameBuffers,
@@ -171,6 +181,8 @@ impl Instance {
             state: State::Instantiated,
             params: Self::default_params(variant),
             payout_m: vec![0.0; variant.tethers()],
+            payout_rate_m_s: vec![0.0; variant.tethers()],
+            payout_t_s: 0.0,
             record_file: String::new(),
             recorder: None,
             frame: FrameBuffers::default(),
@@ -282,9 +294,7 @@ impl Instance {
         let sim = self.sim.as_mut().expect("built above");
         sim.set_wind(self.params.wind.clone())?;
         sim.set_controller(self.params.controller.clone())?;
-        for (j, &p) in self.payout_m.iter().enumerate() {
-            sim.set_payout(j, p)?;
-        }
+        sim.set_payouts(&self.payout_m, &self.payout_rate_m_s, self.payout_t_s)?;
         Ok(sim)
     }
 
@@ -353,6 +363,8 @@ impl Instance {
     pub fn reset(&mut self) -> Status {
         self.params = Self::default_params(self.variant);
         self.payout_m.fill(0.0);
+        self.payout_rate_m_s.fill(0.0);
+        self.payout_t_s = 0.0;
         self.record_file.clear();
         self.recorder = None;
         self.sim = None;
@@ -395,7 +407,7 @@ impl Instance {
             };
             out[k] = match v.access {
                 Access::Real(get, _) => get(&self.params),
-                Access::Payout(j) => self.payout_m[j],
+                Access::Payout(j) => winch::ramp(self.payout_m[j], self.payout_rate_m_s[j], self.payout_t_s, self.now()),
                 Access::Output(..) | Access::Winch(..) => match self.current_outputs(forces) {
                     Ok(o) => match v.output_value(o).expect("an output") {
                         x if x.is_finite() => x,
@@ -534,7 +546,9 @@ impl Instance {
     /// Applies a batch of parameter/input changes atomically: all or nothing.
     fn set_values(&mut self, function: &str, vrs: &[ValueReference], mut apply: impl FnMut(usize, &Variable, &mut Params, &mut [f64]) -> Result<(), String>) -> Status {
         let mut params = self.params.clone();
-        let mut payout = self.payout_m.clone();
+        // A new value starts from now; the other winches' ramps go on.
+        let (mut payout, mut t_ref) = (self.payout_m.clone(), self.payout_t_s);
+        winch::fold_ramps(&mut payout, &self.payout_rate_m_s, &mut t_ref, self.now());
         for (k, &vr) in vrs.iter().enumerate() {
             let v = match self.variable(function, vr) {
                 Ok(v) => v,
@@ -559,11 +573,74 @@ impl Instance {
         }
         self.params = params;
         self.payout_m = payout;
+        self.payout_t_s = t_ref;
+        self.commit_inputs(function)
+    }
+
+    /// The instance's time: the simulator's, or the start time before it is built.
+    fn now(&self) -> f64 {
+        self.sim.as_ref().map_or(self.start_time, Simulator::time)
+    }
+
+    /// After a change of parameters or inputs: the outputs are stale, and
+    /// while stepping the change goes straight into the simulation.
+    fn commit_inputs(&mut self, function: &str) -> Status {
         self.outputs = None;
         if self.state == State::StepComplete {
             // Tunables and inputs go straight into the running simulation.
             if let Err(e) = self.ensure_sim() {
                 return self.error(&format!("{function}: {e}"));
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetRealInputDerivatives: the first derivatives of payout inputs.
+    /// From now on each such payout is a ramp from its present value, inside
+    /// the steps too, until a new rate is set (zero holds it again; fmi2Reset
+    /// zeroes them). All or nothing.
+    pub fn set_input_derivatives(&mut self, vrs: &[ValueReference], orders: &[i32], values: &[f64]) -> Status {
+        const F: &str = "fmi2SetRealInputDerivatives";
+        let mut rates = self.payout_rate_m_s.clone();
+        for ((&vr, &order), &r) in vrs.iter().zip(orders).zip(values) {
+            let v = match self.variable(F, vr) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            let Access::Payout(j) = v.access else {
+                return self.error(&format!("{F}: {} is not a Real input (only the winch payouts are); nothing was changed", v.name));
+            };
+            if order != 1 {
+                return self.error(&format!("{F}: {}: derivative order {order}: the payouts take first derivatives only; nothing was changed", v.name));
+            }
+            if let Err(e) = check_payout_rate(j, r) {
+                return self.error(&format!("{F}: {e}; nothing was changed"));
+            }
+            rates[j] = r;
+        }
+        let now = self.now();
+        winch::fold_ramps(&mut self.payout_m, &self.payout_rate_m_s, &mut self.payout_t_s, now);
+        self.payout_rate_m_s = rates;
+        self.commit_inputs(F)
+    }
+
+    /// fmi2GetRealOutputDerivatives: the outputs' time derivatives at the
+    /// current state (see [`Variable::output_derivative`] for which).
+    pub fn output_derivatives(&mut self, vrs: &[ValueReference], orders: &[i32], out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetRealOutputDerivatives";
+        for (k, (&vr, &order)) in vrs.iter().zip(orders).enumerate() {
+            let v = match self.variable(F, vr) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            let value = match self.current_outputs(true) {
+                Ok(o) => v.output_derivative(o, order),
+                Err(e) => Err(e),
+            };
+            match value {
+                Ok(x) if x.is_finite() => out[k] = x,
+                Ok(x) => return self.error(&format!("{F}: d^{order}/dt^{order} {} is {x}: the state is not physical", v.name)),
+                Err(e) => return self.error(&format!("{F}: {e}")),
             }
         }
         Status::Ok
@@ -658,6 +735,8 @@ impl Instance {
             crate_version: env!("CARGO_PKG_VERSION").into(),
             params: self.params.clone(),
             payout_m: self.payout_m.clone(),
+            payout_rate_m_s: self.payout_rate_m_s.clone(),
+            payout_t_s: self.payout_t_s,
             phase: match self.state {
                 State::Instantiated => Phase::Instantiated,
                 State::InitializationMode => Phase::Initialization,
@@ -670,6 +749,12 @@ impl Instance {
     /// fmi2SetFMUstate: restores a snapshot (checked first; untouched on error).
     pub fn restore(&mut self, s: &FmuState) -> Result<(), String> {
         s.check_origin(self.variant)?;
+        if s.payout_rate_m_s.len() != s.payout_m.len() || !s.payout_t_s.is_finite() || s.payout_m.iter().any(|u| !u.is_finite()) {
+            return Err("the FMU state's payout inputs are malformed".into());
+        }
+        for (j, &r) in s.payout_rate_m_s.iter().enumerate() {
+            check_payout_rate(j, r)?;
+        }
         s.params.validate().map_err(|e| e.to_string())?;
         match (&mut self.sim, &s.sim) {
             // Same structure: restore in place (Simulator::restore checks before it writes).
@@ -683,6 +768,8 @@ impl Instance {
         }
         self.params = s.params.clone();
         self.payout_m.clone_from(&s.payout_m);
+        self.payout_rate_m_s.clone_from(&s.payout_rate_m_s);
+        self.payout_t_s = s.payout_t_s;
         self.outputs = None;
         if let Some(sim) = &self.sim {
             self.last_successful_time = sim.time();

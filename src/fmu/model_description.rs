@@ -1,7 +1,7 @@
 //! Generates `modelDescription.xml` from the variable table (quick-xml).
 
 use super::CATEGORIES;
-use super::variables::{self, Causality, UNITS, VarType, Variability, Variant};
+use super::variables::{self, Causality, MAX_OUTPUT_DERIVATIVE_ORDER, UNITS, VarType, Variability, Variant};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
 
@@ -40,14 +40,15 @@ pub fn xml(variant: Variant) -> String {
             ("numberOfEventIndicators", "0"),
         ],
     ))));
+    let max_order = MAX_OUTPUT_DERIVATIVE_ORDER.to_string();
     io(w.write_event(Event::Empty(start(
         "CoSimulation",
         &[
             ("modelIdentifier", model_identifier),
             ("needsExecutionTool", "false"),
             ("canHandleVariableCommunicationStepSize", "true"),
-            ("canInterpolateInputs", "false"),
-            ("maxOutputDerivativeOrder", "0"),
+            ("canInterpolateInputs", "true"),
+            ("maxOutputDerivativeOrder", max_order.as_str()),
             ("canRunAsynchronuously", "false"),
             ("canBeInstantiatedOnlyOncePerProcess", "false"),
             ("canNotUseMemoryManagementFunctions", "true"),

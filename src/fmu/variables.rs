@@ -59,9 +59,18 @@ pub enum Access {
     /// The recording's file (a String parameter the instance holds).
     RecordFile,
     /// An output computed from the simulator's outputs; `true` when it needs
-    /// the forces (see [`Outputs::has_forces`]).
-    Output(fn(&Outputs) -> f64, bool),
+    /// the forces (see [`Outputs::has_forces`]); the time derivatives it
+    /// provides (fmi2GetRealOutputDerivatives).
+    Output(fn(&Outputs) -> f64, bool, Derivatives),
 }
+
+/// The time derivatives an output provides: element k is the (k + 1)-th, from
+/// outputs with the forces (none: not provided).
+pub type Derivatives = &'static [fn(&Outputs) -> f64];
+
+/// The highest output derivative order any output provides
+/// (`maxOutputDerivativeOrder`): the payload position's acceleration.
+pub const MAX_OUTPUT_DERIVATIVE_ORDER: usize = 2;
 
 /// The outputs each winch has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -108,9 +117,25 @@ impl Variable {
     /// Its value in `o` when it is an output.
     pub fn output_value(&self, o: &Outputs) -> Option<f64> {
         match self.access {
-            Access::Output(f, _) => Some(f(o)),
+            Access::Output(f, ..) => Some(f(o)),
             Access::Winch(kind, j) => Some(kind.value(o, j)),
             _ => None,
+        }
+    }
+
+    /// Its `order`-th time derivative in `o` (outputs with the forces), or
+    /// why it has none.
+    pub fn output_derivative(&self, o: &Outputs, order: i32) -> Result<f64, String> {
+        let k = usize::try_from(order).unwrap_or(0);
+        match self.access {
+            Access::Output(_, _, d) if (1..=d.len()).contains(&k) => Ok(d[k - 1](o)),
+            Access::Winch(WinchOutput::Distance, j) if k == 1 => Ok(o.winch_distance_rate_m_s[j]),
+            Access::Output(..) | Access::Winch(..) => Err(format!(
+                "{} has no derivative of order {order} (provided: the payload position's first and second, \
+                 the payload velocity's and the winch distances' first)",
+                self.name
+            )),
+            _ => Err(format!("{} is not an output", self.name)),
         }
     }
 
@@ -128,7 +153,7 @@ impl Variable {
 
     /// Whether reading it needs the forces (see [`Outputs::has_forces`]).
     pub fn needs_forces(&self) -> bool {
-        matches!(self.access, Access::Output(_, true) | Access::Winch(WinchOutput::Tension, _))
+        matches!(self.access, Access::Output(_, true, _) | Access::Winch(WinchOutput::Tension, _))
     }
 
     /// The same variable with the declared bounds of a physical range.
@@ -314,21 +339,22 @@ macro_rules! count_param {
 }
 
 /// An output of the state alone (`output!`) or of the forces too (`output!(forces ...)`).
+/// `; d1, d2` after the value lists the time derivatives it provides.
 macro_rules! output {
     (forces $name:expr, $unit:expr, $desc:expr, $f:expr) => {
-        output!(@ $name, $unit, $desc, $f, true)
+        output!(@ $name, $unit, $desc, $f, true, &[])
     };
-    ($name:expr, $unit:expr, $desc:expr, $f:expr) => {
-        output!(@ $name, $unit, $desc, $f, false)
+    ($name:expr, $unit:expr, $desc:expr, $f:expr $(; $($d:expr),+)?) => {
+        output!(@ $name, $unit, $desc, $f, false, &[$($($d),+)?])
     };
-    (@ $name:expr, $unit:expr, $desc:expr, $f:expr, $forces:expr) => {
+    (@ $name:expr, $unit:expr, $desc:expr, $f:expr, $forces:expr, $derivatives:expr) => {
         Variable {
             name: $name,
             causality: Causality::Output,
             variability: Variability::Continuous,
             unit: Some($unit),
             description: $desc,
-            access: Access::Output($f, $forces),
+            access: Access::Output($f, $forces, $derivatives),
             range: (None, None),
         }
     };
@@ -359,12 +385,12 @@ fn winch_output(kind: WinchOutput, j: usize) -> Variable {
 fn build_table(tethers: usize) -> Vec<Variable> {
     let mut v: Vec<Variable> = (0..tethers).map(input).collect();
     v.extend([
-        output!("payload.x", "m", "Payload (receiver) position, X (toward winch 1)", |o| o.payload_m.x),
-        output!("payload.y", "m", "Payload position, Y", |o| o.payload_m.y),
-        output!("payload.z", "m", "Payload position, Z (up)", |o| o.payload_m.z),
-        output!("payload.vx", "m/s", "Payload velocity, X", |o| o.payload_velocity_m_s.x),
-        output!("payload.vy", "m/s", "Payload velocity, Y", |o| o.payload_velocity_m_s.y),
-        output!("payload.vz", "m/s", "Payload velocity, Z", |o| o.payload_velocity_m_s.z),
+        output!("payload.x", "m", "Payload (receiver) position, X (toward winch 1)", |o| o.payload_m.x; |o| o.payload_velocity_m_s.x, |o| o.payload_acceleration_m_s2.x),
+        output!("payload.y", "m", "Payload position, Y", |o| o.payload_m.y; |o| o.payload_velocity_m_s.y, |o| o.payload_acceleration_m_s2.y),
+        output!("payload.z", "m", "Payload position, Z (up)", |o| o.payload_m.z; |o| o.payload_velocity_m_s.z, |o| o.payload_acceleration_m_s2.z),
+        output!("payload.vx", "m/s", "Payload velocity, X", |o| o.payload_velocity_m_s.x; |o| o.payload_acceleration_m_s2.x),
+        output!("payload.vy", "m/s", "Payload velocity, Y", |o| o.payload_velocity_m_s.y; |o| o.payload_acceleration_m_s2.y),
+        output!("payload.vz", "m/s", "Payload velocity, Z", |o| o.payload_velocity_m_s.z; |o| o.payload_acceleration_m_s2.z),
         output!("error.focal_plane", "m", "Magnitude of the payload error in the focal plane (tangent to the hemisphere at the desired position)", |o| o.focal_plane_error_m),
         output!("error.out_of_plane", "m", "Payload error along the hemisphere normal (signed, positive outward)", |o| o.out_of_plane_error_m),
     ]);

@@ -29,13 +29,24 @@ pub struct Forcing<'a> {
     pub wind: &'a Wind,
     /// Winch PID gains and switch (tunable).
     pub controller: &'a Controller,
-    /// Winch payout inputs [m], one per winch.
+    /// Winch payout inputs [m], one per winch, at time `payout_t_s`.
     pub payout_m: &'a [f64],
+    /// Their rates [m/s] (fmi2SetRealInputDerivatives): each payout is the
+    /// ramp `payout_m + payout_rate_m_s (t − payout_t_s)` (zero: a hold).
+    pub payout_rate_m_s: &'a [f64],
+    /// Time at which `payout_m` holds [s].
+    pub payout_t_s: f64,
     /// The wind's clock.
     pub clock: WindClock,
 }
 
 impl Forcing<'_> {
+    /// Winch `j`'s payout at time `t` [m].
+    #[inline]
+    pub fn payout_at(&self, j: usize, t: f64) -> f64 {
+        winch::ramp(self.payout_m[j], self.payout_rate_m_s[j], self.payout_t_s, t)
+    }
+
     /// Gradient wind speed in effect [m/s]: zero until the wind is active.
     #[inline]
     pub fn gradient_speed(&self) -> f64 {

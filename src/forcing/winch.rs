@@ -8,20 +8,38 @@ use super::Forcing;
 use crate::control;
 use crate::model::Model;
 
+/// A payout input `payout_m` set at `t_ref_s` with rate `rate_m_s`, at time `t` [m].
+#[inline]
+pub fn ramp(payout_m: f64, rate_m_s: f64, t_ref_s: f64, t: f64) -> f64 {
+    payout_m + rate_m_s * (t - t_ref_s)
+}
+
+/// Moves the payout ramps' reference time from `*t_ref_s` to `t`, keeping
+/// each ramp: the payouts become their values at `t`. (A new value or rate set
+/// at `t` then starts there, and the other winches' ramps go on unbroken.)
+pub fn fold_ramps(payout_m: &mut [f64], rate_m_s: &[f64], t_ref_s: &mut f64, t: f64) {
+    if t != *t_ref_s {
+        for (u, &r) in payout_m.iter_mut().zip(rate_m_s) {
+            *u = ramp(*u, r, *t_ref_s, t);
+        }
+        *t_ref_s = t;
+    }
+}
+
 /// Writes every winch-driven cable's length into `length_m` (one per cable)
-/// for state `y`, and, when given, the integrals' rates (the distance errors,
+/// for state `y` at time `t`, and, when given, the integrals' rates (the distance errors,
 /// or zero with the controller off).
 #[inline]
-pub fn cable_lengths(model: &Model, forcing: &Forcing, y: &[f64], length_m: &mut [f64], mut integral_rate: Option<&mut [f64]>) {
+pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: &mut [f64], mut integral_rate: Option<&mut [f64]>) {
     let layout = &model.layout;
     let m = model.measured_node;
     let (p, v) = (layout.position(y, m), layout.velocity(y, m));
     let integrals = &y[layout.integral_run()];
     let gains = forcing.controller;
-    for (j, ((w, &payout), &integral)) in model.winches.iter().zip(forcing.payout_m).zip(integrals).enumerate() {
+    for (j, (w, &integral)) in model.winches.iter().zip(integrals).enumerate() {
         let (l, ldot) = control::distance_and_rate(&w.position, &p, &v);
         let e = w.desired_distance_m - l;
-        let mut length = w.base_length_m + payout;
+        let mut length = w.base_length_m + forcing.payout_at(j, t);
         if gains.enabled {
             length += control::correction_m(gains, e, -ldot, integral);
         }

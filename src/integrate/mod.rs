@@ -54,9 +54,9 @@ pub trait Integrator {
 /// Jacobian ∂f/∂y (any approximation: the linearly implicit schemes here are
 /// W-methods, whose order does not depend on it; a good one buys stability).
 pub trait ShiftedSolve: OdeSystem {
-    /// Factors W = I − g·J at state `y`; false when it cannot (then the
+    /// Factors W = I − g·J at time `t` and state `y`; false when it cannot (then the
     /// caller must not call [`solve_shifted`](Self::solve_shifted)).
-    fn factor_shifted(&mut self, y: &[f64], g: f64) -> bool;
+    fn factor_shifted(&mut self, t: f64, y: &[f64], g: f64) -> bool;
     /// Overwrites `b` with W⁻¹ b for the last factorisation.
     fn solve_shifted(&mut self, b: &mut [f64]);
 }

@@ -83,7 +83,7 @@ impl Ros2 {
             };
             if refactor {
                 c.stats.factorizations += 1;
-                if !sys.factor_shifted(y, GAMMA * h) {
+                if !sys.factor_shifted(t, y, GAMMA * h) {
                     self.factored_h = None;
                     return Err((Ros2Error::Factor, t));
                 }
@@ -148,7 +148,7 @@ mod tests {
         }
     }
     impl ShiftedSolve for Stiff {
-        fn factor_shifted(&mut self, _y: &[f64], g: f64) -> bool {
+        fn factor_shifted(&mut self, _t: f64, _y: &[f64], g: f64) -> bool {
             self.g = g;
             true
         }
