@@ -141,3 +141,22 @@ def test_two_coupled_systems_in_one_process_match_each_alone(ssp):
     for alone_res, joint in zip((alone_a, alone_b), together):
         for name in alone_res:
             assert np.array_equal(alone_res[name], joint[name]), name
+
+
+def test_input_derivatives_from_the_drives_bring_a_20_ms_coupling_closer_to_a_fine_one(ssp):
+    """At a 20 ms communication step, handing our FMU the drives' rope speed as the
+    payout rate (fmi2SetRealInputDerivatives: the payout is a ramp over the step)
+    brings the focal-plane error closer to a 5 ms run than holding the payout does
+    (table: 1.5 mm against 2.3 mm over 20 s), and keeps the loop's 3-4 Hz mode from
+    growing as it does with holds."""
+    from results import band_amplitude
+    stop, name = 20.0, "aerostat.error.focal_plane"
+    ref = plain_master.run(ssp, 0.005, stop, coupled.GENEROUS)
+    gap, growth = {}, {}
+    for mode in (None, "speed"):
+        r = plain_master.run(ssp, 0.02, stop, coupled.GENEROUS, derivatives=mode)
+        gap[mode] = float(np.max(np.abs(r[name] - np.interp(r["time"], ref["time"], ref[name]))))
+        v = r["winch2.speed"]
+        growth[mode] = band_amplitude(r["time"], v, 13.0, 20.0) / band_amplitude(r["time"], v, 6.0, 13.0)
+    assert gap["speed"] < 0.75 * gap[None], gap
+    assert growth["speed"] < growth[None] - 0.15, growth

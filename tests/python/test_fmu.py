@@ -197,3 +197,26 @@ def test_fmpy_reads_directional_derivatives_that_match_set_and_get(fmu_path):
         assert got == pytest.approx(fd, rel=1e-6, abs=1e-9)
     finally:
         sim.close()
+
+
+def test_fmpy_sets_input_derivatives_and_reads_output_derivatives(fmu_path):
+    """canInterpolateInputs: a payout rate given with fmpy's setRealInputDerivatives
+    makes the tether's unstretched length grow as a ramp inside 50 ms steps (PID
+    off: length = initial + payout); maxOutputDerivativeOrder: the payload
+    position's first derivative is its velocity output."""
+    md = read_model_description(str(fmu_path))
+    assert md.coSimulation.canInterpolateInputs
+    assert md.coSimulation.maxOutputDerivativeOrder == 2
+    sim = Aerostat(fmu_path)
+    try:
+        sim.start(**{"controller.enabled": False, "turbulence.enabled": False, "wind.onset": 1e6})
+        vr = {v.name: v.valueReference for v in sim.md.modelVariables}
+        l0 = sim.slave.getReal([vr["winch1.length"]])[0]
+        sim.slave.setRealInputDerivatives([vr["winch1.payout"]], [1], [0.2])
+        run(sim, [0.05 * k for k in range(11)])
+        assert sim.slave.getReal([vr["winch1.length"]])[0] == pytest.approx(l0 + 0.2 * 0.5, abs=1e-12)
+        vx, vz = sim.slave.getReal([vr["payload.vx"], vr["payload.vz"]])
+        dx, dz = sim.slave.getRealOutputDerivatives([vr["payload.x"], vr["payload.z"]], [1, 1])
+        assert (dx, dz) == (vx, vz) and abs(vx) > 1e-4
+    finally:
+        sim.close()
