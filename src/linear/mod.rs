@@ -170,9 +170,11 @@ pub fn state_name(model: &Model, i: usize) -> String {
     if i < 6 * nf { format!("{}[{}]", comp[i / nf], i % nf) } else { format!("int[{}]", i - 6 * nf) }
 }
 
-/// ẏ = f(y) for the plant's current forcing at time 0, and the outputs.
+/// ẏ = f(y) for the plant's current forcing, and the outputs, at the
+/// payouts' reference time (where they equal `payout_m`).
 fn eval(plant: &mut Plant, y: &[f64], dy: &mut [f64], z: &mut [f64]) {
-    plant.rhs().evaluate(0.0, y, dy);
+    let t = plant.payout_t_s;
+    plant.rhs().evaluate(t, y, dy);
     let m = &plant.model;
     let p = m.layout.position(y, m.measured_node);
     z[..3].copy_from_slice(p.as_slice());
@@ -195,8 +197,8 @@ fn state_step(model: &Model, steps: &FdSteps, i: usize) -> f64 {
 }
 
 /// Linearises `plant` (its current wind, controller, payouts and clock;
-/// gusts should be calm) about state `y` by central differences with
-/// `steps`: 2 (n + m) evaluations of the right-hand side.
+/// gusts should be calm; payout rates zero) about state `y` by central
+/// differences with `steps`: 2 (n + m) evaluations of the right-hand side.
 pub fn linearise(plant: &mut Plant, y: &[f64], steps: &FdSteps) -> Result<StateSpace, LinearError> {
     let dim = plant.model.dim();
     if y.len() != dim {
@@ -209,6 +211,9 @@ pub fn linearise(plant: &mut Plant, y: &[f64], steps: &FdSteps) -> Result<StateS
         if !(h.is_finite() && h > 0.0) {
             return Err(LinearError(format!("the {what} step must be positive and finite, got {h}")));
         }
+    }
+    if plant.payout_rate_m_s.iter().any(|&r| r != 0.0) {
+        return Err(LinearError("an operating point holds its payouts: set the payout rates to zero".into()));
     }
     plant.ws.begin();
     let idx = kept_states(plant);
@@ -361,9 +366,11 @@ fn newton(plant: &mut Plant, y: &mut [f64], steps: &FdSteps, opts: &TrimOptions)
 /// Trims `plant` to an equilibrium under its current forcing starting from
 /// the still-air state `y` (in place): the wind is raised from 0 to the
 /// plant's speed in stages of at most `opts.wind_stage_m_s`, Newton at each.
-/// The plant's clock is set active and its gusts calm. Returns the residual.
+/// The plant's clock is set active, its gusts calm and its payout rates
+/// zero. Returns the residual.
 pub fn trim(plant: &mut Plant, y: &mut [f64], opts: &TrimOptions) -> Result<f64, LinearError> {
     plant.gusts = Gusts::calm(plant.model.n_free());
+    plant.payout_rate_m_s.fill(0.0);
     plant.clock = WindClock { active: true, run_m: 0.0, run_t_s: 0.0 };
     let steps = FdSteps::for_model(&plant.model);
     let target = plant.wind.speed_m_s;
@@ -417,9 +424,7 @@ pub fn lar_groups(params: &Params, model: &Model) -> (Vec<modes::Group>, Vec<usi
         groups.push(modes::Group { name: format!("tether {}", j + 1), axes: [arr(axial), arr(sag), arr(lateral)], axis_names: names("axial", "sag", "lateral") });
     }
     let mut of = vec![0; 2 + nt * (ne - 1) + (nl - 1)];
-    for k in 1..nl {
-        of[k] = 2;
-    }
+    of[1..nl].fill(2);
     of[nl] = 1;
     let mut next = nl + 1;
     for j in 0..nt {

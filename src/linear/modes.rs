@@ -5,6 +5,10 @@
 //! the share of each group of nodes in the mode's kinetic energy and its
 //! direction.
 
+// The QR iteration and balancing are index arithmetic over rows and columns
+// (the textbook form, checked against it): iterators would hide it.
+#![allow(clippy::needless_range_loop)]
+
 use super::{LinearError, StateSpace};
 use crate::model::Model;
 use nalgebra::{Complex, DMatrix, DVector};
@@ -450,7 +454,8 @@ fn describe(groups: &[Group], share: &[f64], direction: &[[f64; 3]]) -> String {
 /// (bodies, cable shares at the current lengths) plus its added mass.
 pub fn node_masses(plant: &mut crate::plant::Plant, y: &[f64]) -> Vec<f64> {
     let mut dy = vec![0.0; y.len()];
-    plant.rhs().evaluate(0.0, y, &mut dy);
+    let t = plant.payout_t_s;
+    plant.rhs().evaluate(t, y, &mut dy);
     plant.ws.mass[..plant.model.n_free()].to_vec()
 }
 
