@@ -26,8 +26,10 @@
 //! with it off, the payouts stay at their values and the wind pushes the
 //! payload off its target.
 //!
-//! [`modes`] decomposes A into its modes.
+//! [`modes`] decomposes A into its modes; [`lqr`] solves the Riccati
+//! equation for a linear-quadratic regulator.
 
+pub mod lqr;
 pub mod modes;
 
 use crate::forcing::{Gusts, WindClock};
