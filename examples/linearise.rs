@@ -15,13 +15,16 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use tethered_aerostat::Params;
-use tethered_aerostat::linear::{self, FdSteps, modes};
+use nalgebra::DMatrix;
+use tethered_aerostat::linear::{self, FdSteps, lqr, modes};
 
 struct Args {
     params: Params,
     max_hz: f64,
     out: PathBuf,
     sweep: bool,
+    lqr: bool,
+    weights: lqr::Weights,
 }
 
 fn parse() -> Result<Args, String> {
@@ -29,7 +32,8 @@ fn parse() -> Result<Args, String> {
     p.turbulence.enabled = false;
     p.wind.speed_m_s = 0.0;
     p.controller.enabled = false;
-    let (mut max_hz, mut out, mut sweep) = (2.0, PathBuf::from("out/linear"), false);
+    let (mut max_hz, mut out, mut sweep, mut lqr_study) = (2.0, PathBuf::from("out/linear"), false, false);
+    let mut weights = lqr::Weights::default();
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         let mut val = || -> Result<f64, String> { it.next().ok_or(format!("{a} needs a value"))?.parse::<f64>().map_err(|e| format!("{a}: {e}")) };
@@ -49,10 +53,15 @@ fn parse() -> Result<Args, String> {
             }
             "-o" => out = PathBuf::from(it.next().ok_or("-o needs a directory")?),
             "--sweep" => sweep = true,
+            "--lqr" => lqr_study = true,
+            "--w-position" => weights.position_m = val()?,
+            "--w-velocity" => weights.velocity_m_s = val()?,
+            "--w-integral" => weights.integral_m_s = val()?,
+            "--w-correction" => weights.correction_m = val()?,
             _ => return Err(format!("unknown argument {a}")),
         }
     }
-    Ok(Args { params: p, max_hz, out, sweep })
+    Ok(Args { params: p, max_hz, out, sweep, lqr: lqr_study, weights })
 }
 
 /// Linearisation and modes at `p`.
@@ -200,8 +209,113 @@ fn sweep(a: &Args) -> Result<(), String> {
     Ok(())
 }
 
+/// Response of the closed loop (A, E) to a unit step of the steady wind
+/// speed over 60 s (exact discretisation every 0.05 s): the peaks of the
+/// payload's in-plane and out-of-plane deviation [m per m/s], of each
+/// winch's length correction rate [m/s per m/s] and of T₀·|l̇| [W per m/s].
+fn wind_step(a: &DMatrix<f64>, e: &DMatrix<f64>, model: &tethered_aerostat::model::Model, g: &lqr::WinchGains, z0: &[f64], normal: [f64; 3]) -> [f64; 4] {
+    let n = a.nrows();
+    let nw = model.winches.len();
+    let nf = model.n_free();
+    let dt = 0.05;
+    let mut aug = DMatrix::zeros(n + 1, n + 1);
+    aug.view_mut((0, 0), (n, n)).copy_from(&(a * dt));
+    aug.view_mut((0, n), (n, 1)).copy_from(&(e * dt));
+    let phi = aug.exp();
+    let (f, gam) = (phi.view((0, 0), (n, n)).into_owned(), phi.view((0, n), (n, 1)).into_owned());
+    let d = lqr::distance_jacobian(model, &{
+        let mut y = vec![0.0; model.dim()];
+        for k in 0..3 {
+            y[model.layout.position_index(model.measured_node, k)] = z0[k];
+        }
+        y
+    });
+    let mn = model.measured_node;
+    let pidx: Vec<usize> = (0..3).map(|k| model.layout.position_index(mn, k)).collect();
+    let vidx: Vec<usize> = (0..3).map(|k| model.layout.velocity_index(mn, k)).collect();
+    let correction = |x: &DMatrix<f64>| -> DMatrix<f64> {
+        let dp = DMatrix::from_fn(3, 1, |k, _| x[pidx[k]]);
+        let dv = DMatrix::from_fn(3, 1, |k, _| x[vidx[k]]);
+        let err = -(&d * dp);
+        let rate = -(&d * dv);
+        let integ = DMatrix::from_fn(nw, 1, |j, _| x[6 * nf + j]);
+        &g.kp * err + &g.kd * rate + &g.ki * integ
+    };
+    let mut x = DMatrix::zeros(n, 1);
+    let mut prev = correction(&x);
+    let mut peaks = [0.0_f64; 4];
+    for _ in 0..1200 {
+        x = &f * &x + &gam;
+        let dp = [x[pidx[0]], x[pidx[1]], x[pidx[2]]];
+        let out = dp[0] * normal[0] + dp[1] * normal[1] + dp[2] * normal[2];
+        let inplane = ((dp[0] - out * normal[0]).powi(2) + (dp[1] - out * normal[1]).powi(2) + (dp[2] - out * normal[2]).powi(2)).sqrt();
+        let c = correction(&x);
+        for j in 0..nw {
+            let rate = (c[j] - prev[j]) / dt;
+            peaks[2] = peaks[2].max(rate.abs());
+            peaks[3] = peaks[3].max(z0[3 + j] * rate.abs());
+        }
+        prev = c;
+        peaks[0] = peaks[0].max(inplane);
+        peaks[1] = peaks[1].max(out.abs());
+    }
+    peaks
+}
+
+/// Least damping ratio of the oscillatory modes of `a` below 0.5 Hz (the
+/// payload's, the aerostat's and the tethers' first string modes), and the
+/// largest real part of all.
+fn least_damping(a: &DMatrix<f64>) -> Result<(f64, f64), String> {
+    let ev = modes::eigenvalues(a).map_err(|e| e.to_string())?;
+    let slow: Vec<_> = ev.iter().filter(|l| l.norm() < std::f64::consts::PI && l.norm() > 1e-9).collect();
+    let zmin = slow.iter().filter(|l| l.im > 1e-9).map(|l| -l.re / l.norm()).fold(f64::INFINITY, f64::min);
+    let remax = ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
+    Ok((zmin, remax))
+}
+
+fn lqr_study(a: &Args) -> Result<(), String> {
+    let mut r = String::new();
+    writeln!(r, "LQR-designed multivariable PID vs the paper's PID, steady wind {} m/s; weights {:?}", a.params.wind.speed_m_s, a.weights).unwrap();
+    writeln!(r, "response to a +1 m/s step of the steady wind (linear, 60 s): peaks per m/s of in-plane and out-of-plane payload deviation, length-correction rate, T0*|rate|").unwrap();
+    writeln!(r, "{:>6} {:>10} {:>9} {:>11} {:>10} {:>10} {:>10} {:>10}", "zenith", "controller", "zeta<0.5Hz", "max Re", "in-plane", "out-plane", "rate", "T0*rate").unwrap();
+    for &za in &[0.0, 30.0, 45.0, 60.0] {
+        let mut p = a.params.clone();
+        p.geometry.zenith_deg = za;
+        let (mut plant, y, open) = linear::lar_open_loop_at_hold(&p).map_err(|e| e.to_string())?;
+        let mass = modes::node_masses(&mut plant, &y);
+        let model = plant.model.clone();
+        let (gains, design) = lqr::design(&open, &model, &mass, &a.weights).map_err(|e| e.to_string())?;
+        let nw = model.winches.len();
+        let normal = {
+            let d = p.geometry.desired_payload_position();
+            let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            [d[0] / n, d[1] / n, d[2] / n]
+        };
+        for (name, g) in [
+            ("PID A", lqr::WinchGains::independent(&Params::scenario_a().controller, nw)),
+            ("PID B", lqr::WinchGains::independent(&Params::scenario_b().controller, nw)),
+            ("LQR", gains.clone()),
+        ] {
+            let (acl, ecl) = lqr::closed_loop(&open, &model, &g).map_err(|e| e.to_string())?;
+            let (zmin, remax) = least_damping(&acl)?;
+            let pk = if remax < 0.0 { wind_step(&acl, &ecl, &model, &g, &open.z0, normal) } else { [f64::NAN; 4] };
+            writeln!(r, "{za:>6} {name:>10} {zmin:>9.4} {remax:>11.3e} {:>10.4} {:>10.4} {:>10.4} {:>10.0}", pk[0], pk[1], pk[2], pk[3]).unwrap();
+        }
+        writeln!(r, "  LQR design: Riccati residual {:.1e}, {} iterations; gains (rows: winch; columns: distance error to winch k)", design.residual, design.iterations).unwrap();
+        for (nm, m) in [("kp", &gains.kp), ("ki [1/s]", &gains.ki), ("kd [s]", &gains.kd)] {
+            for j in 0..nw {
+                writeln!(r, "    {:>9} {}", if j == 0 { nm } else { "" }, m.row(j).iter().map(|v| format!("{v:>9.3}")).collect::<String>()).unwrap();
+            }
+        }
+    }
+    print!("{r}");
+    std::fs::create_dir_all(&a.out).map_err(|e| e.to_string())?;
+    std::fs::write(a.out.join("lqr_report.txt"), &r).map_err(|e| e.to_string())?;
+    Ok(())
+}
+
 fn main() {
-    let result = parse().and_then(|a| if a.sweep { sweep(&a) } else { single(&a) });
+    let result = parse().and_then(|a| if a.sweep { sweep(&a) } else if a.lqr { lqr_study(&a) } else { single(&a) });
     if let Err(e) = result {
         eprintln!("linearise: {e}");
         std::process::exit(1);

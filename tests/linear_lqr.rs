@@ -84,3 +84,26 @@ fn lar_riccati_residual() {
     assert!(res < 1e-9, "Riccati residual {res:.2e}");
     assert!(d.closed_loop_max_re < 0.0);
 }
+
+/// The closed loop built from the open-loop model at the held point and
+/// the paper's gains as a diagonal multivariable PID has the eigenvalues of
+/// the runtime PID's own closed-loop linearisation (zenith 0, 10 m/s): the
+/// gains enter the plant where the model says they do.
+#[test]
+fn closed_loop_from_gains_matches_the_runtime_pid() {
+    let mut p = Params::scenario_a();
+    p.turbulence.enabled = false;
+    let (plant, _, open) = linear::lar_open_loop_at_hold(&p).unwrap();
+    let (a, _) = lqr::closed_loop(&open, &plant.model, &lqr::WinchGains::independent(&p.controller, 3)).unwrap();
+    let built = linear::modes::eigenvalues(&a).unwrap();
+    let (mut plant2, y2, _) = linear::lar_operating_point(&p).unwrap();
+    let st = FdSteps::for_model(&plant2.model);
+    let runtime = linear::modes::eigenvalues(&linear::linearise(&mut plant2, &y2, &st).unwrap().a).unwrap();
+    let mut checked = 0;
+    for l in runtime.iter().filter(|l| l.norm() < 5.0) {
+        let near = built.iter().map(|b| (b - l).norm()).fold(f64::INFINITY, f64::min);
+        assert!(near < 1e-5 * l.norm().max(0.1), "runtime closed-loop eigenvalue {l} has no match (nearest {near:.2e})");
+        checked += 1;
+    }
+    assert!(checked > 40, "only {checked} slow eigenvalues compared");
+}

@@ -11,7 +11,8 @@
 //! stabilising solution (an unstable or undamped mode that B cannot reach,
 //! or that Q does not see) is an error, never NaN gains.
 
-use super::LinearError;
+use super::{LinearError, StateSpace};
+use crate::model::Model;
 use nalgebra::DMatrix;
 
 /// An LQR design.
@@ -118,4 +119,169 @@ pub fn lqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64
         return Err(LinearError(format!("LQR: the closed loop is not stable (largest Re λ = {closed_loop_max_re:.3e}): the design point is unstabilisable")));
     }
     Ok(Lqr { x, k, residual, closed_loop_max_re, iterations })
+}
+
+/// A multivariable PID in the winches' coordinates: the correction of
+/// tether j's length is Σ_k kp[j,k] e_k + kd[j,k] ė_k + ki[j,k] ∫e_k dt, with
+/// e_k = L_d,k − L_k the payload's distance error to winch k (the paper's
+/// independent loops are the diagonal case, k·I).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WinchGains {
+    /// Proportional gains [-] (N × N).
+    pub kp: DMatrix<f64>,
+    /// Integral gains [1/s].
+    pub ki: DMatrix<f64>,
+    /// Derivative gains [s].
+    pub kd: DMatrix<f64>,
+}
+
+impl WinchGains {
+    /// The paper's independent loops: `c`'s gains on the diagonal.
+    pub fn independent(c: &crate::params::Controller, n: usize) -> Self {
+        let i = DMatrix::<f64>::identity(n, n);
+        Self { kp: &i * c.kp, ki: &i * c.ki, kd: &i * c.kd }
+    }
+}
+
+/// ∂L_j/∂p: the unit vectors from each winch to the measured node at
+/// state `y` (N × 3).
+pub fn distance_jacobian(model: &Model, y: &[f64]) -> DMatrix<f64> {
+    let p = model.layout.position(y, model.measured_node);
+    let mut d = DMatrix::zeros(model.winches.len(), 3);
+    for (j, w) in model.winches.iter().enumerate() {
+        let u = (p - w.position).normalize();
+        for k in 0..3 {
+            d[(j, k)] = u[k];
+        }
+    }
+    d
+}
+
+/// The closed loop of the open-loop model `ss` (controller off; its states
+/// the positions and velocities) under `g`: the state gains N integrals
+/// İ_j = e_j, and the corrections enter where the payouts do (B). Returns
+/// (A, E): the closed-loop state matrix and its wind-disturbance input.
+pub fn closed_loop(ss: &StateSpace, model: &Model, g: &WinchGains) -> Result<(DMatrix<f64>, DMatrix<f64>), LinearError> {
+    let (n, m, nf) = (ss.a.nrows(), model.winches.len(), model.n_free());
+    if n != 6 * nf || ss.b.ncols() != m {
+        return Err(LinearError("closed_loop needs the open-loop model (controller off) of this model".into()));
+    }
+    let d = distance_jacobian(model, &ss.y0);
+    let mn = model.measured_node;
+    // δe = −D δp, δė = −D δv.
+    let mut ce = DMatrix::zeros(m, n);
+    let mut cv = DMatrix::zeros(m, n);
+    for j in 0..m {
+        for k in 0..3 {
+            ce[(j, model.layout.position_index(mn, k))] = -d[(j, k)];
+            cv[(j, model.layout.velocity_index(mn, k))] = -d[(j, k)];
+        }
+    }
+    let mut a = DMatrix::zeros(n + m, n + m);
+    a.view_mut((0, 0), (n, n)).copy_from(&(&ss.a + &ss.b * (&g.kp * &ce + &g.kd * &cv)));
+    a.view_mut((0, n), (n, m)).copy_from(&(&ss.b * &g.ki));
+    a.view_mut((n, 0), (m, n)).copy_from(&ce);
+    let mut e = DMatrix::zeros(n + m, 1);
+    e.view_mut((0, 0), (n, 1)).copy_from(&ss.e_wind);
+    Ok((a, e))
+}
+
+/// Weights of the LQR design on the payload's reduced model (Bryson's
+/// rule: one over the square of what is acceptable).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Weights {
+    /// Acceptable payload position error [m].
+    pub position_m: f64,
+    /// Acceptable payload speed [m/s].
+    pub velocity_m_s: f64,
+    /// Acceptable integral of the position error [m·s].
+    pub integral_m_s: f64,
+    /// Acceptable length correction per winch [m].
+    pub correction_m: f64,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Self { position_m: 0.01, velocity_m_s: 0.02, integral_m_s: 0.01, correction_m: 0.05 }
+    }
+}
+
+/// The payload's reduced model: the open-loop model condensed onto the
+/// measured node's three coordinates (Guyan: every other node follows the
+/// payload and the payouts statically, carrying its mass and damping
+/// along), M ẍ + C ẋ + K x = B u. Returns (M, C, K, B).
+pub fn payload_model(ss: &StateSpace, model: &Model, node_mass_kg: &[f64]) -> Result<[DMatrix<f64>; 4], LinearError> {
+    let nf = model.n_free();
+    let (np, m) = (3 * nf, ss.b.ncols());
+    if ss.a.nrows() != 6 * nf {
+        return Err(LinearError("payload_model needs the open-loop model (controller off)".into()));
+    }
+    // Forces: rows of accelerations times the node's mass.
+    let mass = |row: usize| node_mass_kg[row % nf];
+    let kf = DMatrix::from_fn(np, np, |r, c| -mass(r) * ss.a[(np + r, c)]);
+    let cf = DMatrix::from_fn(np, np, |r, c| -mass(r) * ss.a[(np + r, np + c)]);
+    let fu = DMatrix::from_fn(np, m, |r, c| mass(r) * ss.b[(np + r, c)]);
+    let mn = model.measured_node;
+    let p: Vec<usize> = (0..3).map(|k| model.layout.position_index(mn, k)).collect();
+    let s: Vec<usize> = (0..np).filter(|i| !p.contains(i)).collect();
+    let sub = |mat: &DMatrix<f64>, r: &[usize], c: &[usize]| DMatrix::from_fn(r.len(), c.len(), |i, j| mat[(r[i], c[j])]);
+    let kss = sub(&kf, &s, &s).lu();
+    let ts = kss.solve(&sub(&kf, &s, &p)).ok_or_else(|| LinearError("payload_model: the other nodes' stiffness is singular".into()))? * -1.0;
+    let tu = kss.solve(&sub(&fu, &s, &(0..m).collect::<Vec<_>>())).ok_or_else(|| LinearError("payload_model: singular".into()))?;
+    // T = [I; T_s] over (p, s).
+    let mut t = DMatrix::zeros(np, 3);
+    for (k, &i) in p.iter().enumerate() {
+        t[(i, k)] = 1.0;
+    }
+    for (r, &i) in s.iter().enumerate() {
+        for k in 0..3 {
+            t[(i, k)] = ts[(r, k)];
+        }
+    }
+    let mdiag = DMatrix::from_fn(np, np, |r, c| if r == c { mass(r) } else { 0.0 });
+    let mr = t.transpose() * &mdiag * &t;
+    let cr = t.transpose() * &cf * &t;
+    let kr = t.transpose() * &kf * &t;
+    let br = sub(&fu, &p, &(0..m).collect::<Vec<_>>()) - sub(&kf, &p, &s) * tu;
+    Ok([mr, cr, kr, br])
+}
+
+/// An LQR design of a multivariable PID for the LAR at the operating point
+/// of `ss` (the open-loop model there): the Riccati solve on the payload's
+/// reduced model with states (x, ẋ, ∫(p_d − p)) and weights `w`, its gain
+/// mapped to the winches' coordinates through the pseudo-inverse of
+/// ∂L/∂p. Returns the gains and the design.
+pub fn design(ss: &StateSpace, model: &Model, node_mass_kg: &[f64], w: &Weights) -> Result<(WinchGains, Lqr), LinearError> {
+    let [mr, cr, kr, br] = payload_model(ss, model, node_mass_kg)?;
+    let m = br.ncols();
+    let minv = mr.clone().try_inverse().ok_or_else(|| LinearError("design: singular reduced mass".into()))?;
+    let mut a = DMatrix::zeros(9, 9);
+    a.view_mut((0, 3), (3, 3)).copy_from(&DMatrix::identity(3, 3));
+    a.view_mut((3, 0), (3, 3)).copy_from(&(-&minv * &kr));
+    a.view_mut((3, 3), (3, 3)).copy_from(&(-&minv * &cr));
+    a.view_mut((6, 0), (3, 3)).copy_from(&(-DMatrix::identity(3, 3)));
+    let mut b = DMatrix::zeros(9, m);
+    b.view_mut((3, 0), (3, m)).copy_from(&(&minv * &br));
+    let q = DMatrix::from_fn(9, 9, |r, c| {
+        if r != c {
+            0.0
+        } else if r < 3 {
+            w.position_m.powi(-2)
+        } else if r < 6 {
+            w.velocity_m_s.powi(-2)
+        } else {
+            w.integral_m_s.powi(-2)
+        }
+    });
+    let r = DMatrix::identity(m, m) * w.correction_m.powi(-2);
+    let design = lqr(&a, &b, &q, &r)?;
+    let d = distance_jacobian(model, &ss.y0);
+    let dplus = d.clone().pseudo_inverse(1e-12).map_err(|e| LinearError(format!("design: {e}")))?;
+    let k = &design.k;
+    let gains = WinchGains {
+        kp: k.view((0, 0), (m, 3)) * &dplus,
+        kd: k.view((0, 3), (m, 3)) * &dplus,
+        ki: -(k.view((0, 6), (m, 3)) * &dplus),
+    };
+    Ok((gains, design))
 }

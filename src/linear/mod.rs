@@ -133,6 +133,13 @@ pub struct StateSpace {
     /// Largest |ẏ| component at the operating point (velocity rows in
     /// m/s², integral rows in m): how well it is an equilibrium.
     pub residual: f64,
+    /// Disturbance input (n × 1): δẏ per m/s of a change of the steady
+    /// gradient wind speed U_g (its direction and profile held).
+    #[serde(serialize_with = "rows")]
+    pub e_wind: DMatrix<f64>,
+    /// Its feed-through to the outputs (p × 1).
+    #[serde(serialize_with = "rows")]
+    pub f_wind: DMatrix<f64>,
     /// The steps the matrices were made with.
     pub steps: FdSteps,
 }
@@ -256,7 +263,25 @@ pub fn linearise(plant: &mut Plant, y: &[f64], steps: &FdSteps) -> Result<StateS
             d[(r, j)] = (z_p[r] - z_m[r]) / (2.0 * h);
         }
     }
-    if a.iter().chain(b.iter()).chain(c.iter()).chain(d.iter()).any(|v| !v.is_finite()) {
+    // The wind: a central difference of 1e-3 m/s (drag is quadratic in it,
+    // so the difference is exact but for rounding; at U_g = 0 it gives the
+    // true zero).
+    let (mut e_wind, mut f_wind) = (DMatrix::zeros(n, 1), DMatrix::zeros(p, 1));
+    {
+        let (u, h) = (plant.wind.speed_m_s, WIND_STEP_M_S);
+        plant.wind.speed_m_s = u + h;
+        eval(plant, y, &mut dy_p, &mut z_p);
+        plant.wind.speed_m_s = u - h;
+        eval(plant, y, &mut dy_m, &mut z_m);
+        plant.wind.speed_m_s = u;
+        for (row, &k) in idx.iter().enumerate() {
+            e_wind[(row, 0)] = (dy_p[k] - dy_m[k]) / (2.0 * h);
+        }
+        for r in 0..p {
+            f_wind[(r, 0)] = (z_p[r] - z_m[r]) / (2.0 * h);
+        }
+    }
+    if a.iter().chain(b.iter()).chain(c.iter()).chain(d.iter()).chain(e_wind.iter()).any(|v| !v.is_finite()) {
         return Err(LinearError("the right-hand side gave a non-finite derivative at the operating point".into()));
     }
     let model = &plant.model;
@@ -275,9 +300,14 @@ pub fn linearise(plant: &mut Plant, y: &[f64], steps: &FdSteps) -> Result<StateS
         u0,
         z0,
         residual,
+        e_wind,
+        f_wind,
         steps: *steps,
     })
 }
+
+/// Step of the steady wind speed for [`StateSpace::e_wind`] [m/s].
+pub const WIND_STEP_M_S: f64 = 1e-3;
 
 /// Options of [`trim`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -436,4 +466,29 @@ pub fn lar_groups(params: &Params, model: &Model) -> (Vec<modes::Group>, Vec<usi
         }
     }
     (groups, of)
+}
+
+/// The open-loop model of the LAR of `params` at the operating point a
+/// controller with integral action holds: the payload at p_d in the steady
+/// wind, the tethers at the lengths that hold it there, given as payouts,
+/// and the controller off. A controller designed on it ([`lqr::design`])
+/// closes the loop about this point ([`lqr::closed_loop`]). Returns the
+/// plant (controller off, those payouts), the state and the model.
+pub fn lar_open_loop_at_hold(params: &Params) -> Result<(Plant, Vec<f64>, StateSpace), LinearError> {
+    let mut p = params.clone();
+    // Any gains with integral action hold the payload at p_d; the trim needs
+    // only that.
+    p.controller = crate::params::Controller { enabled: true, kp: 0.0, ki: 1.0, kd: 0.0 };
+    let (mut plant, y, _) = lar_operating_point(&p)?;
+    let layout = plant.model.layout;
+    for (j, &integral) in y[layout.integral_run()].iter().enumerate() {
+        plant.payout_m[j] += p.controller.ki * integral;
+    }
+    plant.controller.enabled = false;
+    let steps = FdSteps::for_model(&plant.model);
+    let ss = linearise(&mut plant, &y, &steps)?;
+    if ss.residual > 1e-6 {
+        return Err(LinearError(format!("the held point is not an open-loop equilibrium (residual {:.2e})", ss.residual)));
+    }
+    Ok((plant, y, ss))
 }
