@@ -214,15 +214,9 @@ fn sweep(a: &Args) -> Result<(), String> {
 /// payload's in-plane and out-of-plane deviation [m per m/s], of each
 /// winch's length correction rate [m/s per m/s] and of T₀·|l̇| [W per m/s].
 fn wind_step(a: &DMatrix<f64>, e: &DMatrix<f64>, model: &tethered_aerostat::model::Model, g: &lqr::WinchGains, z0: &[f64], normal: [f64; 3]) -> [f64; 4] {
-    let n = a.nrows();
     let nw = model.winches.len();
     let nf = model.n_free();
     let dt = 0.05;
-    let mut aug = DMatrix::zeros(n + 1, n + 1);
-    aug.view_mut((0, 0), (n, n)).copy_from(&(a * dt));
-    aug.view_mut((0, n), (n, 1)).copy_from(&(e * dt));
-    let phi = aug.exp();
-    let (f, gam) = (phi.view((0, 0), (n, n)).into_owned(), phi.view((0, n), (n, 1)).into_owned());
     let d = lqr::distance_jacobian(model, &{
         let mut y = vec![0.0; model.dim()];
         for k in 0..3 {
@@ -233,7 +227,7 @@ fn wind_step(a: &DMatrix<f64>, e: &DMatrix<f64>, model: &tethered_aerostat::mode
     let mn = model.measured_node;
     let pidx: Vec<usize> = (0..3).map(|k| model.layout.position_index(mn, k)).collect();
     let vidx: Vec<usize> = (0..3).map(|k| model.layout.velocity_index(mn, k)).collect();
-    let correction = |x: &DMatrix<f64>| -> DMatrix<f64> {
+    let correction = |x: &nalgebra::DVector<f64>| -> DMatrix<f64> {
         let dp = DMatrix::from_fn(3, 1, |k, _| x[pidx[k]]);
         let dv = DMatrix::from_fn(3, 1, |k, _| x[vidx[k]]);
         let err = -(&d * dp);
@@ -241,11 +235,9 @@ fn wind_step(a: &DMatrix<f64>, e: &DMatrix<f64>, model: &tethered_aerostat::mode
         let integ = DMatrix::from_fn(nw, 1, |j, _| x[6 * nf + j]);
         &g.kp * err + &g.kd * rate + &g.ki * integ
     };
-    let mut x = DMatrix::zeros(n, 1);
-    let mut prev = correction(&x);
+    let mut prev = correction(&nalgebra::DVector::zeros(a.nrows()));
     let mut peaks = [0.0_f64; 4];
-    for _ in 0..1200 {
-        x = &f * &x + &gam;
+    for x in linear::step_response(a, e, dt, 1200) {
         let dp = [x[pidx[0]], x[pidx[1]], x[pidx[2]]];
         let out = dp[0] * normal[0] + dp[1] * normal[1] + dp[2] * normal[2];
         let inplane = ((dp[0] - out * normal[0]).powi(2) + (dp[1] - out * normal[1]).powi(2) + (dp[2] - out * normal[2]).powi(2)).sqrt();

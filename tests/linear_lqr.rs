@@ -107,3 +107,61 @@ fn closed_loop_from_gains_matches_the_runtime_pid() {
     }
     assert!(checked > 40, "only {checked} slow eigenvalues compared");
 }
+
+/// The LQR-designed gains on the nonlinear plant: at zenith 60° (where the
+/// scenario-A PID is unstable), steady 10 m/s wind stepping to 10.5 m/s, the
+/// multivariable PID run in this test on the open-loop plant (RK4 at 1 ms,
+/// the law applied at every step) holds the payload, and its peak
+/// out-of-plane deviation is the linear model's prediction within 10 %.
+#[test]
+fn lqr_gains_hold_the_nonlinear_plant_at_zenith_60() {
+    use tethered_aerostat::integrate::{Integrator, Rk4};
+    let mut p = Params::scenario_a();
+    p.turbulence.enabled = false;
+    p.geometry.zenith_deg = 60.0;
+    let (mut plant, y0, open) = linear::lar_open_loop_at_hold(&p).unwrap();
+    let mass = linear::modes::node_masses(&mut plant, &y0);
+    let model = plant.model.clone();
+    let (g, _) = lqr::design(&open, &model, &mass, &lqr::Weights::default()).unwrap();
+    let pd = nalgebra::Vector3::from(p.geometry.desired_payload_position());
+    let normal = pd.normalize();
+    // Linear prediction per m/s.
+    let (acl, ecl) = lqr::closed_loop(&open, &model, &g).unwrap();
+    let mn = model.measured_node;
+    let lin_peak = linear::step_response(&acl, &ecl, 0.05, 1200)
+        .iter()
+        .map(|x| (0..3).map(|k| x[model.layout.position_index(mn, k)] * normal[k]).sum::<f64>().abs())
+        .fold(0.0, f64::max);
+    // Nonlinear, the law in the loop.
+    let dw = 0.5;
+    plant.wind.speed_m_s += dw;
+    let u0 = plant.payout_m.clone();
+    let mut y = y0.clone();
+    let mut integral = vec![0.0; 3];
+    let mut rk = Rk4::new(y.len());
+    let h = 1e-3;
+    let mut peak: f64 = 0.0;
+    for k in 0..60_000 {
+        let (pp, v) = (model.layout.position(&y, mn), model.layout.velocity(&y, mn));
+        let mut e = [0.0; 3];
+        let mut ed = [0.0; 3];
+        for (j, w) in model.winches.iter().enumerate() {
+            let d = pp - w.position;
+            let l = d.norm();
+            e[j] = w.desired_distance_m - l;
+            ed[j] = -d.dot(&v) / l;
+        }
+        for j in 0..3 {
+            plant.payout_m[j] = u0[j] + (0..3).map(|c| g.kp[(j, c)] * e[c] + g.kd[(j, c)] * ed[c] + g.ki[(j, c)] * integral[c]).sum::<f64>();
+        }
+        rk.step(&mut plant, k as f64 * h, h, &mut y);
+        for j in 0..3 {
+            integral[j] += e[j] * h;
+        }
+        peak = peak.max(((model.layout.position(&y, mn) - pd).dot(&normal)).abs());
+    }
+    let end = (model.layout.position(&y, mn) - pd).norm();
+    eprintln!("zenith 60, LQR gains, +{dw} m/s: nonlinear out-of-plane peak {peak:.5} m, linear {:.5} m; off p_d by {end:.2e} m after 60 s", lin_peak * dw);
+    assert!(((peak - lin_peak * dw) / (lin_peak * dw)).abs() < 0.10, "nonlinear peak {peak} against the linear {}", lin_peak * dw);
+    assert!(end < 0.2 * peak, "the integral action brings the payload back: still {end} m off");
+}

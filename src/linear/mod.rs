@@ -492,3 +492,22 @@ pub fn lar_open_loop_at_hold(params: &Params) -> Result<(Plant, Vec<f64>, StateS
     }
     Ok((plant, y, ss))
 }
+
+/// The response of δẋ = A δx + E w to a unit step of w from rest, sampled
+/// every `dt_s` for `steps` samples (exact discretisation: the exponential
+/// of [[A, E], [0, 0]] dt, by nalgebra's Padé scaling and squaring).
+pub fn step_response(a: &DMatrix<f64>, e: &DMatrix<f64>, dt_s: f64, steps: usize) -> Vec<DVector<f64>> {
+    let n = a.nrows();
+    let mut aug = DMatrix::zeros(n + 1, n + 1);
+    aug.view_mut((0, 0), (n, n)).copy_from(&(a * dt_s));
+    aug.view_mut((0, n), (n, 1)).copy_from(&(e.column(0) * dt_s));
+    let phi = aug.exp();
+    let (f, g) = (phi.view((0, 0), (n, n)).into_owned(), phi.view((0, n), (n, 1)).column(0).into_owned());
+    let mut x = DVector::zeros(n);
+    (0..steps)
+        .map(|_| {
+            x = &f * &x + &g;
+            x.clone()
+        })
+        .collect()
+}
