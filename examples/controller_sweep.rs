@@ -196,6 +196,9 @@ fn main() {
     for &za in &[0.0, 30.0, 45.0, 60.0] {
         for name in ["PID A", "PID scheduled", "LQR"] {
             let sel: Vec<&Run> = runs.iter().filter(|r| r.zenith_deg == za && r.controller == name).collect();
+            if sel.is_empty() {
+                continue;
+            }
             let ok: Vec<&&Run> = sel.iter().filter(|r| !r.diverged).collect();
             let worst = |f: &dyn Fn(&Run) -> f64| ok.iter().map(|r| f(r)).fold(0.0, f64::max);
             let mean = |f: &dyn Fn(&Run) -> f64| ok.iter().map(|r| f(r)).sum::<f64>() / ok.len().max(1) as f64;
