@@ -107,7 +107,7 @@ fn run(p: &Params, g: &lqr::WinchGains, t_end: f64) -> Result<[f64; 7], String> 
         if !q.iter().all(|c| c.is_finite()) || (q - pd).norm() > 100.0 {
             return Ok([f64::NAN; 7]);
         }
-        if k % 10 == 0 {
+        if k.is_multiple_of(10) {
             let err = q - pd;
             let oop = err.dot(&normal);
             let fp = (err - normal * oop).norm();

@@ -137,7 +137,7 @@ fn lqr_gains_hold_the_nonlinear_plant_at_zenith_60() {
     plant.wind.speed_m_s += dw;
     let u0 = plant.payout_m.clone();
     let mut y = y0.clone();
-    let mut integral = vec![0.0; 3];
+    let mut integral = [0.0; 3];
     let mut rk = Rk4::new(y.len());
     let h = 1e-3;
     let mut peak: f64 = 0.0;
@@ -151,12 +151,12 @@ fn lqr_gains_hold_the_nonlinear_plant_at_zenith_60() {
             e[j] = w.desired_distance_m - l;
             ed[j] = -d.dot(&v) / l;
         }
-        for j in 0..3 {
-            plant.payout_m[j] = u0[j] + (0..3).map(|c| g.kp[(j, c)] * e[c] + g.kd[(j, c)] * ed[c] + g.ki[(j, c)] * integral[c]).sum::<f64>();
+        for (j, (u, &base)) in plant.payout_m.iter_mut().zip(&u0).enumerate() {
+            *u = base + (0..3).map(|c| g.kp[(j, c)] * e[c] + g.kd[(j, c)] * ed[c] + g.ki[(j, c)] * integral[c]).sum::<f64>();
         }
         rk.step(&mut plant, k as f64 * h, h, &mut y);
-        for j in 0..3 {
-            integral[j] += e[j] * h;
+        for (i, &ej) in integral.iter_mut().zip(&e) {
+            *i += ej * h;
         }
         peak = peak.max(((model.layout.position(&y, mn) - pd).dot(&normal)).abs());
     }

@@ -99,7 +99,7 @@ pub fn lqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64
     let svd = lhs.svd(true, true);
     let smax = svd.singular_values.max();
     let smin = svd.singular_values.min();
-    if !(smin > 1e-12 * smax) {
+    if smin.is_nan() || smin <= 1e-12 * smax {
         return Err(LinearError("LQR: no stabilising solution (the stable subspace is not a graph: unstabilisable or undetectable)".into()));
     }
     let x = svd.solve(&rhs, 0.0).map_err(|e| LinearError(format!("LQR: {e}")))?;
@@ -112,10 +112,10 @@ pub fn lqr(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64
     let acl = a - b * &k;
     let ev = super::modes::eigenvalues(&acl)?;
     let closed_loop_max_re = ev.iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max);
-    if !(residual <= MAX_RESIDUAL) {
+    if residual.is_nan() || residual > MAX_RESIDUAL {
         return Err(LinearError(format!("LQR: the Riccati residual {residual:.2e} is above {MAX_RESIDUAL:.0e}: no reliable stabilising solution")));
     }
-    if !(closed_loop_max_re < 0.0) {
+    if closed_loop_max_re.is_nan() || closed_loop_max_re >= 0.0 {
         return Err(LinearError(format!("LQR: the closed loop is not stable (largest Re λ = {closed_loop_max_re:.3e}): the design point is unstabilisable")));
     }
     Ok(Lqr { x, k, residual, closed_loop_max_re, iterations })
