@@ -303,6 +303,23 @@ fn lqr_study(a: &Args) -> Result<(), String> {
     print!("{r}");
     std::fs::create_dir_all(&a.out).map_err(|e| e.to_string())?;
     std::fs::write(a.out.join("lqr_report.txt"), &r).map_err(|e| e.to_string())?;
+    // The gain schedule over zenith (every 5°) for this wind, for a runtime
+    // controller to interpolate.
+    let mut schedule = Vec::new();
+    for k in 0..=12 {
+        let mut p = a.params.clone();
+        p.geometry.zenith_deg = 5.0 * k as f64;
+        let (mut plant, y, open) = linear::lar_open_loop_at_hold(&p).map_err(|e| e.to_string())?;
+        let mass = modes::node_masses(&mut plant, &y);
+        let (g, d) = lqr::design(&open, &plant.model, &mass, &a.weights).map_err(|e| e.to_string())?;
+        let rows = |m: &DMatrix<f64>| (0..m.nrows()).map(|i| m.row(i).iter().copied().collect::<Vec<f64>>()).collect::<Vec<_>>();
+        schedule.push(serde_json::json!({
+            "zenith_deg": p.geometry.zenith_deg, "wind_m_s": p.wind.speed_m_s, "direction_deg": p.wind.direction_deg,
+            "kp": rows(&g.kp), "ki_1_s": rows(&g.ki), "kd_s": rows(&g.kd), "riccati_residual": d.residual,
+        }));
+    }
+    std::fs::write(a.out.join("lqr_gains.json"), serde_json::to_string_pretty(&schedule).unwrap()).map_err(|e| e.to_string())?;
+    eprintln!("wrote {}/lqr_report.txt and lqr_gains.json (gains every 5 deg of zenith)", a.out.display());
     Ok(())
 }
 
