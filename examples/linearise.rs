@@ -4,7 +4,9 @@
 //!
 //! ```text
 //! cargo run --release --example linearise -- [--zenith DEG] [--azimuth DEG] [--wind M_S]
-//!     [--direction DEG] [--pid on|off] [--kp K --ki K --kd K] [--max-hz F] [-o DIR]
+//!     [--direction DEG] [--pid on|off] [--kp K --ki K --kd K | --paper-gains] [--max-hz F] [-o DIR]
+//! cargo run --release --example linearise -- --lqr [--wind M_S] [--w-position M --w-velocity M_S
+//!     --w-integral M_S --w-correction M] [-o DIR]
 //! cargo run --release --example linearise -- --sweep [-o DIR]
 //! ```
 //! Single point: `DIR/linear.json` (matrices, names, operating point),
@@ -34,6 +36,7 @@ fn parse() -> Result<Args, String> {
     p.controller.enabled = false;
     let (mut max_hz, mut out, mut sweep, mut lqr_study) = (2.0, PathBuf::from("out/linear"), false, false);
     let mut weights = lqr::Weights::default();
+    let mut paper_gains = false;
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         let mut val = || -> Result<f64, String> { it.next().ok_or(format!("{a} needs a value"))?.parse::<f64>().map_err(|e| format!("{a}: {e}")) };
@@ -47,10 +50,7 @@ fn parse() -> Result<Args, String> {
             "--kd" => p.controller.kd = val()?,
             "--max-hz" => max_hz = val()?,
             "--pid" => p.controller.enabled = it.next().as_deref() == Some("on"),
-            "--paper-gains" => {
-                // Scenario A's gains at zenith 0, scenario B's otherwise (the paper's).
-                p.controller = if p.geometry.zenith_deg == 0.0 { Params::scenario_a().controller } else { Params::scenario_b().controller };
-            }
+            "--paper-gains" => paper_gains = true,
             "-o" => out = PathBuf::from(it.next().ok_or("-o needs a directory")?),
             "--sweep" => sweep = true,
             "--lqr" => lqr_study = true,
@@ -60,6 +60,12 @@ fn parse() -> Result<Args, String> {
             "--w-correction" => weights.correction_m = val()?,
             _ => return Err(format!("unknown argument {a}")),
         }
+    }
+    if paper_gains {
+        // Scenario A's gains at zenith 0, scenario B's otherwise (the paper's).
+        let on = p.controller.enabled;
+        p.controller = if p.geometry.zenith_deg == 0.0 { Params::scenario_a().controller } else { Params::scenario_b().controller };
+        p.controller.enabled = on;
     }
     Ok(Args { params: p, max_hz, out, sweep, lqr: lqr_study, weights })
 }
