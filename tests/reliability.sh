@@ -43,7 +43,7 @@ run_asan() {
   RUSTFLAGS="-Zsanitizer=address" RUSTDOCFLAGS="-Zsanitizer=address" \
   ASAN_OPTIONS="detect_leaks=1:halt_on_error=1:abort_on_error=1" \
   CARGO_TARGET_DIR=target/asan \
-    cargo +nightly test --target "$HOST" --test fmi2_lifecycle --test fmi2_bad_input --test fmi2_divergence --test fmi2_fmu_state --test fmi2_instances --test fmi2_logging_and_steps --test fmi2_fuzz_props --test soak \
+    cargo +nightly test --target "$HOST" --test fmi2_lifecycle --test fmi2_bad_input --test fmi2_divergence --test fmi2_fmu_state --test fmi2_instances --test fmi2_logging_and_steps --test fmi2_input_derivatives --test fmi2_fuzz_props --test soak \
       -- --skip long_instance_cycles --skip long_half_an_hour
 }
 
