@@ -76,7 +76,7 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     let leash = cables.len();
     cables.push(Cable::uniform((PAYLOAD..=aerostat).collect(), ElementProps::from_rope(&params.leash, rho), geo.leash_length_m));
 
-    let mut builder = ModelBuilder::new(n_free, bodies, &pos[n_free..], params.environment.clone()).measured_node(PAYLOAD);
+    let mut builder = ModelBuilder::new(n_free, bodies, &pos[n_free..], params.environment.clone()).measured_node(PAYLOAD).ground(&params.ground);
     for (j, c) in cables.into_iter().enumerate() {
         if j < nt {
             let w = pos[n_free + j];
@@ -133,12 +133,30 @@ fn check_initial_state(params: &Params, model: &Model, eq: &Equilibrium, pos: &[
         }
     }
     if params.solver.method == crate::params::Method::Rk4 {
-        let (omega, node) = stiffest_mode(model);
+        let (omega_el, node) = stiffest_mode(model);
         let h = params.solver.step_s;
+        // The ground's spring adds to a node's elements' stiffness (per
+        // mass, the same at every node); its dashpot and the friction's
+        // viscous range are damping rates along the negative real axis,
+        // where RK4 is stable up to 2.78 (checked at rest on the ground).
+        let gr = &params.ground;
+        let omega = (omega_el * omega_el + gr.stiffness_per_mass_n_m_kg).sqrt();
+        let rate = if gr.stiffness_per_mass_n_m_kg > 0.0 {
+            2.0 * gr.damping_ratio * gr.omega_rad_s() + gr.friction_coefficient * params.environment.gravity_m_s2 / gr.slip_speed_m_s
+        } else {
+            0.0
+        };
+        if rate * h > RK4_STABLE_OMEGA_H {
+            return Err(format!(
+                "solver.step = {h} s is above RK4's stability limit for the ground contact: its damping and friction rate ({rate:.0} 1/s) needs a step under {:.3e} s; \
+                 lower ground.damping_ratio or ground.friction_coefficient, raise ground.slip_speed, or use solver.method = 1 (ROS2)",
+                RK4_STABLE_OMEGA_H / rate
+            ));
+        }
         if omega * h > RK4_STABLE_OMEGA_H {
             return Err(format!(
-                "solver.step = {h} s is above RK4's stability limit for this mesh: its stiffest element mode ({omega:.0} rad/s, at node {node}) needs a step under {:.3e} s; \
-                 lower solver.step, use fewer elements, or use solver.method = 1 (ROS2)",
+                "solver.step = {h} s is above RK4's stability limit for this mesh: its stiffest element mode with the ground's ({omega:.0} rad/s, at node {node}) needs a step under {:.3e} s; \
+                 lower solver.step, use fewer elements, lower ground.stiffness, or use solver.method = 1 (ROS2)",
                 RK4_STABLE_OMEGA_H / omega
             ));
         }

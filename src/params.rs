@@ -70,6 +70,17 @@ pub mod limits {
     pub const LEASH_LENGTH_M: Range = (1.0, 2000.0);
     /// An angle in degrees (azimuths, the wind's direction).
     pub const ANGLE_DEG: Range = (-360.0, 360.0);
+    /// Rope breaking load [N]: a 1 mm line (~1 kN) to the strongest mooring hawsers (~2e7 N).
+    pub const BREAKING_LOAD_N: Range = (100.0, 1e8);
+    /// Ground contact stiffness per kg of node mass ω² [N/(m·kg) = 1/s²]: 0 (no
+    /// ground) to ω = 1000 rad/s, where RK4 at 1 ms would no longer be stable.
+    pub const GROUND_STIFFNESS_PER_KG: Range = (0.0, 1e6);
+    /// Ground contact damping ratio [-].
+    pub const GROUND_DAMPING: Range = (0.0, 10.0);
+    /// Ground friction coefficient [-] (0: frictionless; rope on rough rock ~1).
+    pub const GROUND_FRICTION: Range = (0.0, 2.0);
+    /// Regularised friction's slip speed [m/s].
+    pub const GROUND_SLIP_SPEED_M_S: Range = (1e-4, 1.0);
     /// Elements per tether: beyond 200 a run costs more than it resolves
     /// (benches/README.md's scaling table ends at 160).
     pub const TETHER_ELEMENTS: (usize, usize) = (1, 200);
@@ -133,6 +144,13 @@ pub struct Rope {
     /// synthetic rope's few per cent of critical damping: a physical choice, not a
     /// numerical knob.
     pub damping_ratio: f64,
+    /// Breaking load [N] (a warning when a tension exceeds it). The default,
+    /// 3.2e5 N, is 1.2 GPa on the default rope's nominal area π d²/4 (2.69
+    /// cm²): 12-strand HMPE ropes break at 1.2–1.35 GPa of nominal area
+    /// (Samson AmSteel-Blue catalogue: 7/64 in, 1650 lbf and 3/16 in, 5400
+    /// lbf; the Spectron rope of the paper is the same fibre and braid). It
+    /// does not follow a changed diameter: set it with the rope.
+    pub breaking_load_n: f64,
 }
 
 impl Default for Rope {
@@ -143,6 +161,7 @@ impl Default for Rope {
             youngs_modulus_pa: 1.7e10,
             drag_coefficient: 1.2,
             damping_ratio: 0.02,
+            breaking_load_n: 3.2e5,
         }
     }
 }
@@ -170,7 +189,8 @@ impl Rope {
         within(&format!("{p}.density_kg_m3"), self.density_kg_m3, limits::ROPE_DENSITY_KG_M3)?;
         within(&format!("{p}.youngs_modulus_pa"), self.youngs_modulus_pa, limits::ROPE_MODULUS_PA)?;
         within(&format!("{p}.drag_coefficient"), self.drag_coefficient, limits::ROPE_DRAG)?;
-        within(&format!("{p}.damping_ratio"), self.damping_ratio, limits::ROPE_DAMPING)
+        within(&format!("{p}.damping_ratio"), self.damping_ratio, limits::ROPE_DAMPING)?;
+        within(&format!("{p}.breaking_load_n"), self.breaking_load_n, limits::BREAKING_LOAD_N)
     }
 }
 
@@ -325,6 +345,59 @@ impl Environment {
         within("environment.gravity_m_s2", self.gravity_m_s2, limits::GRAVITY_M_S2)?;
         within("environment.air_density_kg_m3", self.air_density_kg_m3, limits::AIR_DENSITY_KG_M3)?;
         within("environment.air_viscosity_pa_s", self.air_viscosity_pa_s, limits::AIR_VISCOSITY_PA_S)
+    }
+}
+
+/// Contact with the ground at z = 0 (see `model::ground`): a spring and
+/// dashpot normal to it and regularised Coulomb friction along it, for every
+/// cable node and both spheres (at their lowest point).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Ground {
+    /// Contact stiffness per kg of node mass, ω² of a node on the ground
+    /// [N/(m·kg)]; 0: no ground. 4e4 (ω = 200 rad/s): a node at rest on the
+    /// ground sinks g/ω² = 0.25 mm, and ω·h = 0.2 at RK4's 1 ms (stable up
+    /// to 2.8; the elements' own modes add in quadrature, ~70 rad/s at 10
+    /// elements per tether). A rope falling at its ~13 m/s terminal speed
+    /// sinks at most v/(e·ω) ≈ 2.4 cm at critical damping.
+    pub stiffness_per_mass_n_m_kg: f64,
+    /// Damping as a fraction of each node's critical contact damping [-]:
+    /// 1, soil takes a falling rope without a rebound.
+    pub damping_ratio: f64,
+    /// Coulomb friction coefficient μ [-]: 0.6, DNV-OS-E301's (Position
+    /// Mooring, table of seabed friction) sliding value for wire rope,
+    /// within the 0.5–1 of synthetic rope on soil and grass.
+    pub friction_coefficient: f64,
+    /// Slip speed v_s of the regularised friction [m/s]: below it friction
+    /// is viscous, μ F_n/v_s. 0.01 m/s: a rope at rest sees a damping rate
+    /// μ g / v_s = 590 1/s, 0.59 per RK4 step of 1 ms (stable up to 2.78).
+    pub slip_speed_m_s: f64,
+}
+
+impl Default for Ground {
+    fn default() -> Self {
+        Self { stiffness_per_mass_n_m_kg: 4e4, damping_ratio: 1.0, friction_coefficient: 0.6, slip_speed_m_s: 0.01 }
+    }
+}
+
+impl Ground {
+    /// No ground contact (the paper's model).
+    pub fn none() -> Self {
+        Self { stiffness_per_mass_n_m_kg: 0.0, ..Self::default() }
+    }
+    /// Natural frequency ω of a node on the ground [rad/s].
+    pub fn omega_rad_s(&self) -> f64 {
+        self.stiffness_per_mass_n_m_kg.sqrt()
+    }
+    /// Static penetration g/ω² of a node lying on the ground [m] (∞ with no ground).
+    pub fn static_penetration_m(&self, gravity_m_s2: f64) -> f64 {
+        gravity_m_s2 / self.stiffness_per_mass_n_m_kg
+    }
+    fn validate(&self) -> Result<(), ParamError> {
+        within("ground.stiffness_per_mass_n_m_kg", self.stiffness_per_mass_n_m_kg, limits::GROUND_STIFFNESS_PER_KG)?;
+        within("ground.damping_ratio", self.damping_ratio, limits::GROUND_DAMPING)?;
+        within("ground.friction_coefficient", self.friction_coefficient, limits::GROUND_FRICTION)?;
+        within("ground.slip_speed_m_s", self.slip_speed_m_s, limits::GROUND_SLIP_SPEED_M_S)
     }
 }
 
@@ -519,6 +592,8 @@ pub struct Params {
     pub aerostat: Sphere,
     /// Gravity and air.
     pub environment: Environment,
+    /// Ground contact.
+    pub ground: Ground,
     /// Mean wind.
     pub wind: Wind,
     /// Gusts.
@@ -538,6 +613,7 @@ impl Default for Params {
             payload: Sphere::payload(),
             aerostat: Sphere::aerostat(),
             environment: Environment::default(),
+            ground: Ground::default(),
             wind: Wind::default(),
             turbulence: Turbulence::default(),
             controller: Controller::default(),
@@ -569,6 +645,7 @@ impl Params {
         self.payload.validate("payload", limits::PAYLOAD_DIAMETER_M)?;
         self.aerostat.validate("aerostat", limits::AEROSTAT_DIAMETER_M)?;
         self.environment.validate()?;
+        self.ground.validate()?;
         self.wind.validate()?;
         self.turbulence.validate()?;
         self.controller.validate()?;

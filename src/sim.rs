@@ -425,7 +425,7 @@ impl Simulator {
     pub fn same_structure(&self, p: &Params) -> bool {
         // Field by field, without a copy (it runs at every fmi2DoStep); the
         // pattern names every field, so a new one must be placed here.
-        let Params { geometry, tether, leash, payload, aerostat, environment, wind: _, turbulence, controller: _, solver } = p;
+        let Params { geometry, tether, leash, payload, aerostat, environment, ground, wind: _, turbulence, controller: _, solver } = p;
         let s = &self.params;
         *geometry == s.geometry
             && *tether == s.tether
@@ -433,6 +433,7 @@ impl Simulator {
             && *payload == s.payload
             && *aerostat == s.aerostat
             && *environment == s.environment
+            && *ground == s.ground
             && *turbulence == s.turbulence
             && *solver == s.solver
     }

@@ -5,6 +5,7 @@
 //! its stiff part. A new kind is a type implementing [`NodeLoad`] and a
 //! variant of [`LoadKind`], added by [`super::ModelBuilder::load`].
 
+use super::ground::Ground;
 use super::spheres::Spheres;
 use crate::blocktree::M3;
 use crate::params::Environment;
@@ -46,6 +47,8 @@ pub trait NodeLoad {
 pub enum LoadKind {
     /// Sphere drag.
     Spheres(Spheres),
+    /// Ground contact.
+    Ground(Ground),
 }
 
 impl LoadKind {
@@ -53,6 +56,7 @@ impl LoadKind {
     pub fn load(&self) -> &dyn NodeLoad {
         match self {
             LoadKind::Spheres(s) => s,
+            LoadKind::Ground(g) => g,
         }
     }
 
@@ -61,6 +65,7 @@ impl LoadKind {
     pub fn nodes(&self) -> &[usize] {
         match self {
             LoadKind::Spheres(s) => s.nodes(),
+            LoadKind::Ground(g) => g.nodes(),
         }
     }
 
@@ -70,6 +75,7 @@ impl LoadKind {
     pub fn evaluate(&self, view: &NodeView, env: &Environment, out: &mut [[f64; 3]]) {
         match self {
             LoadKind::Spheres(s) => s.evaluate(view, env, out),
+            LoadKind::Ground(g) => g.evaluate(view, env, out),
         }
     }
 }

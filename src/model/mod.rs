@@ -5,12 +5,14 @@
 //!
 //! Free nodes come first in the global node numbering, fixed nodes after.
 
+pub mod ground;
 pub mod layout;
 pub mod loads;
 pub mod spheres;
 
 pub use layout::StateLayout;
 pub use loads::{LoadKind, NodeLoad, NodeView};
+pub use ground::Ground;
 pub use spheres::Spheres;
 
 use crate::params::Environment;
@@ -117,8 +119,17 @@ impl Model {
 
     /// The spheres among the loads.
     pub fn spheres(&self) -> impl Iterator<Item = &Spheres> {
-        self.loads.iter().map(|l| match l {
-            LoadKind::Spheres(s) => s,
+        self.loads.iter().filter_map(|l| match l {
+            LoadKind::Spheres(s) => Some(s),
+            _ => None,
+        })
+    }
+
+    /// The ground contact among the loads, if any.
+    pub fn ground(&self) -> Option<&Ground> {
+        self.loads.iter().find_map(|l| match l {
+            LoadKind::Ground(g) => Some(g),
+            _ => None,
         })
     }
 }
@@ -135,6 +146,7 @@ pub struct ModelBuilder {
     env: Environment,
     extra_loads: Vec<LoadKind>,
     min_length_fraction: f64,
+    ground: Option<crate::params::Ground>,
 }
 
 impl ModelBuilder {
@@ -142,7 +154,7 @@ impl ModelBuilder {
     /// positions, in order) in environment `env`.
     pub fn new(n_free: usize, bodies: Vec<NodeBody>, fixed: &[Vector3<f64>], env: Environment) -> Self {
         assert_eq!(bodies.len(), n_free + fixed.len(), "every fixed node needs a position");
-        Self { n_free, bodies, fixed: fixed.to_vec(), cables: Vec::new(), winches: Vec::new(), measured_node: 0, env, extra_loads: Vec::new(), min_length_fraction: 0.05 }
+        Self { n_free, bodies, fixed: fixed.to_vec(), cables: Vec::new(), winches: Vec::new(), measured_node: 0, env, extra_loads: Vec::new(), min_length_fraction: 0.05, ground: None }
     }
 
     /// Adds a cable; returns its index.
@@ -170,10 +182,18 @@ impl ModelBuilder {
         self
     }
 
+    /// Ground contact for every free node (spheres at their radius), with
+    /// each node's stiffness and damping from its mass at the cables'
+    /// initial lengths; none when its stiffness is 0.
+    pub fn ground(mut self, g: &crate::params::Ground) -> Self {
+        self.ground = (g.stiffness_per_mass_n_m_kg > 0.0).then(|| g.clone());
+        self
+    }
+
     /// The model. The element properties do not change: set once. Half of
     /// each element's mass goes to either end, in proportion to the length.
     pub fn build(self) -> Model {
-        let Self { n_free, bodies, fixed, cables, winches, measured_node, env, extra_loads, min_length_fraction } = self;
+        let Self { n_free, bodies, fixed, cables, winches, measured_node, env, extra_loads, min_length_fraction, ground } = self;
         let n = bodies.len();
         let mut fixed_positions = vec![Vector3::zeros(); n];
         fixed_positions[n_free..].copy_from_slice(&fixed);
@@ -195,6 +215,13 @@ impl ModelBuilder {
             bodies[..n_free].iter().enumerate().filter(|(_, b)| b.sphere_diameter_m > 0.0).map(|(i, b)| (i, b.sphere_diameter_m)).unzip();
         let mut loads = vec![LoadKind::Spheres(Spheres::new(sphere_nodes, sphere_d))];
         loads.extend(extra_loads);
+        if let Some(g) = ground {
+            let mass: Vec<f64> = (0..n_free)
+                .map(|i| bodies[i].mass_kg + bodies[i].added_mass_kg + cables.iter().enumerate().map(|(c, cable)| cable_mass_per_m[c * n + i] * cable.length_m).sum::<f64>())
+                .collect();
+            let offset = bodies[..n_free].iter().map(|b| 0.5 * b.sphere_diameter_m).collect();
+            loads.push(LoadKind::Ground(Ground::new((0..n_free).collect(), offset, &mass, g.stiffness_per_mass_n_m_kg.sqrt(), g.damping_ratio, g.friction_coefficient, g.slip_speed_m_s)));
+        }
         let stiff_loads = loads.iter().any(|l| l.load().has_stiffness());
         Model {
             stiff_loads,

@@ -1,0 +1,120 @@
+//! Ground contact at z = 0 for every free node: a penalty spring–damper
+//! normal force and regularised Coulomb friction along the ground.
+//!
+//! The model (the same idea as MoorDyn's seabed, per node):
+//! - Penetration δ = r − z, where r is the node's contact offset (a sphere's
+//!   radius; 0 on a cable node). While δ > 0 the normal force is
+//!   F_n = max(0, k δ − c v_z): a linear spring and dashpot that may push but
+//!   never pull (the ground does not hold a rope that lifts off).
+//! - k and c are set per node from its mass m (structural, added and lumped
+//!   cable mass at the initial lengths): k = ω² m, c = 2 ζ ω m. A rope's
+//!   contact stiffness per length (MoorDyn's k_b·d) and its mass per length
+//!   both scale with the node's share of the rope, so a constant k/m is a
+//!   constant soil stiffness per contact length; and it fixes the contact's
+//!   natural frequency ω, which is what RK4's stability bound sees (the
+//!   simulator checks ω·h, see `lar::check_initial_state`). A node lying
+//!   still on the ground sinks by g/ω².
+//! - Friction F_t = −μ F_n v_t / √(|v_t|² + v_s²), v_t the velocity along the
+//!   ground: Coulomb's μ F_n against the sliding direction once sliding is
+//!   well above the slip speed v_s, smoothly linear (a viscous μ F_n / v_s)
+//!   below it. Exact sticking would need a switched state; the regularised
+//!   law keeps the right-hand side smooth in v, so the adaptive schemes do
+//!   not chatter and RK4 sees a bounded damping rate μ g / v_s per node at
+//!   rest (checked as the contact damping). Its cost: under a steady
+//!   tangential pull F below μ F_n a rope creeps at v_s·F/(μ F_n)/√(1 − …),
+//!   slowly for the default v_s.
+use super::loads::{NodeLoad, NodeView};
+use crate::blocktree::M3;
+use crate::params::Environment;
+
+/// Ground contact for a set of nodes (see the module docs).
+#[derive(Debug, Clone, Default)]
+pub struct Ground {
+    nodes: Vec<usize>,
+    offset_m: Vec<f64>,
+    stiffness_n_m: Vec<f64>,
+    damping_n_s_m: Vec<f64>,
+    friction: f64,
+    slip_speed_m_s: f64,
+}
+
+impl Ground {
+    /// Contact of `nodes`, each touching at z = `offset_m` (a sphere's radius,
+    /// 0 for a cable node), with mass `mass_kg` (inertia: it sets the node's
+    /// k = ω² m and c = 2ζωm), at natural frequency `omega_rad_s`, damping
+    /// ratio `damping_ratio`, friction coefficient `friction` and slip speed
+    /// `slip_speed_m_s` (> 0).
+    pub fn new(nodes: Vec<usize>, offset_m: Vec<f64>, mass_kg: &[f64], omega_rad_s: f64, damping_ratio: f64, friction: f64, slip_speed_m_s: f64) -> Self {
+        assert!(nodes.len() == offset_m.len() && nodes.len() == mass_kg.len());
+        Self {
+            stiffness_n_m: mass_kg.iter().map(|m| omega_rad_s * omega_rad_s * m).collect(),
+            damping_n_s_m: mass_kg.iter().map(|m| 2.0 * damping_ratio * omega_rad_s * m).collect(),
+            nodes,
+            offset_m,
+            friction,
+            slip_speed_m_s,
+        }
+    }
+
+    /// Contact offset of each node [m] (in the order of [`NodeLoad::nodes`]).
+    pub fn offsets_m(&self) -> &[f64] {
+        &self.offset_m
+    }
+
+    /// Normal force and the friction's factor μ F_n / √(|v_t|² + v_s²) at
+    /// the `j`th node, (0, 0) off the ground.
+    #[inline(always)]
+    fn contact(&self, j: usize, z: f64, vx: f64, vy: f64, vz: f64) -> (f64, f64) {
+        let depth = self.offset_m[j] - z;
+        if depth <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let fn_ = (self.stiffness_n_m[j] * depth - self.damping_n_s_m[j] * vz).max(0.0);
+        let s = (vx * vx + vy * vy + self.slip_speed_m_s * self.slip_speed_m_s).sqrt();
+        (fn_, self.friction * fn_ / s)
+    }
+}
+
+impl NodeLoad for Ground {
+    #[inline(always)]
+    fn nodes(&self) -> &[usize] {
+        &self.nodes
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, view: &NodeView, _env: &Environment, out: &mut [[f64; 3]]) {
+        let ([_, _, pz], [vx, vy, vz]) = (view.pos, view.vel);
+        for (j, (&i, f)) in self.nodes.iter().zip(out).enumerate() {
+            let (fn_, mu_s) = self.contact(j, pz[i], vx[i], vy[i], vz[i]);
+            *f = [-mu_s * vx[i], -mu_s * vy[i], fn_];
+        }
+    }
+
+    fn has_stiffness(&self) -> bool {
+        true
+    }
+
+    /// The normal spring and dashpot (k, c on z while pressed), and the
+    /// friction's damping across the ground, μ F_n (I/s − v vᵀ/s³) (its
+    /// dependence on z through F_n, not symmetric, is left out: the W-method
+    /// needs only an approximation of J).
+    fn stiffness(&self, view: &NodeView, k: &mut [M3], c: &mut [M3]) -> bool {
+        let ([_, _, pz], [vx, vy, vz]) = (view.pos, view.vel);
+        let mut any = false;
+        for (j, &i) in self.nodes.iter().enumerate() {
+            let (fn_, mu_s) = self.contact(j, pz[i], vx[i], vy[i], vz[i]);
+            if fn_ > 0.0 {
+                any = true;
+                k[j][8] = self.stiffness_n_m[j];
+                c[j][8] = self.damping_n_s_m[j];
+                let (u, v) = (vx[i], vy[i]);
+                let s2 = u * u + v * v + self.slip_speed_m_s * self.slip_speed_m_s;
+                c[j][0] = mu_s * (1.0 - u * u / s2);
+                c[j][1] = -mu_s * u * v / s2;
+                c[j][3] = c[j][1];
+                c[j][4] = mu_s * (1.0 - v * v / s2);
+            }
+        }
+        any
+    }
+}
