@@ -42,6 +42,9 @@ fn main() {
     if let Some(tol) = arg("--tolerance") {
         p.solver.tolerance = tol.parse().expect("--tolerance X");
     }
+    if args.iter().any(|a| a == "--no-drive") {
+        p.winch = tethered_aerostat::params::WinchDrive::off();
+    }
     if args.iter().any(|a| a == "--no-turbulence") {
         p.turbulence.enabled = false;
     }

@@ -76,7 +76,7 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     let leash = cables.len();
     cables.push(Cable::uniform((PAYLOAD..=aerostat).collect(), ElementProps::from_rope(&params.leash, rho), geo.leash_length_m));
 
-    let mut builder = ModelBuilder::new(n_free, bodies, &pos[n_free..], params.environment.clone()).measured_node(PAYLOAD).ground(&params.ground);
+    let mut builder = ModelBuilder::new(n_free, bodies, &pos[n_free..], params.environment.clone()).measured_node(PAYLOAD).ground(&params.ground).winch_drive(&params.winch);
     for (j, c) in cables.into_iter().enumerate() {
         if j < nt {
             let w = pos[n_free + j];
@@ -86,7 +86,7 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     }
     let model: Model = builder.build();
     let gusts = Gusts::new(&params.turbulence, params.wind.gradient_height_m, n_free);
-    let y0 = model.layout.state_at(&pos[..n_free]);
+    let y0 = model.state_at(&pos[..n_free]);
     check_initial_state(params, &model, &eq, &pos)?;
     let plant = Plant::with_forcing(model, gusts, params.wind.clone(), params.controller.clone());
     Ok(Antenna { plant, y0, equilibrium: eq, leash, aerostat })
@@ -146,6 +146,14 @@ fn check_initial_state(params: &Params, model: &Model, eq: &Equilibrium, pos: &[
         } else {
             0.0
         };
+        if params.winch.enabled && h / params.winch.recovery_time_s > RK4_STABLE_OMEGA_H {
+            return Err(format!(
+                "solver.step = {h} s is above RK4's stability limit for the winches' recovery: winch.recovery_time = {} s needs a step under {:.3e} s; \
+                 lower solver.step or raise winch.recovery_time",
+                params.winch.recovery_time_s,
+                params.winch.recovery_time_s * RK4_STABLE_OMEGA_H
+            ));
+        }
         if rate * h > RK4_STABLE_OMEGA_H {
             return Err(format!(
                 "solver.step = {h} s is above RK4's stability limit for the ground contact: its damping and friction rate ({rate:.0} 1/s) needs a step under {:.3e} s; \

@@ -81,6 +81,14 @@ pub mod limits {
     pub const GROUND_FRICTION: Range = (0.0, 2.0);
     /// Regularised friction's slip speed [m/s].
     pub const GROUND_SLIP_SPEED_M_S: Range = (1e-4, 1.0);
+    /// Winch offset recovery time [s] (RK4 needs h/τ < 2.78).
+    pub const WINCH_RECOVERY_TIME_S: Range = (1e-2, 100.0);
+    /// Winch line speed [m/s].
+    pub const WINCH_SPEED_M_S: Range = (0.01, 50.0);
+    /// Winch power [kW].
+    pub const WINCH_POWER_KW: Range = (0.1, 1e4);
+    /// Winch minimum tension [N] (0: never reel in on slack).
+    pub const WINCH_MIN_TENSION_N: Range = (0.0, 1e6);
     /// Elements per tether: beyond 200 a run costs more than it resolves
     /// (benches/README.md's scaling table ends at 160).
     pub const TETHER_ELEMENTS: (usize, usize) = (1, 200);
@@ -358,11 +366,12 @@ impl Environment {
 #[serde(default)]
 pub struct Ground {
     /// Contact stiffness per kg of node mass, ω² of a node on the ground
-    /// [N/(m·kg)]; 0: no ground. 4e4 (ω = 200 rad/s): a node at rest on the
-    /// ground sinks g/ω² = 0.25 mm, and ω·h = 0.2 at RK4's 1 ms (stable up
+    /// [N/(m·kg)]; 0: no ground. 9e4 (ω = 300 rad/s): a node at rest on the
+    /// ground sinks g/ω² = 0.11 mm, and ω·h = 0.3 at RK4's 1 ms (stable up
     /// to 2.8; the elements' own modes add in quadrature, ~70 rad/s at 10
     /// elements per tether). A rope falling at its ~13 m/s terminal speed
-    /// sinks at most v/(e·ω) ≈ 2.4 cm at critical damping.
+    /// sinks v/ω ≈ 4 cm undamped, less with the dashpot; deeper only where
+    /// a snatching tether drives a node into the ground.
     pub stiffness_per_mass_n_m_kg: f64,
     /// Damping as a fraction of each node's critical contact damping [-]:
     /// 1, soil takes a falling rope without a rebound.
@@ -373,13 +382,14 @@ pub struct Ground {
     pub friction_coefficient: f64,
     /// Slip speed v_s of the regularised friction [m/s]: below it friction
     /// is viscous, μ F_n/v_s. 0.01 m/s: a rope at rest sees a damping rate
-    /// μ g / v_s = 590 1/s, 0.59 per RK4 step of 1 ms (stable up to 2.78).
+    /// μ g / v_s = 590 1/s, with the dashpot's 2ζω = 600 1/s 1.19 per RK4
+    /// step of 1 ms (stable up to 2.78).
     pub slip_speed_m_s: f64,
 }
 
 impl Default for Ground {
     fn default() -> Self {
-        Self { stiffness_per_mass_n_m_kg: 4e4, damping_ratio: 1.0, friction_coefficient: 0.6, slip_speed_m_s: 0.01 }
+        Self { stiffness_per_mass_n_m_kg: 9e4, damping_ratio: 1.0, friction_coefficient: 0.6, slip_speed_m_s: 0.01 }
     }
 }
 
@@ -511,6 +521,49 @@ impl Controller {
     }
 }
 
+/// The winches' limits: line speed, power and a minimum tension (see
+/// `forcing::winch`). Within them the paper's law sets each tether's length
+/// at once, exactly as without them; a limit holds the drum back by an
+/// offset (a state per winch) that the drum makes up once free.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct WinchDrive {
+    /// Limits on; off: the paper's unlimited law and no offset states.
+    pub enabled: bool,
+    /// Time in which a drum makes up its offset once no limit holds it [s]
+    /// (its catch-up speed is offset / time, within the limits): 1 s.
+    pub recovery_time_s: f64,
+    /// Largest line speed [m/s]. 2 m/s: 50 kW at 25 kN, the tethers' working
+    /// tension (scenario A's PID asks at most 1.3 m/s).
+    pub max_speed_m_s: f64,
+    /// Largest mechanical power |T·l̇| [kW], motoring or braking: 50 kW, the
+    /// 2002 journal follow-up's winches (scenario A's PID asks at most 28 kW).
+    pub max_power_kw: f64,
+    /// Tension below which the winch reels in [N], at a speed growing to the
+    /// largest as the tension falls to 0: 2 kN, a tenth of the tethers'
+    /// ~20 kN still-air tension (scenario A stays above 16 kN).
+    pub min_tension_n: f64,
+}
+
+impl Default for WinchDrive {
+    fn default() -> Self {
+        Self { enabled: true, recovery_time_s: 1.0, max_speed_m_s: 2.0, max_power_kw: 50.0, min_tension_n: 2000.0 }
+    }
+}
+
+impl WinchDrive {
+    /// The paper's unlimited winch law.
+    pub fn off() -> Self {
+        Self { enabled: false, ..Self::default() }
+    }
+    fn validate(&self) -> Result<(), ParamError> {
+        within("winch.recovery_time_s", self.recovery_time_s, limits::WINCH_RECOVERY_TIME_S)?;
+        within("winch.max_speed_m_s", self.max_speed_m_s, limits::WINCH_SPEED_M_S)?;
+        within("winch.max_power_kw", self.max_power_kw, limits::WINCH_POWER_KW)?;
+        within("winch.min_tension_n", self.min_tension_n, limits::WINCH_MIN_TENSION_N)
+    }
+}
+
 /// Integration scheme.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Method {
@@ -603,6 +656,8 @@ pub struct Params {
     pub turbulence: Turbulence,
     /// Winch PID.
     pub controller: Controller,
+    /// Winch drives.
+    pub winch: WinchDrive,
     /// Integrator.
     pub solver: Solver,
 }
@@ -620,6 +675,7 @@ impl Default for Params {
             wind: Wind::default(),
             turbulence: Turbulence::default(),
             controller: Controller::default(),
+            winch: WinchDrive::default(),
             solver: Solver::default(),
         }
     }
@@ -652,6 +708,7 @@ impl Params {
         self.wind.validate()?;
         self.turbulence.validate()?;
         self.controller.validate()?;
+        self.winch.validate()?;
         self.solver.validate()?;
         let g = self.environment.gravity_m_s2;
         let weight = (self.payload.mass_kg + self.aerostat.mass_kg) * g;

@@ -77,6 +77,9 @@ impl OdeSystem for Plant {
     fn dim(&self) -> usize {
         self.model.dim()
     }
+    fn error_len(&self) -> usize {
+        self.model.layout.drive_run().start
+    }
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         Plant::rhs(self).evaluate(t, y, dy);
     }

@@ -205,6 +205,7 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
         start_forces(g, &model.body_buoyancy_n[..n], &model.body_added_mass_kg[..n], &mut ws.mass[..n], &mut fx[..n], &mut fy[..n], &mut fz[..n]);
     }
     cable_forces::<A>(model, ws);
+    track_extremes(model, ws);
     for (load, f) in model.loads.iter().zip(&ws.load_force) {
         for (&i, f) in load.nodes().iter().zip(f) {
             for (force, f) in ws.force.iter_mut().zip(f) {
@@ -220,6 +221,41 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
     let (ay, az) = rest.split_at_mut(nf);
     let [fx, fy, fz] = &ws.force;
     accelerations(&ws.mass[..nf], &fx[..nf], &fy[..nf], &fz[..nf], ax, ay, az);
+    // The winches' line speeds (the limited drums', or the law's rate).
+    let m = model.measured_node;
+    let accel = [ax[m], ay[m], az[m]];
+    let (first, t_el) = (&model.cable_first_element, &ws.elements.t);
+    if model.drive.is_some() {
+        let (head, drive) = dy.split_at_mut(layout.drive_run().start);
+        winch::drive_rates(model, forcing, y, &ws.cable_length_m, |j| t_el[first[model.winches[j].cable]], accel, &mut ws.winch_speed_m_s, &mut drive[..layout.drives()], &mut head[layout.integral_run()]);
+    } else {
+        winch::law_rates(model, forcing, y, &ws.cable_length_m, accel, &mut ws.winch_speed_m_s);
+    }
+    let ex = &mut ws.extremes;
+    for (j, (w, &u)) in model.winches.iter().zip(&ws.winch_speed_m_s).enumerate() {
+        let power = (t_el[first[w.cable]] * u).abs();
+        ex.winch_peak_speed_m_s[j] = if u.abs() > ex.winch_peak_speed_m_s[j] || u.is_nan() { u.abs() } else { ex.winch_peak_speed_m_s[j] };
+        ex.winch_peak_power_w[j] = if power > ex.winch_peak_power_w[j] || power.is_nan() { power } else { ex.winch_peak_power_w[j] };
+    }
+}
+
+/// Folds this evaluation's element tensions and node heights into the
+/// workspace's extremes (a pass over the elements and the cables' nodes).
+/// NaN propagates into the extremes (f64::min would skip it).
+#[inline(always)]
+fn track_extremes(model: &Model, ws: &mut Workspace) {
+    let (t, z, off, ex) = (&ws.elements.t, &ws.pos[2], &ws.ground_offset_m, &mut ws.extremes);
+    let worst_min = |a: f64, b: f64| if b < a || b.is_nan() { b } else { a };
+    let worst_max = |a: f64, b: f64| if b > a || b.is_nan() { b } else { a };
+    for (c, (cable, e)) in model.cables.iter().zip(model.cable_first_element.windows(2)).enumerate() {
+        let (lo, hi) = t[e[0]..e[1]].iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (worst_min(lo, v), worst_max(hi, v)));
+        ex.cable_min_tension_n[c] = worst_min(ex.cable_min_tension_n[c], lo);
+        ex.cable_max_tension_n[c] = worst_max(ex.cable_max_tension_n[c], hi);
+        let low = cable.nodes.iter().fold(f64::INFINITY, |m, &i| worst_min(m, z[i] - off[i]));
+        ex.cable_min_clearance_m[c] = worst_min(ex.cable_min_clearance_m[c], low);
+    }
+    let nf = model.n_free();
+    ex.min_clearance_m = z[..nf].iter().zip(&off[..nf]).fold(ex.min_clearance_m, |m, (&z, &o)| worst_min(m, z - o));
 }
 
 /// Gathers every cable element's end-node data, computes all element
@@ -253,6 +289,11 @@ fn cable_forces<A: Arith>(model: &Model, ws: &mut Workspace) {
 impl OdeSystem for Rhs<'_> {
     fn dim(&self) -> usize {
         self.model.dim()
+    }
+    /// The winch offsets stay out of the error norm: they are zero within
+    /// the limits, and the positions they move are in it.
+    fn error_len(&self) -> usize {
+        self.model.layout.drive_run().start
     }
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) {
         self.evaluate(t, y, dy);
@@ -396,7 +437,14 @@ fn solve_shifted(model: &Model, ws: &mut Workspace, b: &mut [f64]) {
             b[r * nf + i] += g * bv[3 * i + r];
         }
     }
-    // The controller integrals are outside J: their rows of W are the identity.
+    // The controller integrals are outside J: their rows of W are the
+    // identity. The offsets' recovery −1/τ_r is in it: their rows are 1 + g/τ_r.
+    if let Some(d) = &model.drive {
+        let shift = 1.0 / (1.0 + g / d.recovery_time_s);
+        for b in &mut b[model.layout.drive_run()] {
+            *b *= shift;
+        }
+    }
 }
 
 // The node loops of the right-hand side, each its own function with every

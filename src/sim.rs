@@ -12,7 +12,7 @@ use crate::model::Model;
 use crate::params::{Controller, Method, Params, Wind, limits};
 use crate::rhs::Rhs;
 use crate::wind::schedule::GustPieces;
-use crate::workspace::Workspace;
+use crate::workspace::{Extremes, Workspace};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
@@ -24,6 +24,14 @@ const ADAPTIVE_MAX_STEP_S: f64 = 0.05;
 /// run away under a destabilising gain took millions of ever shorter steps
 /// (a minute of CPU for half a simulated second) before failing.
 const ADAPTIVE_MIN_STEP_S: f64 = 1e-6;
+
+/// Depth below the ground at which a node's state is called unphysical [m]:
+/// forty times the deepest touchdown of a 35 m/s storm, four thousand times
+/// the contact's static penetration (without ground contact, a node this
+/// deep has fallen through the ground).
+pub const UNPHYSICAL_DEPTH_M: f64 = 1.0;
+/// A tension no rope holds [N]: the upper end of `tether.breaking_load`'s range.
+pub const UNPHYSICAL_TENSION_N: f64 = crate::params::limits::BREAKING_LOAD_N.1;
 
 /// Why an advance stopped early.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,6 +45,15 @@ pub enum SimError {
         /// Time of the last good state [s].
         last_good_s: f64,
     },
+    /// A step reached a state no real antenna has: a node deeper than
+    /// [`UNPHYSICAL_DEPTH_M`] below the ground or a tension above
+    /// [`UNPHYSICAL_TENSION_N`]; the simulator is left at the last good state.
+    Unphysical {
+        /// Time of the last good state [s].
+        last_good_s: f64,
+        /// What was found.
+        reason: String,
+    },
 }
 
 impl std::fmt::Display for SimError {
@@ -46,11 +63,22 @@ impl std::fmt::Display for SimError {
             SimError::Diverged { last_good_s } => {
                 write!(f, "the simulation diverged after t = {last_good_s} s (state not finite or absurd, or the adaptive step under its floor); check the gains and the solver step")
             }
+            SimError::Unphysical { last_good_s, reason } => write!(f, "the simulation diverged into an unphysical state after t = {last_good_s} s: {reason}"),
         }
     }
 }
 
 impl std::error::Error for SimError {}
+
+impl SimError {
+    /// The time of the last good state, when the advance stepped at all.
+    pub fn last_good_s(&self) -> Option<f64> {
+        match self {
+            SimError::BadTime(_) => None,
+            SimError::Diverged { last_good_s } | SimError::Unphysical { last_good_s, .. } => Some(*last_good_s),
+        }
+    }
+}
 
 /// Everything that changes during a run: enough to roll back and re-step bit
 /// for bit, and small enough to copy at every communication step.
@@ -142,6 +170,19 @@ pub struct Outputs {
     pub aerostat_m: Vector3<f64>,
     /// Tension of the leash's bottom element, at the payload [N].
     pub leash_tension_n: f64,
+    /// Per tether, its lowest element tension over the evaluations of the
+    /// last advance (0: slack somewhere; before any advance, of the state) [N].
+    pub tether_min_tension_n: Vec<f64>,
+    /// Per tether, its highest element tension over the last advance [N].
+    pub tether_max_tension_n: Vec<f64>,
+    /// Lowest point of any free node (a sphere's bottom) over the last
+    /// advance, negative below the ground [m].
+    pub lowest_point_m: f64,
+    /// Per winch, its largest line speed |l̇| over the last advance [m/s]:
+    /// the limited drum's, or the law's rate without the limits.
+    pub winch_peak_speed_m_s: Vec<f64>,
+    /// Per winch, its largest power |T l̇| at the drum over the last advance [kW].
+    pub winch_peak_power_kw: Vec<f64>,
     /// Whether the tensions were computed (they take a right-hand-side
     /// evaluation; see [`Simulator::outputs_with`]). Without them they are NaN.
     pub has_forces: bool,
@@ -182,6 +223,8 @@ pub struct Simulator {
     p_d: Vector3<f64>,
     normal: Vector3<f64>,
     simd: Simd,
+    // The extremes of the last advance (of the state itself before any).
+    step_extremes: Extremes,
 }
 
 /// The right-hand side over the simulator's parts with the state's forcing
@@ -231,6 +274,7 @@ impl Simulator {
             Method::Rk43 => Scheme::Rk43 { tolerance: params.solver.tolerance },
         };
         let plant = antenna.plant;
+        let step_extremes = plant.ws.extremes().clone();
         Ok(Self {
             stepper: Stepper::new(scheme, dim, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MIN_STEP_S),
             model: plant.model,
@@ -244,9 +288,24 @@ impl Simulator {
             normal: p_d / p_d.norm(),
             p_d,
             state,
+            step_extremes,
             params,
             simd: Simd::detect(),
         })
+        .map(|mut s: Self| {
+            s.extremes_of_state();
+            s
+        })
+    }
+
+    /// Sets the step's extremes to those of the current state alone (one
+    /// evaluation): before any advance, and after a reset or a restore.
+    fn extremes_of_state(&mut self) {
+        let t = self.state.t;
+        let clock = self.wind_clock(t, 1e-12 * t.abs().max(1.0));
+        self.ws.reset_extremes();
+        rhs!(self, clock).observe(t, &self.state.y, &mut self.scratch);
+        self.step_extremes.clone_from(self.ws.extremes());
     }
 
     /// The parameters it was built from (tunables as at construction).
@@ -422,11 +481,13 @@ impl Simulator {
         // afresh, so a rollback re-steps bit for bit.
         self.stepper.begin(self.state.adaptive_step_s, self.state.adaptive_error);
         self.ws.begin();
+        self.ws.reset_extremes();
         let result = self.advance_steps(t_end);
         // After a divergence the schemes' step is under their floor: the
         // state then says "none chosen", so that going on from it (with
         // better gains, say) starts from the largest step.
         (self.state.adaptive_step_s, self.state.adaptive_error) = if result.is_err() { (0.0, 1.0) } else { self.stepper.memory() };
+        self.step_extremes.clone_from(self.ws.extremes());
         result
     }
 
@@ -451,6 +512,11 @@ impl Simulator {
             };
             if failed || !self.state_is_sane() {
                 return Err(self.diverged(t, h, failed, clock.active));
+            }
+            if let Some(reason) = self.unphysical() {
+                // Back to the state before the step (`diverged` without a failure).
+                let _ = self.diverged(t, h, false, clock.active);
+                return Err(SimError::Unphysical { last_good_s: self.state.t, reason });
             }
             if clock.active {
                 self.state.wind_run_m += self.state.wind.speed_m_s * h;
@@ -497,6 +563,32 @@ impl Simulator {
         near & rest.iter().fold(true, |ok, v| ok & v.is_finite())
     }
 
+    /// Why the state just stepped to is unphysical, if it is: a node's lowest
+    /// point deeper than [`UNPHYSICAL_DEPTH_M`] below the ground, or a
+    /// tension over [`UNPHYSICAL_TENSION_N`] at any evaluation of the advance.
+    fn unphysical(&self) -> Option<String> {
+        let (layout, off) = (&self.model.layout, &self.ws.ground_offset_m);
+        let z = &self.state.y[layout.position_run(2)];
+        let (i, depth) = z.iter().zip(off).map(|(z, o)| o - z).enumerate().fold((0, f64::NEG_INFINITY), |a, (i, d)| if d > a.1 { (i, d) } else { a });
+        if depth > UNPHYSICAL_DEPTH_M {
+            return Some(format!("node {i} is {depth:.3} m below the ground (the ground contact holds nodes within centimetres; check ground.stiffness)"));
+        }
+        let ex = self.ws.extremes();
+        if let Some((c, t)) = ex.cable_max_tension_n.iter().enumerate().find(|(_, t)| **t > UNPHYSICAL_TENSION_N) {
+            let what = if c == self.leash { "the leash".to_string() } else { format!("tether {}", c + 1) };
+            return Some(format!("{what} holds {t:.3e} N, more than any rope ({UNPHYSICAL_TENSION_N:.0e} N)"));
+        }
+        None
+    }
+
+    /// Per tether (winch order): its lowest and highest element tension and
+    /// the lowest point of its nodes over the last advance's evaluations
+    /// (before any, of the state) [N, N, m].
+    pub fn tether_extremes(&self, j: usize) -> (f64, f64, f64) {
+        let (c, ex) = (self.model.winches[j].cable, &self.step_extremes);
+        (ex.cable_min_tension_n[c], ex.cable_max_tension_n[c], ex.cable_min_clearance_m[c])
+    }
+
     /// Starts the clock at `t0` [s] instead of 0 (before any step).
     pub fn start_at(&mut self, t0: f64) {
         self.state.t = t0;
@@ -509,7 +601,7 @@ impl Simulator {
     pub fn same_structure(&self, p: &Params) -> bool {
         // Field by field, without a copy (it runs at every fmi2DoStep); the
         // pattern names every field, so a new one must be placed here.
-        let Params { geometry, tether, leash, payload, aerostat, environment, ground, wind: _, turbulence, controller: _, solver } = p;
+        let Params { geometry, tether, leash, payload, aerostat, environment, ground, wind: _, turbulence, controller: _, winch, solver } = p;
         let s = &self.params;
         *geometry == s.geometry
             && *tether == s.tether
@@ -518,6 +610,7 @@ impl Simulator {
             && *aerostat == s.aerostat
             && *environment == s.environment
             && *ground == s.ground
+            && *winch == s.winch
             && *turbulence == s.turbulence
             && *solver == s.solver
     }
@@ -538,6 +631,7 @@ impl Simulator {
     /// Returns to the post-construction state.
     pub fn reset(&mut self) {
         self.state.clone_from(&self.initial);
+        self.extremes_of_state();
     }
 
     /// Replaces the dynamic state (a rollback); rejects a state of another shape.
@@ -561,6 +655,7 @@ impl Simulator {
         s.wind.validate().map_err(|e| e.to_string())?;
         s.controller.validate().map_err(|e| e.to_string())?;
         self.state.clone_from(s);
+        self.extremes_of_state();
         Ok(())
     }
 
@@ -603,6 +698,11 @@ impl Simulator {
             payload_acceleration_m_s2: if forces { layout.velocity(&self.scratch, PAYLOAD) } else { Vector3::repeat(f64::NAN) },
             aerostat_m: layout.position(y, self.aerostat),
             leash_tension_n: force(tensions[first[self.leash]]),
+            tether_min_tension_n: winches.iter().map(|w| self.step_extremes.cable_min_tension_n[w.cable]).collect(),
+            tether_max_tension_n: winches.iter().map(|w| self.step_extremes.cable_max_tension_n[w.cable]).collect(),
+            lowest_point_m: self.step_extremes.min_clearance_m,
+            winch_peak_speed_m_s: self.step_extremes.winch_peak_speed_m_s.clone(),
+            winch_peak_power_kw: self.step_extremes.winch_peak_power_w.iter().map(|p| 1e-3 * p).collect(),
             has_forces: forces,
         }
     }
@@ -613,7 +713,8 @@ impl Simulator {
     /// for one (zero where it is held at its minimum); the winch-end element's
     /// tension EA (l − l_u)/l_u + C_v l̇ has ∂T/∂l_u = −EA·l/l_u², and its
     /// l_u is its share of the tether's length (zero while it is slack).
-    /// Exact, for one evaluation of the forces.
+    /// Exact, for one evaluation of the forces (a winch limit's offset is a
+    /// state: it does not change with the payout).
     pub fn winch_partials(&mut self) -> Vec<[f64; 2]> {
         self.outputs_with(true);
         let (model, ws) = (&self.model, &self.ws);

@@ -46,6 +46,53 @@ pub struct Workspace {
     pub(crate) jac_g: f64,
     pub(crate) jac_sx: Vec<f64>,
     pub(crate) jac_bv: Vec<f64>,
+    // Per node the height of its lowest point above its own (a sphere's
+    // radius; 0 elsewhere), and the extremes since the last reset.
+    pub(crate) ground_offset_m: Vec<f64>,
+    pub(crate) extremes: Extremes,
+    // Each winch's line speed at the last evaluation.
+    pub(crate) winch_speed_m_s: Vec<f64>,
+}
+
+/// Extremes over every evaluation since [`Workspace::reset_extremes`] (an
+/// advance resets them: they are over its steps' stages, the rejected
+/// trial stages of the adaptive schemes included, so a bound on the
+/// accepted states' extremes).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Extremes {
+    /// Per cable, its lowest element tension [N].
+    pub cable_min_tension_n: Vec<f64>,
+    /// Per cable, its highest element tension [N].
+    pub cable_max_tension_n: Vec<f64>,
+    /// Per cable, the lowest height of its nodes' lowest points [m].
+    pub cable_min_clearance_m: Vec<f64>,
+    /// The lowest height of any free node's lowest point [m].
+    pub min_clearance_m: f64,
+    /// Per winch, its largest line speed |l̇| [m/s].
+    pub winch_peak_speed_m_s: Vec<f64>,
+    /// Per winch, its largest power |T l̇| at the drum [W].
+    pub winch_peak_power_w: Vec<f64>,
+}
+
+impl Extremes {
+    fn new(cables: usize, winches: usize) -> Self {
+        Self {
+            cable_min_tension_n: vec![f64::INFINITY; cables],
+            cable_max_tension_n: vec![f64::NEG_INFINITY; cables],
+            cable_min_clearance_m: vec![f64::INFINITY; cables],
+            min_clearance_m: f64::INFINITY,
+            winch_peak_speed_m_s: vec![0.0; winches],
+            winch_peak_power_w: vec![0.0; winches],
+        }
+    }
+    fn reset(&mut self) {
+        self.cable_min_tension_n.fill(f64::INFINITY);
+        self.cable_max_tension_n.fill(f64::NEG_INFINITY);
+        self.cable_min_clearance_m.fill(f64::INFINITY);
+        self.min_clearance_m = f64::INFINITY;
+        self.winch_peak_speed_m_s.fill(0.0);
+        self.winch_peak_power_w.fill(0.0);
+    }
 }
 
 impl Workspace {
@@ -91,7 +138,29 @@ impl Workspace {
             jac_g: 0.0,
             jac_sx: vec![0.0; 3 * nf],
             jac_bv: vec![0.0; 3 * nf],
+            ground_offset_m: {
+                let mut off = vec![0.0; n];
+                if let Some(g) = model.ground() {
+                    use crate::model::NodeLoad;
+                    for (&i, &o) in g.nodes().iter().zip(g.offsets_m()) {
+                        off[i] = o;
+                    }
+                }
+                off
+            },
+            extremes: Extremes::new(model.cables.len(), model.winches.len()),
+            winch_speed_m_s: vec![0.0; model.winches.len()],
         }
+    }
+
+    /// Forgets the extremes (see [`Extremes`]).
+    pub fn reset_extremes(&mut self) {
+        self.extremes.reset();
+    }
+
+    /// The extremes since the last reset.
+    pub fn extremes(&self) -> &Extremes {
+        &self.extremes
     }
 
     /// Starts an advance: forgets the mean-wind series, so that what follows

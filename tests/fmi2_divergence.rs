@@ -50,8 +50,11 @@ fn check_divergence(f: &Fmu, h: f64, max: usize) {
     if last > t {
         assert_eq!(g.step(t, last - t), Fmi2Status::Ok, "the state up to the last successful time is good: {:?}", g.lines());
     }
-    for (k, (x, y)) in out.iter().zip(g.outputs()).enumerate() {
-        assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "output #{k} after the failed step is {x}, at the last successful time {y}");
+    // (The extremes over a step are of that step's history: the failed one's
+    // and the replay's differ.)
+    let names: Vec<&str> = output_vrs().iter().map(|&r| Variant::PAPER.table()[r as usize].name).collect();
+    for (k, ((x, y), name)) in out.iter().zip(g.outputs()).zip(names).enumerate().filter(|(_, (_, n))| !is_step_history(n)) {
+        assert!((x - y).abs() <= 1e-9 * x.abs().max(1.0), "output #{k} ({name}) after the failed step is {x}, at the last successful time {y}");
     }
     g.free_state(before);
 }
@@ -59,8 +62,10 @@ fn check_divergence(f: &Fmu, h: f64, max: usize) {
 #[test]
 fn a_diverging_simulation_is_reported_with_the_last_good_time() {
     // A destabilising derivative gain, set after initialisation (a tunable).
+    // Unlimited winches: their rate limits would hold the run-away back.
+    let unlimited = with(CALM_FAST, &[("winch.limits", Val::B(false))]);
     let f = Fmu::new("kd");
-    f.init_with(CALM_FAST);
+    f.init_with(&unlimited);
     assert_eq!(f.set1("controller.kd", Val::R(-1.0e3)), Fmi2Status::Ok);
     check_divergence(&f, H, 500);
     // No further steps until the master rolls back or resets.
@@ -77,7 +82,7 @@ fn a_diverging_simulation_is_reported_with_the_last_good_time() {
 
     // Rolling back from a failed step to a saved state and lowering the gain recovers the run.
     let f = Fmu::new("rollback");
-    f.init_with(CALM_FAST);
+    f.init_with(&unlimited);
     let saved = f.get_state();
     assert_eq!(f.set1("controller.kd", Val::R(-1.0e3)), Fmi2Status::Ok);
     let (s, _) = step_until_failure(&f, H, 500);

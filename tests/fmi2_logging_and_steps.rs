@@ -212,7 +212,7 @@ fn variable_and_fixed_communication_steps_agree_closely() {
     }
     let (a, b) = (fixed.outputs(), var.outputs());
     let names: Vec<&str> = output_vrs().iter().map(|&r| Variant::PAPER.table()[r as usize].name).collect();
-    for ((x, y), name) in a.iter().zip(&b).zip(names) {
+    for ((x, y), name) in a.iter().zip(&b).zip(names).filter(|(_, n)| !is_step_history(n)) {
         assert!((x - y).abs() <= 1e-8 * x.abs().max(1.0), "{name}: fixed steps {x}, variable steps {y}");
     }
 }

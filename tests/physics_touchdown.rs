@@ -135,8 +135,7 @@ fn static_shape(plant: &mut Plant, n: usize) -> Vec<f64> {
     }
     let r = residual(&q, &mut pos);
     assert!(r.amax() < 1e-5, "static Newton did not converge: residual {:.3e} N", r.amax());
-    let y = layout.state_at(&pos);
-    y
+    layout.state_at(&pos)
 }
 
 /// (horizontal tension at the anchor, fairlead tension, touchdown x, deepest node z)
@@ -155,7 +154,7 @@ fn measure(plant: &mut Plant, y: &[f64], n: usize) -> (f64, f64, f64, f64) {
     // The fairlead holds the last element's pull and half its weight.
     let last = node(n - 1) - node(n);
     let top = (last / last.norm() * t[n - 1] - Vector3::new(0.0, 0.0, 0.5 * w * L0 / n as f64)).norm();
-    let lift = 0.05; // well above the 0.25 mm penetration
+    let lift = 0.05; // well above the 0.11 mm penetration
     let k = (1..n).find(|&k| node(k).z > lift).expect("a suspended part");
     let x_td = node(k).x - h / w * (1.0 + w * node(k).z / h).acosh();
     let deepest = (1..n).map(|k| node(k).z).fold(f64::INFINITY, f64::min);
@@ -178,7 +177,7 @@ fn catenary_with_touchdown_matches_the_closed_form_and_converges() {
         println!("n = {n}: H {h:.2} N ({:+.2e}), top {top:.2} N ({:+.2e}), touchdown {td:.2} m ({:+.2e}), deepest node z = {deepest:.2e} m", rel[0], rel[1], rel[2]);
         assert!(worst < 0.01, "off the closed form by {worst:.3e} at {n} elements");
         assert!(worst < worst_prev, "no convergence: {worst:.3e} at {n} elements after {worst_prev:.3e}");
-        // The static penetration: g/ω² = 0.25 mm with the defaults.
+        // The static penetration: g/ω² = 0.11 mm with the defaults.
         let pen = Ground::default().static_penetration_m(G);
         assert!(deepest > -1.5 * pen && deepest < 0.0, "deepest node {deepest} m, penetration g/ω² = {pen} m");
         worst_prev = worst;
@@ -267,4 +266,107 @@ fn rope_dropped_on_the_ground_loses_energy_and_settles() {
     println!("lowest node {lowest:.4} m, final speed {speed:.2e} m/s");
     assert!(speed < 1e-3, "still moving at {speed} m/s after 3 s");
     assert!(lowest > -0.05, "a node went {lowest} m below the ground");
+}
+
+/// Hauling-in with friction: a rope whose tail lies free on the ground, reeled
+/// in slowly at a fairlead `RISE_F` up. Every grounded node slides toward
+/// the touchdown well above the slip speed, so the full Coulomb friction
+/// μ w per metre acts against the motion and the grounded tension grows
+/// linearly from zero at the tail: H = μ w L_b at the touchdown (Irvine's
+/// seabed catenary with friction, the tail tension zero), the suspended part
+/// a catenary with that horizontal tension and zero vertical tension at the
+/// touchdown. The reference at length L: V from the rise, with L_b = L − V/w.
+const RISE_F: f64 = 100.0;
+const L_F: f64 = 1066.0;
+const HAUL_M_S: f64 = 0.3;
+const AVERAGE_S: f64 = 20.0;
+
+fn friction_reference(w: f64, ea: f64, mu: f64, l: f64) -> (f64, f64, f64) {
+    let rise_of = |v: f64| {
+        let h = mu * w * (l - v / w);
+        Catenary { w, ea, l0: v / w, h, v: 0.0 }.point(v / w).1
+    };
+    let (mut lo, mut hi) = (1.0, 0.99 * w * l);
+    for _ in 0..200 {
+        let v = 0.5 * (lo + hi);
+        if rise_of(v) < RISE_F { lo = v } else { hi = v }
+    }
+    let v = 0.5 * (lo + hi);
+    let h = mu * w * (l - v / w);
+    let (xs, _) = Catenary { w, ea, l0: v / w, h, v: 0.0 }.point(v / w);
+    (h, v, xs)
+}
+
+#[test]
+fn hauled_in_catenary_with_friction_matches_the_closed_form_and_converges() {
+    let (w, ea) = (common::mu() * G, common::ea());
+    // A slip speed far below every grounded node's (≥ 0.06 m/s): the friction
+    // then is Coulomb's to 1e-4 (v/√(v² + v_s²)), below the mesh's error.
+    let g = Ground { slip_speed_m_s: 1e-3, ..Ground::default() };
+    let mu = g.friction_coefficient;
+    let (h0, v0, xs0) = friction_reference(w, ea, mu, L_F);
+    let lb0 = L_F - v0 / w;
+    let fairlead = Vector3::new(lb0 + xs0, 0.0, RISE_F);
+    let t_end = 60.0;
+    let (h_ref, v_ref, xs_ref) = friction_reference(w, ea, mu, L_F - HAUL_M_S * t_end);
+    println!("reference after {t_end} s: H = {h_ref:.2} N, top {:.2} N, touchdown {xs_ref:.2} m from the fairlead", h_ref.hypot(v_ref));
+    let mut worst_prev = f64::INFINITY;
+    for n in [20, 40, 80] {
+        // Free nodes 0..n (the tail is node 0), the fairlead fixed; a winch there.
+        let bodies = vec![NodeBody::default(); n + 1];
+        let nodes: Vec<usize> = (0..=n).collect();
+        let cable = Cable::uniform(nodes, props(), L_F);
+        let winch = tethered_aerostat::model::Winch { cable: 0, position: fairlead, desired_distance_m: 0.0, base_length_m: L_F };
+        let mut plant = Plant::new(ModelBuilder::new(n, bodies, &[fairlead], vacuum()).cable(cable).winch(winch).measured_node(0).ground(&g).build());
+        plant.payout_rate_m_s[0] = -HAUL_M_S;
+        // Start on the closed form's shape (measured from the tail).
+        let shape = |s: f64| {
+            if s <= lb0 {
+                Vector3::new(s, 0.0, 0.0)
+            } else {
+                let (x, z) = Catenary { w, ea, l0: v0 / w, h: h0, v: 0.0 }.point(s - lb0);
+                Vector3::new(lb0 + x, 0.0, z)
+            }
+        };
+        let pos: Vec<Vector3<f64>> = (0..n).map(|k| shape(L_F * k as f64 / n as f64)).collect();
+        let mut y = plant.model.state_at(&pos);
+        let mut rk = Rk4::new(y.len());
+        let steps = (t_end / 1e-3).round() as usize;
+        // The hauled rope rings axially about the quasi-static state: the
+        // measures are averaged over the last AVERAGE_S, each sample against
+        // the closed form at its own length.
+        let (mut sums, mut samples, mut slowest) = ([0.0f64; 3], 0usize, f64::INFINITY);
+        for k in 0..steps {
+            rk.step_at(Simd::detect(), &mut plant, k as f64 * 1e-3, 1e-3, &mut y);
+            let t = (k + 1) as f64 * 1e-3;
+            if t <= t_end - AVERAGE_S || (k + 1) % 100 != 0 {
+                continue;
+            }
+            let (h_ref, v_ref, xs_ref) = friction_reference(w, ea, mu, L_F - HAUL_M_S * t);
+            let top_ref = h_ref.hypot(v_ref);
+            let mut dy = vec![0.0; y.len()];
+            plant.rhs().evaluate(t, &y, &mut dy);
+            let tn = plant.ws.element_tensions_n().to_vec();
+            let p = plant.model.node_positions(&y);
+            let lu = (L_F - HAUL_M_S * t) / n as f64;
+            // The fairlead: the last element's pull and half its weight.
+            let last = p[n - 1] - p[n];
+            let top = (last / last.norm() * tn[n - 1] - Vector3::new(0.0, 0.0, 0.5 * w * lu)).norm();
+            let h = tn[n - 1] * last.x.abs() / last.norm();
+            let kk = (0..n).rev().take_while(|&k| p[k].z > 0.05).last().expect("a suspended part");
+            let xs = fairlead.x - (p[kk].x - h / w * (1.0 + w * p[kk].z / h).acosh());
+            slowest = (0..n).filter(|&k| p[k].z < 0.0).map(|k| plant.model.layout.velocity(&y, k).norm()).fold(slowest, f64::min);
+            for (sum, r) in sums.iter_mut().zip([(h - h_ref) / h_ref, (top - top_ref) / top_ref, (xs - xs_ref) / xs_ref]) {
+                *sum += r;
+            }
+            samples += 1;
+        }
+        let rel = sums.map(|s| s / samples as f64);
+        let worst = rel.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+        println!("n = {n}: mean relative error H {:+.2e}, top {:+.2e}, touchdown {:+.2e} over {samples} samples; slowest grounded node {slowest:.3} m/s", rel[0], rel[1], rel[2]);
+        assert!(slowest > 5.0 * g.slip_speed_m_s, "a grounded node slides at {slowest} m/s: friction not fully mobilised");
+        assert!(worst < 0.01, "off the closed form by {worst:.3e} at {n} elements");
+        assert!(worst < worst_prev, "no convergence: {worst:.3e} at {n} elements after {worst_prev:.3e}");
+        worst_prev = worst;
+    }
 }

@@ -161,6 +161,8 @@ fn regression_an_adaptive_divergence_leaves_a_state_that_restores() {
 fn diverge(method: Method, kd: f64) -> (Simulator, f64, f64) {
     let mut p = Params::scenario_a();
     p.solver.method = method;
+    // Unlimited winches: their rate limits would hold the run-away back.
+    p.winch = tethered_aerostat::params::WinchDrive::off();
     let mut sim = Simulator::new(p).expect("builds");
     sim.advance_to(6.0).expect("runs");
     let mut c = sim.params().controller.clone();

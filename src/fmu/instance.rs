@@ -167,6 +167,9 @@ pub struct Instance {
     start_time: f64,
     stop_time: Option<f64>,
     last_successful_time: f64,
+    /// Per tether: whether it is slack, touches the ground, holds more than
+    /// its breaking load (as of the last step): a warning when one begins.
+    tether_events: Vec<[bool; 3]>,
 }
 
 impl Instance {
@@ -192,7 +195,39 @@ impl Instance {
             start_time: 0.0,
             stop_time: None,
             last_successful_time: 0.0,
+            tether_events: vec![[false; 3]; variant.tethers()],
         }
+    }
+
+    /// Logs a warning (logStatusWarning) for each tether event that began in
+    /// the last step: a tether went slack, touched the ground, or exceeded its
+    /// breaking load. Events that go on are not logged again; one that ends
+    /// may begin anew. The step itself stays fmi2OK: the run is valid, and an
+    /// importer that stops at fmi2Warning would stop every storm study.
+    fn tether_warnings(&mut self, t: f64) -> Status {
+        let Some(sim) = self.sim.as_ref() else { return Status::Ok };
+        let breaking = sim.params().tether.breaking_load_n;
+        for j in 0..self.tether_events.len() {
+            let (lo, hi, low) = sim.tether_extremes(j);
+            let now = [lo <= 0.0, low < 0.0, hi > breaking];
+            for (k, (&was, &is)) in self.tether_events[j].iter().zip(&now).enumerate() {
+                if is && !was {
+                    let n = j + 1;
+                    let msg = match k {
+                        0 => format!("t = {t} s: tether {n} went slack (its lowest tension over the step is 0 N)"),
+                        1 => format!("t = {t} s: tether {n} touches the ground (its lowest point reached z = {low:.4} m)"),
+                        _ => format!("t = {t} s: tether {n} holds {hi:.4e} N, more than its breaking load tether.breaking_load = {breaking:.4e} N"),
+                    };
+                    self.logger_warning(&msg);
+                }
+            }
+            self.tether_events[j] = now;
+        }
+        Status::Ok
+    }
+
+    fn logger_warning(&self, msg: &str) {
+        self.log(Status::Warning, Category::Warning, msg);
     }
 
     /// The defaults of the FMU `variant` (its number of tethers).
@@ -372,6 +407,7 @@ impl Instance {
         self.start_time = 0.0;
         self.stop_time = None;
         self.last_successful_time = 0.0;
+        self.tether_events.iter_mut().for_each(|e| *e = [false; 3]);
         self.state = State::Instantiated;
         self.log(Status::Ok, Category::Events, "reset");
         Status::Ok
@@ -707,12 +743,12 @@ impl Instance {
             Ok(()) => {
                 self.last_successful_time = t + h;
                 self.record_frame();
-                Status::Ok
+                self.tether_warnings(t + h)
             }
-            Err(SimError::Diverged { last_good_s }) => {
-                self.last_successful_time = last_good_s;
+            Err(e @ (SimError::Diverged { .. } | SimError::Unphysical { .. })) => {
+                self.last_successful_time = e.last_good_s().unwrap_or(now);
                 self.state = State::StepFailed;
-                let msg = format!("fmi2DoStep: {}", SimError::Diverged { last_good_s });
+                let msg = format!("fmi2DoStep: {e}");
                 // A failed step is logged like an error: on by default.
                 self.log(Status::Discard, Category::Error, &msg);
                 Status::Discard

@@ -30,7 +30,7 @@ pub enum Status {
 /// Log categories, in the order of the modelDescription.
 pub const CATEGORIES: [(&str, &str); 4] = [
     ("logStatusError", "Calls that fail: fmi2Discard (a diverged step), fmi2Error, fmi2Fatal; on by default"),
-    ("logStatusWarning", "Calls that return fmi2Warning"),
+    ("logStatusWarning", "Calls that return fmi2Warning, and physical events of a step: a tether going slack, touching the ground, or exceeding its breaking load"),
     ("logEvents", "Life-cycle events: instantiation, initialisation, reset, state changes"),
     ("logAll", "Every call"),
 ];

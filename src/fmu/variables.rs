@@ -81,6 +81,14 @@ pub enum WinchOutput {
     Length,
     /// Distance from the winch to the payload [m].
     Distance,
+    /// Lowest tension anywhere in the tether over the last step [N] (0: slack).
+    MinTension,
+    /// Highest tension anywhere in the tether over the last step [N].
+    MaxTension,
+    /// Largest line speed over the last step [m/s].
+    PeakSpeed,
+    /// Largest power at the drum over the last step [kW].
+    PeakPower,
 }
 
 impl WinchOutput {
@@ -90,6 +98,10 @@ impl WinchOutput {
             WinchOutput::Tension => o.winch_tension_n[j],
             WinchOutput::Length => o.tether_length_m[j],
             WinchOutput::Distance => o.winch_distance_m[j],
+            WinchOutput::MinTension => o.tether_min_tension_n[j],
+            WinchOutput::MaxTension => o.tether_max_tension_n[j],
+            WinchOutput::PeakSpeed => o.winch_peak_speed_m_s[j],
+            WinchOutput::PeakPower => o.winch_peak_power_kw[j],
         }
     }
 }
@@ -207,6 +219,7 @@ pub const UNITS: &[(&str, [i32; 4], f64)] = &[
     ("m/s2", [0, 1, -2, 0], 1.0),
     ("1/s", [0, 0, -1, 0], 1.0),
     ("1/s2", [0, 0, -2, 0], 1.0),
+    ("kW", [1, 2, -3, 0], 1000.0),
     ("Pa", [1, -1, -2, 0], 1.0),
     ("Pa.s", [1, -1, -1, 0], 1.0),
     ("kg/m3", [1, -3, 0, 0], 1.0),
@@ -379,6 +392,10 @@ fn winch_output(kind: WinchOutput, j: usize) -> Variable {
         WinchOutput::Tension => (format!("{w}.tension"), "N", format!("Tether {n} tension at the winch end{}", if j == 0 { " (the load on the winch)" } else { "" })),
         WinchOutput::Length => (format!("{w}.length"), "m", format!("Tether {n} current unstretched length")),
         WinchOutput::Distance => (format!("{w}.distance"), "m", format!("Distance from winch {n} to the payload")),
+        WinchOutput::MinTension => (format!("{w}.min_tension"), "N", format!("Lowest tension anywhere in tether {n} over the last step (0: slack), at every evaluation of the integrator")),
+        WinchOutput::MaxTension => (format!("{w}.max_tension"), "N", format!("Highest tension anywhere in tether {n} over the last step, at every evaluation of the integrator (compare tether.breaking_load)")),
+        WinchOutput::PeakSpeed => (format!("{w}.peak_speed"), "m/s", format!("Largest line speed of winch {n} over the last step (compare winch.max_speed)")),
+        WinchOutput::PeakPower => (format!("{w}.peak_power"), "kW", format!("Largest power of winch {n} at the drum, tension times line speed, over the last step (compare winch.max_power)")),
     };
     Variable { name: leak(name), causality: Causality::Output, variability: Variability::Continuous, unit: Some(unit), description: leak(description), access: Access::Winch(kind, j), range: (None, None) }
 }
@@ -395,7 +412,7 @@ fn build_table(tethers: usize) -> Vec<Variable> {
         output!("error.focal_plane", "m", "Magnitude of the payload error in the focal plane (tangent to the hemisphere at the desired position)", |o| o.focal_plane_error_m),
         output!("error.out_of_plane", "m", "Payload error along the hemisphere normal (signed, positive outward)", |o| o.out_of_plane_error_m),
     ]);
-    for kind in [WinchOutput::Tension, WinchOutput::Length, WinchOutput::Distance] {
+    for kind in [WinchOutput::Tension, WinchOutput::Length, WinchOutput::Distance, WinchOutput::MinTension, WinchOutput::MaxTension, WinchOutput::PeakSpeed, WinchOutput::PeakPower] {
         v.extend((0..tethers).map(|j| winch_output(kind, j)));
     }
     v.extend([
@@ -403,6 +420,7 @@ fn build_table(tethers: usize) -> Vec<Variable> {
         output!("aerostat.y", "m", "Aerostat position, Y", |o| o.aerostat_m.y),
         output!("aerostat.z", "m", "Aerostat position, Z", |o| o.aerostat_m.z),
         output!(forces "leash.tension", "N", "Leash tension at the payload end", |o| o.leash_tension_n),
+        output!("ground.lowest_point", "m", "Lowest point of any cable node or sphere over the last step (negative: into the ground)", |o| o.lowest_point_m),
     ]);
     v.extend([
         real_param!("payload.zenith", Fixed, Some("deg"), "Desired payload zenith angle, 0 to below 90", geometry.zenith_deg).range(Some(0.0), Some(89.99)),
@@ -430,6 +448,11 @@ fn build_table(tethers: usize) -> Vec<Variable> {
         real_param!("controller.kp", Tunable, None, "Proportional gain k_p on the payload-to-winch distance error", controller.kp),
         real_param!("controller.ki", Tunable, Some("1/s"), "Integral gain k_i", controller.ki),
         real_param!("controller.kd", Tunable, Some("s"), "Derivative gain k_d", controller.kd),
+        bool_param!("winch.limits", Fixed, "Winch limits on: line speed, power and minimum tension (reeling in below it) hold a drum back from the payout and PID law, with anti-windup of the integral; within them the law is the paper's; off: unlimited", winch.enabled),
+        real_param!("winch.recovery_time", Fixed, Some("s"), "Time in which a drum makes up the length a limit held it back by, once free (within the limits)", winch.recovery_time_s).within(limits::WINCH_RECOVERY_TIME_S),
+        real_param!("winch.max_speed", Fixed, Some("m/s"), "Largest winch line speed", winch.max_speed_m_s).within(limits::WINCH_SPEED_M_S),
+        real_param!("winch.max_power", Fixed, Some("kW"), "Largest winch power, the magnitude of tension times line speed (the 2002 follow-up: 50 kW)", winch.max_power_kw).within(limits::WINCH_POWER_KW),
+        real_param!("winch.min_tension", Fixed, Some("N"), "Tension below which a winch reels in (at up to winch.max_speed as the tension falls to 0)", winch.min_tension_n).within(limits::WINCH_MIN_TENSION_N),
         count_param!("tether.elements", "Lumped-mass elements per tether (n_t), 1 or more", geometry.tether_elements, limits::TETHER_ELEMENTS),
         count_param!("leash.elements", "Lumped-mass elements in the leash (n_l), 1 or more", geometry.leash_elements, limits::LEASH_ELEMENTS),
         real_param!("leash.length", Fixed, Some("m"), "Unstretched leash length (not stated in the paper; 100 m reproduces its controlled scenario A)", geometry.leash_length_m).within(limits::LEASH_LENGTH_M),

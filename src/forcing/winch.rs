@@ -3,6 +3,18 @@
 //! distance with the stabilising sign (notes, "Winch control law"):
 //! l_u = l_u0 + payout + k_p (L_d − L) + k_d (L̇_d − L̇) + k_i ∫ (L_d − L) dt.
 //! A payload too far from winch j (L > L_d) shortens tether j.
+//!
+//! With the winch limits on ([`crate::params::WinchDrive`]) each winch has
+//! an offset δ (a state): l = l_law + δ. The law's rate, l̇_law = payout rate
+//! plus k_p ė + k_d ë + k_i e (ë from the payload's acceleration of the same
+//! evaluation) is what the drum must run at; the drum's speed is
+//! u = l̇_law − δ/τ_r (making up the offset in τ_r), overridden by a reel-in
+//! at −v_max (T_min − T)/T_min while the winch-end tension T is under T_min,
+//! and clipped to min(v_max, P_max/T); δ̇ = u − l̇_law. Within the limits δ
+//! stays exactly 0 and l is the paper's law bit for bit (a rate limit needs
+//! memory of where the drum is: δ is that memory, and nothing else). While
+//! a limit holds the drum back from where the law moves it, the integral
+//! in the direction it pushes stops (conditional integration: no wind-up).
 
 use super::Forcing;
 use crate::control;
@@ -36,16 +48,98 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
     let (p, v) = (layout.position(y, m), layout.velocity(y, m));
     let integrals = &y[layout.integral_run()];
     let gains = forcing.controller;
+    let drives = &y[layout.drive_run()];
     for (j, (w, &integral)) in model.winches.iter().zip(integrals).enumerate() {
         let (l, ldot) = control::distance_and_rate(&w.position, &p, &v);
         let e = w.desired_distance_m - l;
+        let min = model.min_length_fraction * w.base_length_m;
         let mut length = w.base_length_m + forcing.payout_at(j, t);
         if gains.enabled {
             length += control::correction_m(gains, e, -ldot, integral);
         }
-        length_m[w.cable] = length.max(model.min_length_fraction * w.base_length_m);
+        if model.drive.is_some() {
+            length += drives[j];
+        }
+        length_m[w.cable] = length.max(min);
         if let Some(r) = integral_rate.as_deref_mut() {
             r[j] = if gains.enabled { e } else { 0.0 };
         }
+    }
+}
+
+/// The winches' offset rates δ̇ into `offset_rate` and their drums' line
+/// speeds u [m/s] into `speed` (one per winch) for state `y`,
+/// with `length_m` the cables' lengths, `winch_tension_n` the tension at each
+/// winch's end and `accel` the measured node's acceleration now; an
+/// integral's rate in `integral_rate` is zeroed while its drum is held back
+/// in the direction the integral pushes. Nothing without the limits.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn drive_rates(model: &Model, forcing: &Forcing, y: &[f64], length_m: &[f64], winch_tension_n: impl Fn(usize) -> f64, accel: [f64; 3], speed: &mut [f64], offset_rate: &mut [f64], integral_rate: &mut [f64]) {
+    let Some(d) = &model.drive else { return };
+    let layout = &model.layout;
+    let m = model.measured_node;
+    let (p, v) = (layout.position(y, m), layout.velocity(y, m));
+    let a = nalgebra::Vector3::from(accel);
+    let offsets = &y[layout.drive_run()];
+    let gains = forcing.controller;
+    let (inv_tau, v_max, p_max, t_min) = (1.0 / d.recovery_time_s, d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
+    for (j, w) in model.winches.iter().enumerate() {
+        let min = model.min_length_fraction * w.base_length_m;
+        let at_min = length_m[w.cable] <= min;
+        let dist = p - w.position;
+        let l = dist.norm();
+        let ldot = dist.dot(&v) / l;
+        let e = w.desired_distance_m - l;
+        let mut law_rate = forcing.payout_rate_m_s[j];
+        if gains.enabled {
+            let lddot = (dist.dot(&a) + v.norm_squared() - ldot * ldot) / l;
+            law_rate += gains.kp * -ldot + gains.kd * -lddot + gains.ki * e;
+        }
+        let tension = winch_tension_n(j).max(0.0);
+        let limit = if tension * v_max > p_max { p_max / tension } else { v_max };
+        let drum = |target: f64| {
+            let mut u = target;
+            if tension < t_min {
+                u = u.min(-v_max * (t_min - tension) / t_min);
+            }
+            u = u.clamp(-limit, limit);
+            if at_min && u < 0.0 { 0.0 } else { u }
+        };
+        let target = law_rate - offsets[j] * inv_tau;
+        let mut u = drum(target);
+        // Held back from where the law moves the drum, in the direction the
+        // integral pushes: the integral stops, and the law's rate loses its
+        // k_i e (the offset follows the law as it then moves).
+        if u != target && gains.enabled && (gains.ki * e) * (target - u) > 0.0 {
+            integral_rate[j] = 0.0;
+            law_rate -= gains.ki * e;
+            u = drum(law_rate - offsets[j] * inv_tau);
+        }
+        speed[j] = u;
+        offset_rate[j] = u - law_rate;
+    }
+}
+
+/// Without the limits: each winch's line speed, the time derivative of the
+/// law (payout rate + k_p ė + k_d ë + k_i e, zero while held at its
+/// minimum length), into `speed`, for state `y` with the measured node's
+/// acceleration `accel` and the cables' lengths `length_m`.
+#[inline]
+pub fn law_rates(model: &Model, forcing: &Forcing, y: &[f64], length_m: &[f64], accel: [f64; 3], speed: &mut [f64]) {
+    let layout = &model.layout;
+    let m = model.measured_node;
+    let (p, v, a) = (layout.position(y, m), layout.velocity(y, m), nalgebra::Vector3::from(accel));
+    let gains = forcing.controller;
+    for (j, w) in model.winches.iter().enumerate() {
+        let mut u = forcing.payout_rate_m_s[j];
+        if gains.enabled {
+            let dist = p - w.position;
+            let l = dist.norm();
+            let ldot = dist.dot(&v) / l;
+            let lddot = (dist.dot(&a) + v.norm_squared() - ldot * ldot) / l;
+            u += gains.kp * -ldot + gains.kd * -lddot + gains.ki * (w.desired_distance_m - l);
+        }
+        speed[j] = if length_m[w.cable] <= model.min_length_fraction * w.base_length_m { 0.0 } else { u };
     }
 }

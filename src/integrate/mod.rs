@@ -34,6 +34,12 @@ pub trait OdeSystem {
     fn prepare_step(&mut self, _t: f64, _t_want: f64, _y: &[f64]) -> f64 {
         f64::INFINITY
     }
+    /// How many leading components of the state the adaptive schemes'
+    /// error norm takes in (all by default): states after them are
+    /// integrated but do not steer the step.
+    fn error_len(&self) -> usize {
+        self.dim()
+    }
 }
 
 /// The step from `t` towards `t + h` that `sys` allows (see

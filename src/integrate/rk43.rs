@@ -51,7 +51,7 @@ impl Rk43 {
 
     #[inline(always)]
     fn integrate_inline<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
-        let n = y.len();
+        let n = sys.error_len().min(y.len());
         let mut t = t0;
         let c = &mut self.control;
         let floor = c.floor(t0, t1);

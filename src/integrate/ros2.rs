@@ -67,7 +67,7 @@ impl Ros2 {
     /// tolerance asks. On error `y` is left at the last accepted state, and the
     /// time reached is returned with it.
     pub fn integrate<S: ShiftedSolve>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), (Ros2Error, f64)> {
-        let n = y.len();
+        let n = sys.error_len().min(y.len());
         let mut t = t0;
         let c = &mut self.control;
         let floor = c.floor(t0, t1);

@@ -4,8 +4,14 @@
 //! The model (the same idea as MoorDyn's seabed, per node):
 //! - Penetration δ = r − z, where r is the node's contact offset (a sphere's
 //!   radius; 0 on a cable node). While δ > 0 the normal force is
-//!   F_n = max(0, k δ − c v_z): a linear spring and dashpot that may push but
-//!   never pull (the ground does not hold a rope that lifts off).
+//!   F_n = max(0, k δ − r(δ) c v_z): a linear spring and dashpot that may
+//!   push but never pull (the ground does not hold a rope that lifts off).
+//!   The dashpot comes in over the first millimetre, r(δ) = min(δ / 1 mm, 1):
+//!   a plain Kelvin–Voigt contact jumps by c·|v_z| at touchdown, and an
+//!   error-controlled step cannot pass that jump (ROS2 fell under its step
+//!   floor at the first touchdown of a 25 m/s storm); with the ramp the
+//!   force is continuous in the state. A node at rest (0.11 mm deep with
+//!   the defaults) then has a ninth of the nominal damping ratio.
 //! - k and c are set per node from its mass m (structural, added and lumped
 //!   cable mass at the initial lengths): k = ω² m, c = 2 ζ ω m. A rope's
 //!   contact stiffness per length (MoorDyn's k_b·d) and its mass per length
@@ -26,6 +32,9 @@
 use super::loads::{NodeLoad, NodeView};
 use crate::blocktree::M3;
 use crate::params::Environment;
+
+/// Penetration over which the dashpot comes in [m].
+pub const DAMPING_DEPTH_M: f64 = 1e-3;
 
 /// Ground contact for a set of nodes (see the module docs).
 #[derive(Debug, Clone, Default)]
@@ -69,7 +78,10 @@ impl Ground {
         if depth <= 0.0 {
             return (0.0, 0.0);
         }
-        let fn_ = (self.stiffness_n_m[j] * depth - self.damping_n_s_m[j] * vz).max(0.0);
+        // The dashpot comes in over the first DAMPING_DEPTH_M of penetration,
+        // so that the force is continuous at touchdown.
+        let ramp = (depth * (1.0 / DAMPING_DEPTH_M)).min(1.0);
+        let fn_ = (self.stiffness_n_m[j] * depth - ramp * self.damping_n_s_m[j] * vz).max(0.0);
         let s = (vx * vx + vy * vy + self.slip_speed_m_s * self.slip_speed_m_s).sqrt();
         (fn_, self.friction * fn_ / s)
     }
@@ -94,7 +106,8 @@ impl NodeLoad for Ground {
         true
     }
 
-    /// The normal spring and dashpot (k, c on z while pressed), and the
+    /// The normal spring and dashpot (k, r c on z while pressed; the ramp's
+    /// own stiffening while the node moves in), and the
     /// friction's damping across the ground, μ F_n (I/s − v vᵀ/s³) (its
     /// dependence on z through F_n, not symmetric, is left out: the W-method
     /// needs only an approximation of J).
@@ -105,8 +118,13 @@ impl NodeLoad for Ground {
             let (fn_, mu_s) = self.contact(j, pz[i], vx[i], vy[i], vz[i]);
             if fn_ > 0.0 {
                 any = true;
-                k[j][8] = self.stiffness_n_m[j];
-                c[j][8] = self.damping_n_s_m[j];
+                let depth = self.offset_m[j] - pz[i];
+                let ramping = depth < DAMPING_DEPTH_M;
+                let ramp = if ramping { depth / DAMPING_DEPTH_M } else { 1.0 };
+                // The ramp stiffens the contact while the node moves in.
+                let extra = if ramping { (-vz[i]).max(0.0) * self.damping_n_s_m[j] / DAMPING_DEPTH_M } else { 0.0 };
+                k[j][8] = self.stiffness_n_m[j] + extra;
+                c[j][8] = ramp * self.damping_n_s_m[j];
                 let (u, v) = (vx[i], vy[i]);
                 let s2 = u * u + v * v + self.slip_speed_m_s * self.slip_speed_m_s;
                 c[j][0] = mu_s * (1.0 - u * u / s2);

@@ -73,6 +73,9 @@ pub struct Model {
     pub loads: Vec<LoadKind>,
     /// Whether any load has a stiff part (ROS2's solves take it in).
     pub stiff_loads: bool,
+    /// The winch limits, when on: each winch's offset from the law is then
+    /// a state ([`StateLayout::drive_run`]).
+    pub drive: Option<crate::params::WinchDrive>,
     /// End nodes (A, B) of every element of every cable, in order.
     pub el_nodes: Vec<(usize, usize)>,
     /// (first element, count, first A node) of each run of elements along a
@@ -111,6 +114,12 @@ impl Model {
         (0..self.n_nodes()).map(|i| self.node_position(y, i)).collect()
     }
 
+    /// A state at rest with free node `i` at `positions[i]`, zero integrals
+    /// and zero winch offsets.
+    pub fn state_at(&self, positions: &[Vector3<f64>]) -> Vec<f64> {
+        self.layout.state_at(positions)
+    }
+
     /// Position of node `i` (free or fixed) in state `y` [m].
     #[inline]
     pub fn node_position(&self, y: &[f64], i: usize) -> Vector3<f64> {
@@ -147,6 +156,7 @@ pub struct ModelBuilder {
     extra_loads: Vec<LoadKind>,
     min_length_fraction: f64,
     ground: Option<crate::params::Ground>,
+    drive: Option<crate::params::WinchDrive>,
 }
 
 impl ModelBuilder {
@@ -154,7 +164,7 @@ impl ModelBuilder {
     /// positions, in order) in environment `env`.
     pub fn new(n_free: usize, bodies: Vec<NodeBody>, fixed: &[Vector3<f64>], env: Environment) -> Self {
         assert_eq!(bodies.len(), n_free + fixed.len(), "every fixed node needs a position");
-        Self { n_free, bodies, fixed: fixed.to_vec(), cables: Vec::new(), winches: Vec::new(), measured_node: 0, env, extra_loads: Vec::new(), min_length_fraction: 0.05, ground: None }
+        Self { n_free, bodies, fixed: fixed.to_vec(), cables: Vec::new(), winches: Vec::new(), measured_node: 0, env, extra_loads: Vec::new(), min_length_fraction: 0.05, ground: None, drive: None }
     }
 
     /// Adds a cable; returns its index.
@@ -190,10 +200,17 @@ impl ModelBuilder {
         self
     }
 
+    /// Winch limits (when `d.enabled`), each winch's offset from the law a
+    /// state; without, the law unlimited.
+    pub fn winch_drive(mut self, d: &crate::params::WinchDrive) -> Self {
+        self.drive = d.enabled.then(|| d.clone());
+        self
+    }
+
     /// The model. The element properties do not change: set once. Half of
     /// each element's mass goes to either end, in proportion to the length.
     pub fn build(self) -> Model {
-        let Self { n_free, bodies, fixed, cables, winches, measured_node, env, extra_loads, min_length_fraction, ground } = self;
+        let Self { n_free, bodies, fixed, cables, winches, measured_node, env, extra_loads, min_length_fraction, ground, drive } = self;
         let n = bodies.len();
         let mut fixed_positions = vec![Vector3::zeros(); n];
         fixed_positions[n_free..].copy_from_slice(&fixed);
@@ -225,7 +242,8 @@ impl ModelBuilder {
         let stiff_loads = loads.iter().any(|l| l.load().has_stiffness());
         Model {
             stiff_loads,
-            layout: StateLayout::new(n_free, winches.len()),
+            layout: StateLayout::with_drives(n_free, winches.len(), if drive.is_some() { winches.len() } else { 0 }),
+            drive,
             fixed_positions,
             winches,
             measured_node,

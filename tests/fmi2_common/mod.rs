@@ -144,6 +144,13 @@ pub fn output_vrs() -> Vec<Fmi2ValueReference> {
         .collect()
 }
 
+/// Whether output `name` is an extreme over the last communication step
+/// (lowest or highest tension, lowest point): of the step's history, not of
+/// the state alone, so it differs between step splits.
+pub fn is_step_history(name: &str) -> bool {
+    name.ends_with(".min_tension") || name.ends_with(".max_tension") || name.ends_with(".peak_speed") || name.ends_with(".peak_power") || name == "ground.lowest_point"
+}
+
 /// The GUID the FMU expects.
 pub fn guid() -> CString {
     CString::new(Variant::PAPER.guid()).unwrap()
@@ -417,7 +424,7 @@ pub fn with(base: &[(&'static str, Val)], extra: &[(&'static str, Val)]) -> Vec<
 /// derivative gain (the sweep's diverging gain set) drives the winches
 /// against the payload's motion. (An RK4 step beyond the stability limit is
 /// refused at initialisation now, so it no longer serves.)
-pub const UNSTABLE: &[(&str, Val)] = &[("turbulence.enabled", Val::B(false)), ("wind.onset", Val::R(0.5)), ("controller.kd", Val::R(-50.0))];
+pub const UNSTABLE: &[(&str, Val)] = &[("turbulence.enabled", Val::B(false)), ("wind.onset", Val::R(0.5)), ("controller.kd", Val::R(-50.0)), ("winch.limits", Val::B(false))];
 
 /// Steps by `h` until a step is not fmi2OK (at most `max` steps); that status
 /// and the communication point of the failing step.
