@@ -3,8 +3,84 @@
 //! law"): l_u = l_u0 + k_p (L_d − L) + k_d (L̇_d − L̇) + k_i ∫ (L_d − L) dt.
 //! A payload too far from winch j (L > L_d) shortens tether j.
 
+use crate::model::Winch;
 use crate::params::Controller;
 use nalgebra::Vector3;
+
+/// Matrix gains of a multivariable law on the winches' distance errors
+/// (`controller.type` scheduled PID and LQR): winch j's length correction is
+/// Σ_k kp[j,k] e_k + kd[j,k] ė_k + ki[j,k] ∫e_k dt, e_k = L_d,k − L_k (the
+/// paper's independent PID is the diagonal case). Row-major N × N.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MatrixGains {
+    /// Number of winches N.
+    pub n: usize,
+    /// Proportional gains [-].
+    pub kp: Vec<f64>,
+    /// Integral gains [1/s].
+    pub ki: Vec<f64>,
+    /// Derivative gains [s].
+    pub kd: Vec<f64>,
+}
+
+impl MatrixGains {
+    /// Diagonal gains: independent loops with `kp`, `ki`, `kd` on `n` winches.
+    pub fn diagonal(n: usize, kp: f64, ki: f64, kd: f64) -> Self {
+        let d = |g: f64| (0..n * n).map(|i| if i % (n + 1) == 0 { g } else { 0.0 }).collect();
+        Self { n, kp: d(kp), ki: d(ki), kd: d(kd) }
+    }
+
+    /// Whether any integral gain acts.
+    pub fn has_integral(&self) -> bool {
+        self.ki.iter().any(|&k| k != 0.0)
+    }
+
+    /// Whether every gain is finite and the shape is N × N.
+    pub fn is_valid(&self) -> bool {
+        [&self.kp, &self.ki, &self.kd].iter().all(|m| m.len() == self.n * self.n && m.iter().all(|v| v.is_finite()))
+    }
+
+    /// Winch `j`'s correction [m] for a payload at `p` moving at `v` with
+    /// the integrals `integral_m_s`.
+    #[inline]
+    pub fn correction_m(&self, j: usize, winches: &[Winch], p: &Vector3<f64>, v: &Vector3<f64>, integral_m_s: &[f64]) -> f64 {
+        let row = j * self.n;
+        let mut c = 0.0;
+        for (k, w) in winches.iter().enumerate() {
+            let (l, ldot) = distance_and_rate(&w.position, p, v);
+            c += self.kp[row + k] * (w.desired_distance_m - l) - self.kd[row + k] * ldot + self.ki[row + k] * integral_m_s[k];
+        }
+        c
+    }
+
+    /// The time derivative of winch `j`'s correction [m/s] with the
+    /// payload's acceleration `a`, leaving out the integrals `k` for which
+    /// `stopped(k)` (their rates held at zero by the anti-windup).
+    #[inline]
+    pub fn correction_rate_m_s(&self, j: usize, winches: &[Winch], p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>, stopped: impl Fn(usize) -> bool) -> f64 {
+        let row = j * self.n;
+        let mut r = 0.0;
+        for (k, w) in winches.iter().enumerate() {
+            let (e, edot, eddot) = error_and_rates(w, p, v, a);
+            r += self.kp[row + k] * edot + self.kd[row + k] * eddot;
+            if !stopped(k) {
+                r += self.ki[row + k] * e;
+            }
+        }
+        r
+    }
+}
+
+/// The distance error e = L_d − L to winch `w` and its first two time
+/// derivatives ė = −L̇, ë = −L̈ for a payload at `p`, `v`, `a`.
+#[inline]
+pub fn error_and_rates(w: &Winch, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64, f64) {
+    let d = p - w.position;
+    let l = d.norm();
+    let ldot = d.dot(v) / l;
+    let lddot = (d.dot(a) + v.norm_squared() - ldot * ldot) / l;
+    (w.desired_distance_m - l, -ldot, -lddot)
+}
 
 /// Distance L = |p − w| [m] and its rate L̇ [m/s] of a payload at `p` moving at `v`.
 #[inline]

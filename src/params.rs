@@ -89,6 +89,10 @@ pub mod limits {
     pub const WINCH_POWER_KW: Range = (0.1, 1e4);
     /// Winch minimum tension [N] (0: never reel in on slack).
     pub const WINCH_MIN_TENSION_N: Range = (0.0, 1e6);
+    /// Design wind of the model-based controllers [m/s] (the trim raises the wind in steps to it).
+    pub const DESIGN_WIND_M_S: Range = (0.0, 30.0);
+    /// Heave damping ratio the scheduled PID is designed to [-].
+    pub const HEAVE_DAMPING: Range = (0.01, 0.7);
     /// Elements per tether: beyond 200 a run costs more than it resolves
     /// (benches/README.md's scaling table ends at 160).
     pub const TETHER_ELEMENTS: (usize, usize) = (1, 200);
@@ -521,6 +525,63 @@ impl Controller {
     }
 }
 
+/// Which law the winches follow (`controller.type`); all act on the
+/// payload-to-winch distance errors e, ė and ∫e, and all go through the
+/// winch limits with anti-windup (`forcing::winch`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum ControllerType {
+    /// The paper's independent PID per winch, gains `controller.kp/ki/kd`.
+    #[default]
+    Pid,
+    /// Independent PID with gains scheduled over zenith, designed from the
+    /// linear model to keep the heave's damping (`linear::schedule`).
+    ScheduledPid,
+    /// LQR on the linear model, gain-scheduled over zenith: matrix gains on
+    /// every winch's e, ė, ∫e (`linear::schedule`).
+    Lqr,
+}
+
+impl ControllerType {
+    /// Every type, in the order of their FMI codes.
+    pub const ALL: [ControllerType; 3] = [ControllerType::Pid, ControllerType::ScheduledPid, ControllerType::Lqr];
+    /// Short name.
+    pub fn label(self) -> &'static str {
+        match self {
+            ControllerType::Pid => "PID",
+            ControllerType::ScheduledPid => "PID scheduled",
+            ControllerType::Lqr => "LQR",
+        }
+    }
+}
+
+/// The design of the model-based laws (fixed: the gains are computed when
+/// the model is built).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ControlDesign {
+    /// The law.
+    pub kind: ControllerType,
+    /// Steady wind of the operating point the scheduled PID and the LQR are
+    /// designed at [m/s] (toward `wind.direction`): 10 m/s, the paper's.
+    pub design_wind_m_s: f64,
+    /// Least damping ratio the scheduled PID keeps on the payload's reduced
+    /// closed loop (its heave) [-]: 0.2.
+    pub heave_damping_ratio: f64,
+}
+
+impl Default for ControlDesign {
+    fn default() -> Self {
+        Self { kind: ControllerType::Pid, design_wind_m_s: 10.0, heave_damping_ratio: 0.2 }
+    }
+}
+
+impl ControlDesign {
+    fn validate(&self) -> Result<(), ParamError> {
+        within("controller.design_wind_m_s", self.design_wind_m_s, limits::DESIGN_WIND_M_S)?;
+        within("controller.heave_damping_ratio", self.heave_damping_ratio, limits::HEAVE_DAMPING)
+    }
+}
+
 /// The winches' limits: line speed, power and a minimum tension (see
 /// `forcing::winch`). Within them the paper's law sets each tether's length
 /// at once, exactly as without them; a limit holds the drum back by an
@@ -656,6 +717,8 @@ pub struct Params {
     pub turbulence: Turbulence,
     /// Winch PID.
     pub controller: Controller,
+    /// Which law, and the model-based laws' design.
+    pub control: ControlDesign,
     /// Winch drives.
     pub winch: WinchDrive,
     /// Integrator.
@@ -675,6 +738,7 @@ impl Default for Params {
             wind: Wind::default(),
             turbulence: Turbulence::default(),
             controller: Controller::default(),
+            control: ControlDesign::default(),
             winch: WinchDrive::default(),
             solver: Solver::default(),
         }
@@ -708,6 +772,7 @@ impl Params {
         self.wind.validate()?;
         self.turbulence.validate()?;
         self.controller.validate()?;
+        self.control.validate()?;
         self.winch.validate()?;
         self.solver.validate()?;
         let g = self.environment.gravity_m_s2;

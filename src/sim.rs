@@ -252,7 +252,8 @@ macro_rules! rhs {
 impl Simulator {
     /// Builds the antenna of `params` at rest at its equilibrium, t = 0.
     pub fn new(params: Params) -> Result<Self, String> {
-        let antenna = lar::build(&params)?;
+        let mut antenna = lar::build(&params)?;
+        antenna.plant.model.winch_gains = crate::linear::schedule::winch_gains(&params)?;
         let dim = antenna.y0.len();
         let p_d = Vector3::from(params.geometry.desired_payload_position());
         let state = SimState {
@@ -601,7 +602,7 @@ impl Simulator {
     pub fn same_structure(&self, p: &Params) -> bool {
         // Field by field, without a copy (it runs at every fmi2DoStep); the
         // pattern names every field, so a new one must be placed here.
-        let Params { geometry, tether, leash, payload, aerostat, environment, ground, wind: _, turbulence, controller: _, winch, solver } = p;
+        let Params { geometry, tether, leash, payload, aerostat, environment, ground, wind: _, turbulence, controller: _, control, winch, solver } = p;
         let s = &self.params;
         *geometry == s.geometry
             && *tether == s.tether
@@ -611,6 +612,7 @@ impl Simulator {
             && *environment == s.environment
             && *ground == s.ground
             && *winch == s.winch
+            && *control == s.control
             && *turbulence == s.turbulence
             && *solver == s.solver
     }

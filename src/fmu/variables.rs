@@ -4,7 +4,7 @@
 //! values are read from `Params::default()`, so they always equal the FMU's
 //! defaults.
 
-use crate::params::{Method, Params, limits};
+use crate::params::{ControllerType, Method, Params, limits};
 use crate::sim::Outputs;
 use std::sync::OnceLock;
 
@@ -300,6 +300,20 @@ pub fn method_from_code(code: i32) -> Result<Method, String> {
     Method::ALL.into_iter().find(|&m| method_code(m) == code).ok_or_else(|| format!("unknown scheme {code} (0 = RK4, 1 = ROS2, 2 = RK4(3))"))
 }
 
+/// FMI code of a controller type (`controller.type`).
+pub fn controller_type_code(k: ControllerType) -> i32 {
+    match k {
+        ControllerType::Pid => 0,
+        ControllerType::ScheduledPid => 1,
+        ControllerType::Lqr => 2,
+    }
+}
+
+/// The controller type of FMI code `code`.
+pub fn controller_type_from_code(code: i32) -> Result<ControllerType, String> {
+    ControllerType::ALL.into_iter().find(|&k| controller_type_code(k) == code).ok_or_else(|| format!("unknown controller type {code} (0 = PID, 1 = gain-scheduled PID, 2 = LQR)"))
+}
+
 /// A name or description made once per table (the tables live for the
 /// process, one per number of tethers asked for).
 fn leak(s: String) -> &'static str {
@@ -448,6 +462,20 @@ fn build_table(tethers: usize) -> Vec<Variable> {
         real_param!("controller.kp", Tunable, None, "Proportional gain k_p on the payload-to-winch distance error", controller.kp),
         real_param!("controller.ki", Tunable, Some("1/s"), "Integral gain k_i", controller.ki),
         real_param!("controller.kd", Tunable, Some("s"), "Derivative gain k_d", controller.kd),
+        Variable {
+            name: "controller.type",
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            unit: None,
+            description: "Winch law: 0 = the paper's PID (controller.kp, ki, kd), 1 = PID with the paper's k_p and k_i and k_d scheduled over zenith to keep the payload's heave damped (controller.heave_damping), 2 = LQR gain-scheduled over zenith (matrix gains on every winch's distance error, its rate and integral); 1 and 2 are designed from the linear model at controller.design_wind; all go through the winch limits",
+            access: Access::Integer(|p| controller_type_code(p.control.kind), |p, v| {
+                p.control.kind = controller_type_from_code(v)?;
+                Ok(())
+            }),
+            range: (Some(0.0), Some(2.0)),
+        },
+        real_param!("controller.design_wind", Fixed, Some("m/s"), "Steady wind (toward wind.direction) of the operating point the scheduled PID and the LQR are designed at", control.design_wind_m_s).within(limits::DESIGN_WIND_M_S),
+        real_param!("controller.heave_damping", Fixed, None, "Least damping ratio the scheduled PID (controller.type = 1) gives the payload's reduced closed loop (its heave)", control.heave_damping_ratio).within(limits::HEAVE_DAMPING),
         bool_param!("winch.limits", Fixed, "Winch limits on: line speed, power and minimum tension (reeling in below it) hold a drum back from the payout and PID law, with anti-windup of the integral; within them the law is the paper's; off: unlimited", winch.enabled),
         real_param!("winch.recovery_time", Fixed, Some("s"), "Time in which a drum makes up the length a limit held it back by, once free (within the limits)", winch.recovery_time_s).within(limits::WINCH_RECOVERY_TIME_S),
         real_param!("winch.max_speed", Fixed, Some("m/s"), "Largest winch line speed", winch.max_speed_m_s).within(limits::WINCH_SPEED_M_S),
@@ -560,5 +588,9 @@ mod tests {
         assert_eq!(six.model_identifier(), "TetheredAerostat6");
         assert!(Variant::new(2).is_err() && Variant::new(65).is_err());
         assert!(method_from_code(3).is_err());
+        assert!(controller_type_from_code(3).is_err() && controller_type_from_code(-1).is_err());
+        for k in ControllerType::ALL {
+            assert_eq!(controller_type_from_code(controller_type_code(k)), Ok(k));
+        }
     }
 }

@@ -55,7 +55,10 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
         let min = model.min_length_fraction * w.base_length_m;
         let mut length = w.base_length_m + forcing.payout_at(j, t);
         if gains.enabled {
-            length += control::correction_m(gains, e, -ldot, integral);
+            length += match &model.winch_gains {
+                None => control::correction_m(gains, e, -ldot, integral),
+                Some(g) => g.correction_m(j, &model.winches, &p, &v, integrals),
+            };
         }
         if model.drive.is_some() {
             length += drives[j];
@@ -77,6 +80,9 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
 #[inline]
 pub fn drive_rates(model: &Model, forcing: &Forcing, y: &[f64], length_m: &[f64], winch_tension_n: impl Fn(usize) -> f64, accel: [f64; 3], speed: &mut [f64], offset_rate: &mut [f64], integral_rate: &mut [f64]) {
     let Some(d) = &model.drive else { return };
+    if let (true, Some(g)) = (forcing.controller.enabled, &model.winch_gains) {
+        return matrix_drive_rates(model, forcing, g, d, y, length_m, winch_tension_n, accel, speed, offset_rate, integral_rate);
+    }
     let layout = &model.layout;
     let m = model.measured_node;
     let (p, v) = (layout.position(y, m), layout.velocity(y, m));
@@ -133,7 +139,9 @@ pub fn law_rates(model: &Model, forcing: &Forcing, y: &[f64], length_m: &[f64], 
     let gains = forcing.controller;
     for (j, w) in model.winches.iter().enumerate() {
         let mut u = forcing.payout_rate_m_s[j];
-        if gains.enabled {
+        if let (true, Some(g)) = (gains.enabled, &model.winch_gains) {
+            u += g.correction_rate_m_s(j, &model.winches, &p, &v, &a, |_| false);
+        } else if gains.enabled {
             let dist = p - w.position;
             let l = dist.norm();
             let ldot = dist.dot(&v) / l;
@@ -141,5 +149,62 @@ pub fn law_rates(model: &Model, forcing: &Forcing, y: &[f64], length_m: &[f64], 
             u += gains.kp * -ldot + gains.kd * -lddot + gains.ki * (w.desired_distance_m - l);
         }
         speed[j] = if length_m[w.cable] <= model.min_length_fraction * w.base_length_m { 0.0 } else { u };
+    }
+}
+
+/// [`drive_rates`] for matrix gains `g` (scheduled PID, LQR). Integral k
+/// feeds every winch's law, so the anti-windup is decided over all winches
+/// at once: first every drum with every integral running; then each
+/// integral stops that some held-back winch's law pushes, through its own
+/// gain, in the direction the drum is held back from; and every winch's law
+/// rate loses the stopped integrals' terms before its drum is taken again.
+/// With diagonal gains this is [`drive_rates`]' rule.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn matrix_drive_rates(model: &Model, forcing: &Forcing, g: &control::MatrixGains, d: &crate::params::WinchDrive, y: &[f64], length_m: &[f64], winch_tension_n: impl Fn(usize) -> f64, accel: [f64; 3], speed: &mut [f64], offset_rate: &mut [f64], integral_rate: &mut [f64]) {
+    let layout = &model.layout;
+    let m = model.measured_node;
+    let (p, v, a) = (layout.position(y, m), layout.velocity(y, m), nalgebra::Vector3::from(accel));
+    let offsets = &y[layout.drive_run()];
+    let winches = &model.winches;
+    let (inv_tau, v_max, p_max, t_min) = (1.0 / d.recovery_time_s, d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
+    let drum = |j: usize, target: f64| {
+        let w = &winches[j];
+        let at_min = length_m[w.cable] <= model.min_length_fraction * w.base_length_m;
+        let tension = winch_tension_n(j).max(0.0);
+        let limit = if tension * v_max > p_max { p_max / tension } else { v_max };
+        let mut u = target;
+        if tension < t_min {
+            u = u.min(-v_max * (t_min - tension) / t_min);
+        }
+        u = u.clamp(-limit, limit);
+        if at_min && u < 0.0 { 0.0 } else { u }
+    };
+    // Pass 1: the law's rates (kept in offset_rate for now) and the drums.
+    for j in 0..winches.len() {
+        let law = forcing.payout_rate_m_s[j] + g.correction_rate_m_s(j, winches, &p, &v, &a, |_| false);
+        offset_rate[j] = law;
+        speed[j] = drum(j, law - offsets[j] * inv_tau);
+    }
+    // Which integrals stop (their rate, the error e_k, set to zero).
+    let mut any = false;
+    for k in 0..winches.len() {
+        let e_k = control::error_and_rates(&winches[k], &p, &v, &a).0;
+        let pushed = (0..winches.len()).any(|j| {
+            let held = (offset_rate[j] - offsets[j] * inv_tau) - speed[j];
+            held != 0.0 && g.ki[j * g.n + k] * e_k * held > 0.0
+        });
+        if pushed {
+            integral_rate[k] = 0.0;
+            any = true;
+        }
+    }
+    for j in 0..winches.len() {
+        let mut law = offset_rate[j];
+        if any {
+            law = forcing.payout_rate_m_s[j] + g.correction_rate_m_s(j, winches, &p, &v, &a, |k| integral_rate[k] == 0.0);
+            speed[j] = drum(j, law - offsets[j] * inv_tau);
+        }
+        offset_rate[j] = speed[j] - law;
     }
 }

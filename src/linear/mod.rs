@@ -31,6 +31,7 @@
 
 pub mod lqr;
 pub mod modes;
+pub mod schedule;
 
 use crate::forcing::{Gusts, WindClock};
 use crate::lar;
@@ -169,7 +170,7 @@ pub fn kept_states(plant: &Plant) -> Vec<usize> {
 /// controller is on and its integral gain is not zero (with k_i = 0 they
 /// neither act nor settle).
 pub fn integrals_act(plant: &Plant) -> bool {
-    plant.controller.enabled && plant.controller.ki != 0.0
+    plant.controller.enabled && plant.model.winch_gains.as_ref().map_or(plant.controller.ki != 0.0, |g| g.has_integral())
 }
 
 /// Name of state component `i` of the model's state vector.

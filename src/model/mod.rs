@@ -85,6 +85,10 @@ pub struct Model {
     pub el_share: Vec<f64>,
     /// Per cable its first element (one more entry: the total).
     pub cable_first_element: Vec<usize>,
+    /// Matrix gains of the winch law (`controller.type` scheduled PID or
+    /// LQR; set after the build, from the linear model): none, the paper's
+    /// independent PID with the forcing's gains.
+    pub winch_gains: Option<crate::control::MatrixGains>,
     /// One row of n nodes per cable: the mass per metre of its length it
     /// lumps at every node [kg/m] (dense rows, whose sums vectorise).
     pub cable_mass_per_m: Vec<f64>,
@@ -258,6 +262,7 @@ impl ModelBuilder {
             el_share,
             cable_first_element,
             cable_mass_per_m,
+            winch_gains: None,
             cables,
         }
     }

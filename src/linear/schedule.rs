@@ -1,0 +1,193 @@
+//! Gain schedules over zenith for the runtime controllers
+//! (`controller.type`): the scheduled PID and the LQR. Both are designed
+//! from the model's own linearisation at the operating point a controller
+//! with integral action holds (payload at p_d in the steady design wind,
+//! [`super::lar_open_loop_at_hold`]), at nodes every [`STEP_DEG`] of
+//! zenith, and interpolated linearly between them ([`GainSchedule::at`], the
+//! one lookup: it can follow a moving zenith).
+//!
+//! - **Scheduled PID**: independent loops with the paper's k_p and k_i
+//!   (scenario A's, 5 and 5 1/s) and the derivative gain k_d chosen at each
+//!   node as the smallest that gives the payload's reduced closed loop
+//!   ([`super::lqr::payload_model`]: the heave and the in-plane motion) a
+//!   least damping ratio of `controller.heave_damping_ratio`. The paper's
+//!   k_d = 2 s leaves that loop's heave unstable at 60° (its lead and lag
+//!   cancel near the heave's frequency, docs/linear.md); more k_d restores
+//!   the lead.
+//! - **LQR**: [`super::lqr::design`] with the default weights, matrix gains
+//!   on every winch's e, ė, ∫e.
+//!
+//! The gains are computed when the simulator is built, at the nodes
+//! around its zenith (two designs, ~40 ms each).
+
+use super::{LinearError, lar_open_loop_at_hold, lqr, modes};
+use crate::control::MatrixGains;
+use crate::params::{ControllerType, Params};
+use nalgebra::DMatrix;
+
+/// Spacing of the schedule's nodes in zenith [deg].
+pub const STEP_DEG: f64 = 5.0;
+
+/// The paper's proportional gain, kept by the scheduled PID [-].
+pub const SCHEDULED_KP: f64 = 5.0;
+/// The paper's integral gain, kept by the scheduled PID [1/s].
+pub const SCHEDULED_KI: f64 = 5.0;
+/// Largest derivative gain the scheduled PID's design searches [s].
+const MAX_KD_S: f64 = 40.0;
+
+/// Gains at zenith nodes, interpolated linearly between them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GainSchedule {
+    /// The nodes' zenith angles [deg], increasing.
+    pub zenith_deg: Vec<f64>,
+    /// The gains at each node.
+    pub gains: Vec<MatrixGains>,
+}
+
+impl GainSchedule {
+    /// Designs `kind`'s gains for `params` at each of `zenith_deg`
+    /// (increasing, at least one).
+    pub fn design(params: &Params, kind: ControllerType, zenith_deg: &[f64]) -> Result<Self, LinearError> {
+        if zenith_deg.is_empty() || zenith_deg.windows(2).any(|w| !(w[0] < w[1])) {
+            return Err(LinearError("gain schedule: the nodes must be increasing".into()));
+        }
+        let gains = zenith_deg.iter().map(|&z| design_at(params, kind, z)).collect::<Result<_, _>>()?;
+        Ok(Self { zenith_deg: zenith_deg.to_vec(), gains })
+    }
+
+    /// The gains at `zenith_deg` into `out` (linear between the two nodes
+    /// around it, the end node's outside them): the one lookup.
+    pub fn at_into(&self, zenith_deg: f64, out: &mut MatrixGains) {
+        let z = &self.zenith_deg;
+        let i = z.partition_point(|&n| n <= zenith_deg).clamp(1, z.len().max(2) - 1);
+        let (a, b) = if z.len() == 1 { (0, 0) } else { (i - 1, i) };
+        let s = if a == b { 0.0 } else { ((zenith_deg - z[a]) / (z[b] - z[a])).clamp(0.0, 1.0) };
+        let (ga, gb) = (&self.gains[a], &self.gains[b]);
+        out.n = ga.n;
+        for (o, (x, y)) in [(&mut out.kp, (&ga.kp, &gb.kp)), (&mut out.ki, (&ga.ki, &gb.ki)), (&mut out.kd, (&ga.kd, &gb.kd))] {
+            o.clear();
+            o.extend(x.iter().zip(y).map(|(x, y)| x + s * (y - x)));
+        }
+    }
+
+    /// The gains at `zenith_deg` (see [`GainSchedule::at_into`]).
+    pub fn at(&self, zenith_deg: f64) -> MatrixGains {
+        let mut g = MatrixGains { n: 0, kp: Vec::new(), ki: Vec::new(), kd: Vec::new() };
+        self.at_into(zenith_deg, &mut g);
+        g
+    }
+}
+
+/// The schedule's nodes around `zenith_deg`: the node itself when it lies
+/// on one, else the two either side.
+pub fn nodes_around(zenith_deg: f64) -> Vec<f64> {
+    let lo = (zenith_deg / STEP_DEG).floor() * STEP_DEG;
+    if lo == zenith_deg { vec![lo] } else { vec![lo, lo + STEP_DEG] }
+}
+
+/// The parameters of the design point at `zenith_deg`: `params` with that
+/// zenith, no gusts, the steady design wind on, the paper's PID type.
+pub fn design_params(params: &Params, zenith_deg: f64) -> Params {
+    let mut p = params.clone();
+    p.geometry.zenith_deg = zenith_deg;
+    p.turbulence.enabled = false;
+    p.wind.speed_m_s = params.control.design_wind_m_s;
+    p.control.kind = ControllerType::Pid;
+    p
+}
+
+/// `kind`'s gains for `params` at `zenith_deg` (the paper's PID: its own
+/// gains on the diagonal).
+pub fn design_at(params: &Params, kind: ControllerType, zenith_deg: f64) -> Result<MatrixGains, LinearError> {
+    let n = params.geometry.tethers;
+    if kind == ControllerType::Pid {
+        let c = &params.controller;
+        return Ok(MatrixGains::diagonal(n, c.kp, c.ki, c.kd));
+    }
+    let p = design_params(params, zenith_deg);
+    let at = |e: LinearError| LinearError(format!("{} design at zenith {zenith_deg}°: {}", kind.label(), e.0));
+    let (mut plant, y, open) = lar_open_loop_at_hold(&p).map_err(at)?;
+    let mass = modes::node_masses(&mut plant, &y);
+    match kind {
+        ControllerType::Lqr => {
+            let (g, _) = lqr::design(&open, &plant.model, &mass, &lqr::Weights::default()).map_err(at)?;
+            Ok(from_winch_gains(&g))
+        }
+        _ => {
+            let [mr, cr, kr, br] = lqr::payload_model(&open, &plant.model, &mass).map_err(at)?;
+            let d = lqr::distance_jacobian(&plant.model, &open.y0);
+            let kd = scheduled_kd(&mr, &cr, &kr, &br, &d, params.control.heave_damping_ratio).map_err(at)?;
+            Ok(MatrixGains::diagonal(n, SCHEDULED_KP, SCHEDULED_KI, kd))
+        }
+    }
+}
+
+/// Matrix gains from [`lqr::WinchGains`].
+pub fn from_winch_gains(g: &lqr::WinchGains) -> MatrixGains {
+    let flat = |m: &DMatrix<f64>| (0..m.nrows()).flat_map(|r| (0..m.ncols()).map(move |c| (r, c))).map(|(r, c)| m[(r, c)]).collect();
+    MatrixGains { n: g.kp.nrows(), kp: flat(&g.kp), ki: flat(&g.ki), kd: flat(&g.kd) }
+}
+
+/// The closed loop of the payload's reduced model M ẍ + C ẋ + K x = B u
+/// under independent loops (kp, ki, kd) on the distance errors
+/// e = −D x: states (x, ẋ, ∫x), 9 × 9.
+pub fn reduced_closed_loop(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>, b: &DMatrix<f64>, d: &DMatrix<f64>, gains: [f64; 3]) -> Result<DMatrix<f64>, LinearError> {
+    let [kp, ki, kd] = gains;
+    let minv = m.clone().try_inverse().ok_or_else(|| LinearError("singular reduced mass".into()))?;
+    let bd = b * d;
+    let mut a = DMatrix::zeros(9, 9);
+    a.view_mut((0, 3), (3, 3)).copy_from(&DMatrix::identity(3, 3));
+    a.view_mut((3, 0), (3, 3)).copy_from(&(-&minv * (k + &bd * kp)));
+    a.view_mut((3, 3), (3, 3)).copy_from(&(-&minv * (c + &bd * kd)));
+    a.view_mut((3, 6), (3, 3)).copy_from(&(-&minv * (&bd * ki)));
+    a.view_mut((6, 0), (3, 3)).copy_from(&DMatrix::identity(3, 3));
+    Ok(a)
+}
+
+/// Least damping ratio −Re λ / |λ| over the eigenvalues of `a` (a growing
+/// real pole counts −1).
+pub fn least_damping_ratio(a: &DMatrix<f64>) -> Result<f64, LinearError> {
+    let ev = modes::eigenvalues(a)?;
+    Ok(ev.iter().filter(|l| l.norm() > 1e-12).map(|l| -l.re / l.norm()).fold(f64::INFINITY, f64::min))
+}
+
+/// The smallest k_d [s] that gives the reduced closed loop (the paper's k_p
+/// and k_i) a least damping ratio of `zeta`: a scan in steps of 0.25 s, then
+/// bisection to 1e-4 s.
+fn scheduled_kd(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>, b: &DMatrix<f64>, d: &DMatrix<f64>, zeta: f64) -> Result<f64, LinearError> {
+    let z = |kd: f64| reduced_closed_loop(m, c, k, b, d, [SCHEDULED_KP, SCHEDULED_KI, kd]).and_then(|a| least_damping_ratio(&a));
+    let mut lo = 0.0;
+    if z(lo)? >= zeta {
+        return Ok(lo);
+    }
+    let mut hi = lo;
+    while z(hi)? < zeta {
+        lo = hi;
+        hi += 0.25;
+        if hi > MAX_KD_S {
+            return Err(LinearError(format!("no derivative gain up to {MAX_KD_S} s gives the reduced closed loop a damping ratio of {zeta}")));
+        }
+    }
+    while hi - lo > 1e-4 {
+        let mid = 0.5 * (lo + hi);
+        if z(mid)? >= zeta { hi = mid } else { lo = mid }
+    }
+    Ok(hi)
+}
+
+/// The runtime gains of `params`' `controller.type` at its zenith: none for
+/// the paper's PID (its tunable gains act), else the schedule designed at
+/// the nodes around the zenith, looked up there.
+pub fn winch_gains(params: &Params) -> Result<Option<MatrixGains>, String> {
+    let kind = params.control.kind;
+    if kind == ControllerType::Pid {
+        return Ok(None);
+    }
+    let z = params.geometry.zenith_deg;
+    let schedule = GainSchedule::design(params, kind, &nodes_around(z)).map_err(|e| format!("controller.type ({}): {}", kind.label(), e.0))?;
+    let g = schedule.at(z);
+    if !g.is_valid() {
+        return Err(format!("controller.type ({}): the design gave non-finite gains", kind.label()));
+    }
+    Ok(Some(g))
+}
