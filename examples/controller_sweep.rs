@@ -1,33 +1,27 @@
-//! Compares three winch controllers on the nonlinear model with gusts
-//! (issue 16, part 4): the paper's PID with the scenario-A gains everywhere,
-//! a PID whose gains are scheduled over zenith (linearly from scenario A's
-//! at 0° to scenario B's at 60°), and the LQR-designed multivariable PID of
-//! `linear::lqr::design` (designed at each zenith and wind direction for the
-//! steady 10 m/s wind). Every run: still air, the 10 m/s wind and its
-//! gusts from t = 5 s, 60 s, RK4 at 1 ms; the law is applied in this
-//! example at every step on the open-loop plant (the FMU's internal
-//! controller is off), the same way for all three.
+//! Compares the runtime winch laws (`controller.type`: the paper's PID with
+//! the scenario-A gains, the zenith-scheduled PID, the gain-scheduled LQR) on
+//! the nonlinear model with gusts (issues 15 part 4, 16 part 4), through the
+//! simulator the FMU steps, with the winch limits on (2 m/s, 50 kW, 2 kN
+//! minimum tension, anti-windup) unless `--no-limits`. Every run: still air,
+//! the 10 m/s wind and its gusts from t = 5 s, 60 s, RK4 at 1 ms, sampled
+//! every 10 ms.
 //!
 //! ```text
-//! cargo run --release --example controller_sweep -- [--seeds N] [--t-end S] [-o DIR]
-//!     [--w-position M --w-velocity M_S --w-integral M_S --w-correction M] [--only-lqr]
+//! cargo run --release --example controller_sweep -- [--seeds N] [--t-end S] [--zeniths 0,30,45,60]
+//!     [--directions 0,90,180,270] [--types 0,1,2] [--no-limits] [--wind M_S] [-o DIR]
 //! ```
-//! Prints per zenith and controller the worst and mean peak focal-plane
-//! error, the worst out-of-plane error, the RMS errors and the peak winch
-//! power |T·l̇| (over 10 ms), all from the onset on, and the worst peak
-//! focal-plane error and power from 15 s on (the gusts alone, after the
-//! onset's transient), and writes DIR/controller_sweep.json.
-//! No winch rate or power limits are modelled here.
+//! Prints per zenith and law the worst, median and mean peak focal-plane
+//! error, the worst out-of-plane error, the mean RMS errors and the worst
+//! peak winch power |T·l̇| (every evaluation, the FMU's `winchN.peak_power`),
+//! all from the onset on, and the worst peak focal-plane error and power
+//! from 15 s on (the gusts alone, after the onset's transient); writes
+//! DIR/controller_sweep.json and .txt.
 
-use nalgebra::Vector3;
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use tethered_aerostat::forcing::WindClock;
-use tethered_aerostat::integrate::stepper::Reached;
-use tethered_aerostat::integrate::{Scheme, Stepper};
-use tethered_aerostat::lar::{self, PAYLOAD};
-use tethered_aerostat::linear::{self, lqr, modes};
-use tethered_aerostat::params::{Controller, Params};
+use tethered_aerostat::fmu::variables::controller_type_from_code;
+use tethered_aerostat::params::{ControllerType, Params};
+use tethered_aerostat::sim::Simulator;
 
 #[derive(serde::Serialize, Clone)]
 struct Run {
@@ -35,186 +29,137 @@ struct Run {
     direction_deg: f64,
     seed: u64,
     controller: String,
+    /// The run diverged (the simulator stopped, or the payload went 100 m off).
     diverged: bool,
     peak_focal_m: f64,
     peak_out_of_plane_m: f64,
     rms_focal_m: f64,
     rms_out_of_plane_m: f64,
-    peak_power_w: f64,
-    /// Peak power from 15 s on (after the onset's transient).
-    peak_power_late_w: f64,
-    /// Peak focal-plane error from 15 s on.
+    peak_power_kw: f64,
+    /// From 15 s on (after the onset's transient).
     peak_focal_late_m: f64,
+    /// From 15 s on.
+    peak_power_late_kw: f64,
 }
 
-fn scheduled(za: f64) -> Controller {
-    let (a, b) = (Params::scenario_a().controller, Params::scenario_b().controller);
-    let s = (za / 60.0).clamp(0.0, 1.0);
-    Controller { enabled: true, kp: a.kp + (b.kp - a.kp) * s, ki: a.ki + (b.ki - a.ki) * s, kd: a.kd + (b.kd - a.kd) * s }
-}
-
-fn run(p: &Params, g: &lqr::WinchGains, t_end: f64) -> Result<[f64; 7], String> {
-    let antenna = lar::build(p)?;
-    let mut plant = antenna.plant;
-    plant.controller.enabled = false;
-    let mut y = antenna.y0;
-    let model = plant.model.clone();
-    let nw = model.winches.len();
-    let pd = Vector3::from(p.geometry.desired_payload_position());
-    let normal = pd.normalize();
-    let mut stepper = Stepper::new(Scheme::Rk4 { step_s: 1e-3 }, y.len(), 0.05, 1e-6);
-    stepper.begin(0.0, 1.0);
-    plant.ws.begin();
-    let simd = plant.simd;
-    let mut integral = vec![0.0; nw];
-    let (mut t, mut run_m) = (0.0, 0.0);
+fn run(p: Params, t_end: f64) -> Result<[f64; 7], String> {
+    let mut sim = Simulator::new(p.clone())?;
     let onset = p.wind.onset_s;
-    let (mut peak_fp, mut peak_oop, mut s_fp, mut s_oop, mut samples, mut peak_pw): (f64, f64, f64, f64, usize, f64) = (0.0, 0.0, 0.0, 0.0, 0, 0.0);
-    let mut peak_late: f64 = 0.0;
-    let mut peak_fp_late: f64 = 0.0;
-    let mut last_len = plant.payout_m.clone();
-    let mut scratch = vec![0.0; y.len()];
-    let (mut e, mut ed) = (vec![0.0; nw], vec![0.0; nw]);
-    let mut k = 0usize;
-    while t < t_end - 1e-9 {
-        let (pp, v) = (model.layout.position(&y, PAYLOAD), model.layout.velocity(&y, PAYLOAD));
-        for (j, w) in model.winches.iter().enumerate() {
-            let d = pp - w.position;
-            let l = d.norm();
-            e[j] = w.desired_distance_m - l;
-            ed[j] = -d.dot(&v) / l;
-        }
-        for j in 0..nw {
-            let c: f64 = (0..nw).map(|c| g.kp[(j, c)] * e[c] + g.kd[(j, c)] * ed[c] + g.ki[(j, c)] * integral[c]).sum();
-            plant.payout_m[j] = c;
-        }
-        let active = t >= onset - 1e-12;
-        plant.clock = WindClock { active, run_m, run_t_s: t };
-        let stop = if !active && onset < t_end { onset.min(t + 1e-3) } else { (t + 1e-3).min(t_end) };
-        let h = match stepper.advance(simd, &mut plant, t, stop, &mut y) {
-            Reached::Stepped(h) => h,
-            Reached::Failed(_) => return Err("step failed".into()),
-        };
-        for j in 0..nw {
-            integral[j] += e[j] * h;
-        }
-        if active {
-            run_m += p.wind.speed_m_s * h;
-        }
-        t += h;
+    let (mut peak_fp, mut peak_oop, mut s_fp, mut s_oop, mut n, mut peak_pw, mut peak_fp_late, mut peak_pw_late) = (0.0f64, 0.0f64, 0.0, 0.0, 0usize, 0.0f64, 0.0f64, 0.0f64);
+    let mut k = 0u32;
+    loop {
         k += 1;
-        let q = model.layout.position(&y, PAYLOAD);
-        if !q.iter().all(|c| c.is_finite()) || (q - pd).norm() > 100.0 {
+        let t = (k as f64 * 0.01).min(t_end);
+        if sim.advance_to(t).is_err() {
             return Ok([f64::NAN; 7]);
         }
-        if k.is_multiple_of(10) {
-            let err = q - pd;
-            let oop = err.dot(&normal);
-            let fp = (err - normal * oop).norm();
-            if t > onset {
-                peak_fp = peak_fp.max(fp);
-                if t >= 15.0 {
-                    peak_fp_late = peak_fp_late.max(fp);
-                }
-                peak_oop = peak_oop.max(oop.abs());
-                s_fp += fp * fp;
-                s_oop += oop * oop;
-                samples += 1;
-                plant.clock = WindClock { active: true, run_m, run_t_s: t };
-                plant.rhs().evaluate(t, &y, &mut scratch);
-                let tens = plant.ws.element_tensions_n();
-                for (j, w) in model.winches.iter().enumerate() {
-                    let rate = (plant.payout_m[j] - last_len[j]) / 0.01;
-                    let pw = (tens[model.cable_first_element[w.cable]] * rate).abs();
-                    peak_pw = peak_pw.max(pw);
-                    if t >= 15.0 {
-                        peak_late = peak_late.max(pw);
-                    }
-                }
+        let o = sim.outputs_with(false);
+        if !o.focal_plane_error_m.is_finite() || o.focal_plane_error_m.hypot(o.out_of_plane_error_m) > 100.0 {
+            return Ok([f64::NAN; 7]);
+        }
+        if t > onset {
+            let pw = o.winch_peak_power_kw.iter().copied().fold(0.0, f64::max);
+            peak_fp = peak_fp.max(o.focal_plane_error_m);
+            peak_oop = peak_oop.max(o.out_of_plane_error_m.abs());
+            peak_pw = peak_pw.max(pw);
+            s_fp += o.focal_plane_error_m.powi(2);
+            s_oop += o.out_of_plane_error_m.powi(2);
+            n += 1;
+            if t >= 15.0 {
+                peak_fp_late = peak_fp_late.max(o.focal_plane_error_m);
+                peak_pw_late = peak_pw_late.max(pw);
             }
-            last_len.clone_from(&plant.payout_m);
+        }
+        if t >= t_end {
+            break;
         }
     }
-    let n = samples.max(1) as f64;
-    Ok([peak_fp, peak_oop, (s_fp / n).sqrt(), (s_oop / n).sqrt(), peak_pw, peak_late, peak_fp_late])
+    let n = n.max(1) as f64;
+    Ok([peak_fp, peak_oop, (s_fp / n).sqrt(), (s_oop / n).sqrt(), peak_pw, peak_fp_late, peak_pw_late])
+}
+
+fn list(s: &str) -> Vec<f64> {
+    s.split(',').map(|v| v.trim().parse().expect("a comma-separated list of numbers")).collect()
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 { v[m] } else { 0.5 * (v[m - 1] + v[m]) }
 }
 
 fn main() {
-    let mut seeds = 5u64;
-    let mut t_end = 60.0;
-    let mut out = PathBuf::from("out/controller_sweep");
-    let mut w = lqr::Weights::default();
-    let mut only_lqr = false;
+    let (mut seeds, mut t_end, mut out) = (5u64, 60.0, PathBuf::from("out/controller_sweep"));
+    let (mut zeniths, mut directions) = (vec![0.0, 30.0, 45.0, 60.0], vec![0.0, 90.0, 180.0, 270.0]);
+    let mut types = ControllerType::ALL.to_vec();
+    let (mut limits, mut wind) = (true, 10.0);
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
+        let mut val = || it.next().unwrap_or_else(|| panic!("{a} needs a value"));
         match a.as_str() {
-            "--seeds" => seeds = it.next().and_then(|v| v.parse().ok()).expect("--seeds N"),
-            "--t-end" => t_end = it.next().and_then(|v| v.parse().ok()).expect("--t-end S"),
-            "-o" => out = PathBuf::from(it.next().expect("-o DIR")),
-            "--w-position" => w.position_m = it.next().and_then(|v| v.parse().ok()).expect("--w-position M"),
-            "--w-velocity" => w.velocity_m_s = it.next().and_then(|v| v.parse().ok()).expect("--w-velocity M_S"),
-            "--w-integral" => w.integral_m_s = it.next().and_then(|v| v.parse().ok()).expect("--w-integral M_S"),
-            "--w-correction" => w.correction_m = it.next().and_then(|v| v.parse().ok()).expect("--w-correction M"),
-            "--only-lqr" => only_lqr = true,
+            "--seeds" => seeds = val().parse().expect("--seeds N"),
+            "--t-end" => t_end = val().parse().expect("--t-end S"),
+            "--zeniths" => zeniths = list(&val()),
+            "--directions" => directions = list(&val()),
+            "--types" => types = list(&val()).into_iter().map(|c| controller_type_from_code(c as i32).expect("--types")).collect(),
+            "--no-limits" => limits = false,
+            "--wind" => wind = val().parse().expect("--wind M_S"),
+            "-o" => out = PathBuf::from(val()),
             _ => {
-                eprintln!("usage: controller_sweep [--seeds N] [--t-end S] [-o DIR]");
+                eprintln!("usage: controller_sweep [--seeds N] [--t-end S] [--zeniths LIST] [--directions LIST] [--types LIST] [--no-limits] [--wind M_S] [-o DIR]");
                 std::process::exit(2);
             }
         }
     }
     let mut runs: Vec<Run> = Vec::new();
-    for &za in &[0.0, 30.0, 45.0, 60.0] {
-        for &dir in &[0.0, 90.0, 180.0, 270.0] {
-            let mut p = Params::scenario_a();
-            p.geometry.zenith_deg = za;
-            p.wind.direction_deg = dir;
-            // The LQR design at this zenith and wind direction (steady 10 m/s).
-            let mut design_p = p.clone();
-            design_p.turbulence.enabled = false;
-            let (mut plant, y, open) = linear::lar_open_loop_at_hold(&design_p).expect("held point");
-            let mass = modes::node_masses(&mut plant, &y);
-            let (lqr_gains, _) = lqr::design(&open, &plant.model, &mass, &w).expect("LQR design");
-            let nw = plant.model.winches.len();
-            let controllers = [
-                ("PID A".to_string(), lqr::WinchGains::independent(&Params::scenario_a().controller, nw)),
-                ("PID scheduled".to_string(), lqr::WinchGains::independent(&scheduled(za), nw)),
-                ("LQR".to_string(), lqr_gains),
-            ];
+    for &za in &zeniths {
+        for &dir in &directions {
             for seed in 1..=seeds {
-                p.turbulence.seed = seed;
-                for (name, g) in controllers.iter().filter(|(n, _)| !only_lqr || n == "LQR") {
-                    let r = run(&p, g, t_end).expect("run");
+                for &kind in &types {
+                    let mut p = Params::scenario_a();
+                    p.geometry.zenith_deg = za;
+                    p.wind.direction_deg = dir;
+                    p.wind.speed_m_s = wind;
+                    p.turbulence.seed = seed;
+                    p.winch.enabled = limits;
+                    p.control.kind = kind;
+                    let r = run(p, t_end).unwrap_or_else(|e| panic!("zenith {za}, {}: {e}", kind.label()));
                     let diverged = r[0].is_nan();
-                    eprintln!("zenith {za:>4} dir {dir:>5} seed {seed} {name:>14}: peak focal {:.4} m, out-of-plane {:.4} m, power {:.1} kW ({:.1} after 15 s){}", r[0], r[1], r[4] / 1e3, r[5] / 1e3, if diverged { " DIVERGED" } else { "" });
-                    runs.push(Run { zenith_deg: za, direction_deg: dir, seed, controller: name.clone(), diverged, peak_focal_m: r[0], peak_out_of_plane_m: r[1], rms_focal_m: r[2], rms_out_of_plane_m: r[3], peak_power_w: r[4], peak_power_late_w: r[5], peak_focal_late_m: r[6] });
+                    eprintln!("zenith {za:>4} dir {dir:>5} seed {seed} {:>14}: peak focal {:.4} m, out-of-plane {:.4} m, power {:.1} kW ({:.1} after 15 s){}", kind.label(), r[0], r[1], r[4], r[6], if diverged { " DIVERGED" } else { "" });
+                    runs.push(Run { zenith_deg: za, direction_deg: dir, seed, controller: kind.label().into(), diverged, peak_focal_m: r[0], peak_out_of_plane_m: r[1], rms_focal_m: r[2], rms_out_of_plane_m: r[3], peak_power_kw: r[4], peak_focal_late_m: r[5], peak_power_late_kw: r[6] });
                 }
             }
         }
     }
     let mut s = String::new();
-    writeln!(s, "{:>6} {:>14} {:>6} {:>12} {:>12} {:>12} {:>10} {:>10} {:>11} {:>11} {:>11}", "zenith", "controller", "runs", "worst fp [m]", "mean fp [m]", "worst oop", "rms fp", "rms oop", "peak P [kW]", "fp >15s [m]", "P >15s [kW]").unwrap();
-    for &za in &[0.0, 30.0, 45.0, 60.0] {
-        for name in ["PID A", "PID scheduled", "LQR"] {
-            let sel: Vec<&Run> = runs.iter().filter(|r| r.zenith_deg == za && r.controller == name).collect();
-            if sel.is_empty() {
-                continue;
-            }
+    writeln!(s, "winch limits {}, wind {wind} m/s, {t_end} s, directions {directions:?}, seeds 1-{seeds}", if limits { "on" } else { "off" }).unwrap();
+    writeln!(s, "{:>6} {:>14} {:>5} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}", "zenith", "controller", "runs", "worst fp", "median fp", "mean fp", "worst oop", "rms fp", "rms oop", "P [kW]", "fp >15 s", "P >15 s").unwrap();
+    for &za in &zeniths {
+        for kind in &types {
+            let sel: Vec<&Run> = runs.iter().filter(|r| r.zenith_deg == za && r.controller == kind.label()).collect();
             let ok: Vec<&&Run> = sel.iter().filter(|r| !r.diverged).collect();
             let worst = |f: &dyn Fn(&Run) -> f64| ok.iter().map(|r| f(r)).fold(0.0, f64::max);
             let mean = |f: &dyn Fn(&Run) -> f64| ok.iter().map(|r| f(r)).sum::<f64>() / ok.len().max(1) as f64;
+            // A diverged run counts as an infinite peak in the median.
+            let med = median(sel.iter().map(|r| if r.diverged { f64::INFINITY } else { r.peak_focal_m }).collect());
             let div = sel.len() - ok.len();
             writeln!(
                 s,
-                "{za:>6} {name:>14} {:>6} {:>12.4} {:>12.4} {:>12.4} {:>10.4} {:>10.4} {:>11.1} {:>11.4} {:>11.1}{}",
+                "{za:>6} {:>14} {:>5} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.4} {:>9.1} {:>9.4} {:>9.1}{}",
+                kind.label(),
                 sel.len(),
                 worst(&|r| r.peak_focal_m),
+                med,
                 mean(&|r| r.peak_focal_m),
                 worst(&|r| r.peak_out_of_plane_m),
                 mean(&|r| r.rms_focal_m),
                 mean(&|r| r.rms_out_of_plane_m),
-                worst(&|r| r.peak_power_w) / 1e3,
+                worst(&|r| r.peak_power_kw),
                 worst(&|r| r.peak_focal_late_m),
-                worst(&|r| r.peak_power_late_w) / 1e3,
+                worst(&|r| r.peak_power_late_kw),
                 if div > 0 { format!("  ({div} diverged)") } else { String::new() }
             )
             .unwrap();

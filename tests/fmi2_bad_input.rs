@@ -293,6 +293,10 @@ fn parameters_outside_their_range_are_rejected_and_named() {
         ("turbulence.seed", Val::I(-1)),
         ("payload.mass", Val::R(-500.0)),
         ("aerostat.buoyancy", Val::R(1000.0)),
+        ("controller.type", Val::I(3)),
+        ("controller.type", Val::I(-1)),
+        ("controller.design_wind", Val::R(-1.0)),
+        ("controller.heave_damping", Val::R(0.0)),
     ];
     for &(name, bad) in cases {
         let f = Fmu::new("range");
@@ -328,7 +332,7 @@ fn parameters_outside_their_range_are_rejected_and_named() {
 #[test]
 fn a_fixed_parameter_set_after_initialization_is_rejected() {
     let reference = reference_run("reference", CALM_FAST, H, 100);
-    for (name, v) in [("leash.length", Val::R(50.0)), ("tether.elements", Val::I(5)), ("turbulence.enabled", Val::B(true)), ("payload.zenith", Val::R(10.0))] {
+    for (name, v) in [("leash.length", Val::R(50.0)), ("tether.elements", Val::I(5)), ("turbulence.enabled", Val::B(true)), ("payload.zenith", Val::R(10.0)), ("controller.type", Val::I(2))] {
         let f = Fmu::new("fixed-late");
         f.init_with(CALM_FAST);
         let mut t = 0.0;
