@@ -155,7 +155,7 @@ fn the_runtime_lqr_decays_as_the_linear_closed_loop_predicts() {
     let settle = |r: &[f64]| dt * (r.iter().rposition(|v| v.abs() > 0.1 * peak).unwrap_or(0) + 1) as f64;
     let (ts, tl) = (settle(&simulated), settle(&predicted));
     eprintln!("peak {peak:.4e} m, worst difference {worst:.3e} m; under 10 % of the peak after {ts:.1} s simulated, {tl:.1} s predicted");
-    assert!(peak > 5e-4, "the step should move the payload");
+    assert!(peak > 2e-4, "the step should move the payload");
     assert!(worst < 0.10 * peak, "the simulated response departs from the linear closed loop's by {worst:.3e} m (peak {peak:.3e} m)");
     assert!((ts - tl).abs() <= 0.10 * tl, "settling {ts} s simulated against {tl} s predicted");
 }

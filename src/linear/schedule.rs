@@ -14,8 +14,8 @@
 //!   k_d = 2 s leaves that loop's heave unstable at 60° (its lead and lag
 //!   cancel near the heave's frequency, docs/linear.md); more k_d restores
 //!   the lead.
-//! - **LQR**: [`super::lqr::design`] with the default weights, matrix gains
-//!   on every winch's e, ė, ∫e.
+//! - **LQR**: [`super::lqr::design`] with [`LQR_WEIGHTS`], matrix gains on
+//!   every winch's e, ė, ∫e.
 //!
 //! The gains are computed when the simulator is built, at the nodes
 //! around its zenith (two designs, ~40 ms each).
@@ -32,6 +32,13 @@ pub const STEP_DEG: f64 = 5.0;
 pub const SCHEDULED_KP: f64 = 5.0;
 /// The paper's integral gain, kept by the scheduled PID [1/s].
 pub const SCHEDULED_KI: f64 = 5.0;
+/// The runtime LQR's weights (Bryson): 5 mm of position error, 2 cm/s of
+/// speed, 1 cm·s of integral, 10 cm of length correction per winch. Twice
+/// as stiff on position and half as shy of correction as the study's
+/// default ([`lqr::Weights::default`]): without winch limits the onset of
+/// the wind then asks ~110 kW, but with them the 50 kW limit and the
+/// anti-windup hold it at little cost in error (docs/linear.md).
+pub const LQR_WEIGHTS: lqr::Weights = lqr::Weights { position_m: 0.005, velocity_m_s: 0.02, integral_m_s: 0.01, correction_m: 0.1 };
 /// Largest derivative gain the scheduled PID's design searches [s].
 const MAX_KD_S: f64 = 40.0;
 
@@ -48,7 +55,7 @@ impl GainSchedule {
     /// Designs `kind`'s gains for `params` at each of `zenith_deg`
     /// (increasing, at least one).
     pub fn design(params: &Params, kind: ControllerType, zenith_deg: &[f64]) -> Result<Self, LinearError> {
-        if zenith_deg.is_empty() || zenith_deg.windows(2).any(|w| !(w[0] < w[1])) {
+        if zenith_deg.is_empty() || zenith_deg.iter().any(|z| z.is_nan()) || zenith_deg.windows(2).any(|w| w[0] >= w[1]) {
             return Err(LinearError("gain schedule: the nodes must be increasing".into()));
         }
         let gains = zenith_deg.iter().map(|&z| design_at(params, kind, z)).collect::<Result<_, _>>()?;
@@ -110,7 +117,7 @@ pub fn design_at(params: &Params, kind: ControllerType, zenith_deg: f64) -> Resu
     let mass = modes::node_masses(&mut plant, &y);
     match kind {
         ControllerType::Lqr => {
-            let (g, _) = lqr::design(&open, &plant.model, &mass, &lqr::Weights::default()).map_err(at)?;
+            let (g, _) = lqr::design(&open, &plant.model, &mass, &LQR_WEIGHTS).map_err(at)?;
             Ok(from_winch_gains(&g))
         }
         _ => {
