@@ -252,8 +252,22 @@ macro_rules! rhs {
 impl Simulator {
     /// Builds the antenna of `params` at rest at its equilibrium, t = 0.
     pub fn new(params: Params) -> Result<Self, String> {
+        let gains = crate::linear::schedule::winch_gains(&params)?;
+        Self::with_winch_gains(params, gains)
+    }
+
+    /// Builds like [`Simulator::new`], with the winch law's matrix gains
+    /// `gains` (any multivariable law on the winches' distance errors, their
+    /// rates and integrals; none: the paper's PID with the tunable gains) in
+    /// place of `controller.type`'s design.
+    pub fn with_winch_gains(params: Params, gains: Option<crate::control::MatrixGains>) -> Result<Self, String> {
+        if let Some(g) = &gains {
+            if g.n != params.geometry.tethers || !g.is_valid() {
+                return Err(format!("winch gains: {} × {} finite values expected", params.geometry.tethers, params.geometry.tethers));
+            }
+        }
         let mut antenna = lar::build(&params)?;
-        antenna.plant.model.winch_gains = crate::linear::schedule::winch_gains(&params)?;
+        antenna.plant.model.winch_gains = gains;
         let dim = antenna.y0.len();
         let p_d = Vector3::from(params.geometry.desired_payload_position());
         let state = SimState {

@@ -159,3 +159,30 @@ fn the_runtime_lqr_decays_as_the_linear_closed_loop_predicts() {
     assert!(worst < 0.10 * peak, "the simulated response departs from the linear closed loop's by {worst:.3e} m (peak {peak:.3e} m)");
     assert!((ts - tl).abs() <= 0.10 * tl, "settling {ts} s simulated against {tl} s predicted");
 }
+
+/// The matrix law with the paper's gains on the diagonal is the paper's
+/// PID, winch limits and anti-windup included: scenario A's gains at zenith
+/// 60° with gusts drive the drums into a 20 kW limit, and the two runs
+/// agree to rounding over 20 s.
+#[test]
+fn diagonal_matrix_gains_are_the_papers_pid_through_the_limits() {
+    let mut p = params(ControllerType::Pid, 60.0);
+    p.wind.onset_s = 1.0;
+    p.winch.max_power_kw = 20.0;
+    let c = p.controller.clone();
+    let mut a = Simulator::new(p.clone()).unwrap();
+    let mut b = Simulator::with_winch_gains(p, Some(MatrixGains::diagonal(3, c.kp, c.ki, c.kd))).unwrap();
+    let (mut worst, mut peak_power) = (0.0f64, 0.0f64);
+    for k in 1..=2000 {
+        let t = k as f64 * 0.01;
+        a.advance_to(t).unwrap();
+        b.advance_to(t).unwrap();
+        let (oa, ob) = (a.outputs_with(false), b.outputs_with(false));
+        worst = worst.max((oa.payload_m - ob.payload_m).norm());
+        peak_power = oa.winch_peak_power_kw.iter().copied().fold(peak_power, f64::max);
+    }
+    eprintln!("largest payload difference {worst:.3e} m; peak power {peak_power:.2} kW");
+    assert!(peak_power >= 0.999 * 20.0, "the power limit should have held a drum (peak {peak_power} kW)");
+    assert!(worst < 1e-6, "the diagonal matrix law departs from the PID by {worst:.3e} m");
+    assert!(Simulator::with_winch_gains(params(ControllerType::Pid, 0.0), Some(MatrixGains::diagonal(3, f64::NAN, 1.0, 1.0))).is_err());
+}
