@@ -220,3 +220,27 @@ def test_fmpy_sets_input_derivatives_and_reads_output_derivatives(fmu_path):
         assert (dx, dz) == (vx, vz) and abs(vx) > 1e-4
     finally:
         sim.close()
+
+
+def test_controller_type_selects_the_law_through_fmpy(fmu_path):
+    """controller.type through fmpy at zenith 60 deg, 10 m/s with gusts from
+    5 s: the gain-scheduled LQR (2) holds the payload within 5 cm with no
+    winch above its 50 kW limit, where the paper's gains (0) swing it
+    further; an unknown type is refused."""
+    peaks = {}
+    for code in (0, 2):
+        res = simulate_fmu(
+            str(fmu_path), stop_time=25.0, step_size=0.01, output_interval=0.01,
+            start_values={"payload.zenith": 60.0, "controller.type": code},
+            output=["error.focal_plane", "winch1.peak_power", "winch2.peak_power", "winch3.peak_power"],
+        )
+        after = res["time"] > 5.0
+        fp = res["error.focal_plane"][after]
+        power = max(float(np.max(res[f"winch{j}.peak_power"])) for j in (1, 2, 3))
+        assert np.all(np.isfinite(fp))
+        assert power <= 50.0 * (1 + 1e-9), (code, power)
+        peaks[code] = float(np.max(fp))
+    assert peaks[2] < 0.05, peaks
+    assert peaks[0] > 2 * peaks[2], peaks
+    with pytest.raises(Exception):
+        simulate_fmu(str(fmu_path), stop_time=0.1, step_size=0.01, start_values={"controller.type": 3})
