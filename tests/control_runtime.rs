@@ -42,6 +42,10 @@ fn scheduled_gains_at_a_zenith_equal_the_interpolated_table() {
         }
         let sim = Simulator::new(params(kind, 40.0)).unwrap();
         assert_close(sim.model().winch_gains.as_ref().unwrap(), &g40, &format!("{} at the node 40°", kind.label()));
+        // Designed on the default mesh whatever the simulated one.
+        let mut fine = params(kind, 40.0);
+        fine.geometry.tether_elements = 20;
+        assert_close(Simulator::new(fine).unwrap().model().winch_gains.as_ref().unwrap(), &g40, &format!("{} on 20 elements", kind.label()));
         // The design differs between the nodes (a schedule, not a constant).
         assert!(g35.kd.iter().zip(&g40.kd).any(|(a, b)| (a - b).abs() > 1e-3 * b.abs()), "{}: the gains do not change with zenith", kind.label());
     }

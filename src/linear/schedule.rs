@@ -93,9 +93,16 @@ pub fn nodes_around(zenith_deg: f64) -> Vec<f64> {
 }
 
 /// The parameters of the design point at `zenith_deg`: `params` with that
-/// zenith, no gusts, the steady design wind on, the paper's PID type.
+/// zenith, no gusts, the steady design wind on, the paper's PID type, on
+/// the default mesh (10 elements per tether, 2 in the leash) whatever the
+/// simulated one: the gains are the payload's, which a finer mesh hardly
+/// moves, the controller stays the same through a mesh study, and the
+/// design's cost (a dense trim and linearisation) stays ~40 ms instead of
+/// growing as the cube of the elements.
 pub fn design_params(params: &Params, zenith_deg: f64) -> Params {
     let mut p = params.clone();
+    let mesh = crate::params::Geometry::default();
+    (p.geometry.tether_elements, p.geometry.leash_elements) = (mesh.tether_elements, mesh.leash_elements);
     p.geometry.zenith_deg = zenith_deg;
     p.turbulence.enabled = false;
     p.wind.speed_m_s = params.control.design_wind_m_s;
