@@ -15,7 +15,7 @@ pub fn distance_and_rate(winch: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64
 }
 
 /// PID correction to the unstretched length [m] for distance error
-/// e = L_d − L, its rate ė = L̇_d − L̇ (L̇_d = 0: fixed target), and ∫e dt.
+/// e = L_d − L, its rate ė = L̇_d − L̇, and ∫e dt.
 #[inline]
 pub fn correction_m(gains: &Controller, error_m: f64, error_rate_m_s: f64, integral_m_s: f64) -> f64 {
     gains.kp * error_m + gains.kd * error_rate_m_s + gains.ki * integral_m_s

@@ -8,7 +8,7 @@
 //! then chains of consecutive nodes, which the right-hand side handles as
 //! whole vectors (only the elements at a winch or the payload are apart).
 
-use crate::forcing::Gusts;
+use crate::forcing::{FeedForward, Gusts, Pointing};
 use crate::model::{Model, ModelBuilder, NodeBody, Winch};
 use crate::params::Params;
 use crate::physics::cable::{Cable, ElementProps};
@@ -80,7 +80,7 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     for (j, c) in cables.into_iter().enumerate() {
         if j < nt {
             let w = pos[n_free + j];
-            builder = builder.winch(Winch { cable: j, position: w, desired_distance_m: (eq.payload - w).norm(), base_length_m: eq.tether_length_m[j] });
+            builder = builder.winch(Winch { cable: j, position: w, base_length_m: eq.tether_length_m[j] });
         }
         builder = builder.cable(c);
     }
@@ -88,7 +88,9 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     let gusts = Gusts::new(&params.turbulence, params.wind.gradient_height_m, n_free);
     let y0 = model.layout.state_at(&pos[..n_free]);
     check_initial_state(params, &model, &eq, &pos)?;
-    let plant = Plant::with_forcing(model, gusts, params.wind.clone(), params.controller.clone());
+    let mut plant = Plant::with_forcing(model, gusts, params.wind.clone(), params.controller.clone());
+    plant.pointing = Pointing::hold(geo.hemisphere_radius_m, geo.zenith_deg, geo.azimuth_deg);
+    plant.feed_forward = FeedForward::hold(eq.tether_length_m.clone(), [geo.zenith_deg, geo.azimuth_deg]);
     Ok(Antenna { plant, y0, equilibrium: eq, leash, aerostat })
 }
 

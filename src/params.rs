@@ -405,12 +405,18 @@ impl Turbulence {
 }
 
 /// The paper's independent PID loop per winch, on the payload-to-winch distance:
-/// l_u = l_u0 + payout + k_p (L_d − L) + k_d (L̇_d − L̇) + k_i ∫ (L_d − L) dt.
+/// l_u = l_ff + payout + k_p (L_d − L) + k_d (L̇_d − L̇) + k_i ∫ (L_d − L) dt,
+/// l_ff the feed-forward length (inverse statics at p_d) or, with the
+/// feed-forward off, the initial equilibrium's l_u0.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
 pub struct Controller {
     /// Internal controller on (its correction adds to the winch payout input).
     pub enabled: bool,
+    /// Feed-forward tether lengths from the inverse statics at the desired
+    /// point on (off: the initial lengths, today's law). At a held initial
+    /// pointing both give the same lengths, bit for bit.
+    pub feed_forward: bool,
     /// Proportional gain k_p [-].
     pub kp: f64,
     /// Integral gain k_i [1/s].
@@ -421,14 +427,14 @@ pub struct Controller {
 
 impl Default for Controller {
     fn default() -> Self {
-        Self { enabled: true, kp: 5.0, ki: 5.0, kd: 2.0 }
+        Self { enabled: true, feed_forward: true, kp: 5.0, ki: 5.0, kd: 2.0 }
     }
 }
 
 impl Controller {
     /// The paper's scenario-B gains (k_d = 4 s, k_p = 1, k_i = 1 1/s).
     pub fn scenario_b() -> Self {
-        Self { enabled: true, kp: 1.0, ki: 1.0, kd: 4.0 }
+        Self { enabled: true, feed_forward: true, kp: 1.0, ki: 1.0, kd: 4.0 }
     }
     /// Validates the tunable gains.
     pub fn validate(&self) -> Result<(), ParamError> {

@@ -3,7 +3,7 @@
 //! simulator keeps the same parts, with the forcing in its state).
 
 use crate::fastmath::Simd;
-use crate::forcing::{Forcing, Gusts, WindClock};
+use crate::forcing::{FeedForward, Forcing, Gusts, Pointing, WindClock};
 use crate::integrate::{OdeSystem, ShiftedSolve};
 use crate::model::Model;
 use crate::params::{Controller, Wind};
@@ -34,6 +34,11 @@ pub struct Plant {
     pub payout_t_s: f64,
     /// The wind's clock.
     pub clock: WindClock,
+    /// The pointing inputs (a held zenith pointing on a 500 m hemisphere
+    /// unless set: [`crate::lar::build`] sets the parameters').
+    pub pointing: Pointing,
+    /// Feed-forward lengths (the winches' base lengths, held, unless set).
+    pub feed_forward: FeedForward,
     /// Highest instruction-set level of the hot loops.
     pub simd: Simd,
 }
@@ -50,7 +55,9 @@ impl Plant {
         let ws = Workspace::new(&model);
         let payout_m = vec![0.0; model.winches.len()];
         let payout_rate_m_s = payout_m.clone();
-        Self { model, gusts, pieces: GustPieces::default(), ws, wind, controller, payout_m, payout_rate_m_s, payout_t_s: 0.0, clock: WindClock::default(), simd: Simd::detect() }
+        let feed_forward = FeedForward::hold(model.winches.iter().map(|w| w.base_length_m).collect(), [0.0, 0.0]);
+        let pointing = Pointing::hold(500.0, 0.0, 0.0);
+        Self { model, gusts, pieces: GustPieces::default(), ws, wind, controller, payout_m, payout_rate_m_s, payout_t_s: 0.0, clock: WindClock::default(), pointing, feed_forward, simd: Simd::detect() }
     }
 
     /// The right-hand side with the current forcing.
@@ -64,6 +71,9 @@ impl Plant {
                 payout_rate_m_s: &self.payout_rate_m_s,
                 payout_t_s: self.payout_t_s,
                 clock: self.clock,
+                desired_m: self.pointing.desired_at(self.pointing.t_s).0,
+                pointing: &self.pointing,
+                feed_forward: &self.feed_forward,
             },
             gusts: &mut self.gusts,
             pieces: &mut self.pieces,

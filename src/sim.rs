@@ -4,7 +4,7 @@
 //! computes the outputs. No FFI here.
 
 use crate::fastmath::Simd;
-use crate::forcing::{Forcing, Gusts, WindClock, winch};
+use crate::forcing::{FeedForward, Forcing, Gusts, Pointing, WindClock, pointing, winch};
 use crate::integrate::stepper::Reached;
 use crate::integrate::{Scheme, StepStats, Stepper};
 use crate::lar::{self, PAYLOAD};
@@ -83,12 +83,18 @@ pub struct SimState {
     pub wind: Wind,
     /// Tunable controller.
     pub controller: Controller,
+    /// The pointing inputs (desired zenith and azimuth as ramps).
+    pub pointing: Pointing,
+    /// The feed-forward lengths over the last (or current) advance.
+    pub feed_forward: FeedForward,
 }
 
 impl Clone for SimState {
     fn clone(&self) -> Self {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = self;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward } = self;
         Self {
+            pointing: *pointing,
+            feed_forward: feed_forward.clone(),
             t: *t,
             y: y.clone(),
             gusts: gusts.clone(),
@@ -106,7 +112,9 @@ impl Clone for SimState {
     /// copy a state at every step in some importers. (The destructuring
     /// makes a new field a compile error here, not a field left behind.)
     fn clone_from(&mut self, s: &Self) {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = s;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward } = s;
+        self.pointing = *pointing;
+        self.feed_forward.clone_from(feed_forward);
         (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error, self.payout_t_s) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error, *payout_t_s);
         self.y.clone_from(y);
         self.gusts.clone_from(gusts);
@@ -132,6 +140,11 @@ pub struct Outputs {
     pub winch_tension_n: Vec<f64>,
     /// Current unstretched length of every tether [m].
     pub tether_length_m: Vec<f64>,
+    /// Feed-forward length of every tether now [m]: the inverse statics at
+    /// p_d (with `controller.feed_forward` off, the initial lengths, which the law then uses).
+    pub feed_forward_length_m: Vec<f64>,
+    /// Desired payload position p_d now [m].
+    pub desired_m: Vector3<f64>,
     /// Payload-to-winch distance of every tether [m].
     pub winch_distance_m: Vec<f64>,
     /// Its rate of change [m/s].
@@ -179,8 +192,8 @@ pub struct Simulator {
     initial: SimState,
     y_good: Vec<f64>,
     scratch: Vec<f64>,
-    p_d: Vector3<f64>,
-    normal: Vector3<f64>,
+    /// p_d at the pointing's reference time (the forcing's, while it is held).
+    desired_ref: Vector3<f64>,
     simd: Simd,
 }
 
@@ -197,6 +210,9 @@ macro_rules! rhs {
                 payout_rate_m_s: &$s.state.payout_rate_m_s,
                 payout_t_s: $s.state.payout_t_s,
                 clock: $clock,
+                pointing: &$s.state.pointing,
+                desired_m: $s.desired_ref,
+                feed_forward: &$s.state.feed_forward,
             },
             gusts: &mut $s.gusts,
             pieces: &mut $s.state.gusts,
@@ -211,8 +227,10 @@ impl Simulator {
     pub fn new(params: Params) -> Result<Self, String> {
         let antenna = lar::build(&params)?;
         let dim = antenna.y0.len();
-        let p_d = Vector3::from(params.geometry.desired_payload_position());
+        let plant = antenna.plant;
         let state = SimState {
+            pointing: plant.pointing,
+            feed_forward: plant.feed_forward.clone(),
             t: 0.0,
             y: antenna.y0,
             gusts: GustPieces::default(),
@@ -230,8 +248,8 @@ impl Simulator {
             Method::Ros2 => Scheme::Ros2 { tolerance: params.solver.tolerance },
             Method::Rk43 => Scheme::Rk43 { tolerance: params.solver.tolerance },
         };
-        let plant = antenna.plant;
         Ok(Self {
+            desired_ref: plant.pointing.desired_at(plant.pointing.t_s).0,
             stepper: Stepper::new(scheme, dim, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MIN_STEP_S),
             model: plant.model,
             gusts: plant.gusts,
@@ -241,8 +259,6 @@ impl Simulator {
             initial: state.clone(),
             y_good: vec![0.0; dim],
             scratch: vec![0.0; dim],
-            normal: p_d / p_d.norm(),
-            p_d,
             state,
             params,
             simd: Simd::detect(),
@@ -259,9 +275,73 @@ impl Simulator {
         self.state.t
     }
 
-    /// Desired payload position p_d [m].
+    /// Desired payload position p_d now [m].
     pub fn desired_payload(&self) -> Vector3<f64> {
-        self.p_d
+        self.state.pointing.desired_at(self.state.t).0
+    }
+
+    /// The desired (zenith, azimuth) now [deg].
+    pub fn pointing_now_deg(&self) -> [f64; 2] {
+        self.state.pointing.angles_at(self.state.t)
+    }
+
+    /// Sets the pointing inputs: desired zenith and azimuth [deg] now, and
+    /// their rates [deg/s] from now on (zero: held). Checked first (zenith in
+    /// [0, 90) with the payload inside the winch circle, finite rates within
+    /// ±[`pointing::MAX_RATE_DEG_S`]); nothing changes on an error.
+    pub fn set_pointing(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2]) -> Result<(), String> {
+        self.check_pointing(angles_deg, rates_deg_s)?;
+        let p = &mut self.state.pointing;
+        [p.zenith_deg, p.azimuth_deg] = angles_deg;
+        [p.zenith_rate_deg_s, p.azimuth_rate_deg_s] = rates_deg_s;
+        p.t_s = self.state.t;
+        self.refresh_desired();
+        Ok(())
+    }
+
+    /// Checks pointing inputs without applying them (see [`set_pointing`](Self::set_pointing)).
+    pub fn check_pointing(&self, [za, az]: [f64; 2], [zr, ar]: [f64; 2]) -> Result<(), String> {
+        let geo = &self.params.geometry;
+        pointing::check_zenith(za, geo.hemisphere_radius_m, geo.winch_radius_m)?;
+        pointing::check_azimuth(az)?;
+        pointing::check_rate("pointing.zenith", zr)?;
+        pointing::check_rate("pointing.azimuth", ar)
+    }
+
+    /// The feed-forward length of winch `j` now [m].
+    pub fn feed_forward_now_m(&self, j: usize) -> f64 {
+        self.state.feed_forward.length_at(j, self.state.t)
+    }
+
+    fn refresh_desired(&mut self) {
+        self.desired_ref = self.state.pointing.desired_at(self.state.pointing.t_s).0;
+    }
+
+    /// Readies the feed-forward lengths for an advance to `t_end`: from their
+    /// value now to the inverse statics at p_d(t_end), solved from the last
+    /// lengths (warm) unless the pointing there is the one last solved. A
+    /// pointing the statics cannot hold (a tether would go slack) keeps the
+    /// lengths of now.
+    fn prepare_feed_forward(&mut self, t_end: f64) {
+        if !self.state.controller.feed_forward {
+            return;
+        }
+        let now = self.state.t;
+        let target = self.state.pointing.angles_at(t_end);
+        let ff = &mut self.state.feed_forward;
+        for j in 0..ff.from_m.len() {
+            ff.from_m[j] = ff.length_at(j, now);
+        }
+        if target != ff.solved_at_deg {
+            let p = pointing::desired_point(self.state.pointing.radius_m, target[0], target[1]);
+            match crate::statics::equilibrium_at(&self.params, p, Some(&ff.to_m)) {
+                Ok(eq) => ff.to_m.copy_from_slice(&eq.tether_length_m),
+                Err(_) => ff.to_m.copy_from_slice(&ff.from_m),
+            }
+            ff.solved_at_deg = target;
+        }
+        ff.from_t_s = now;
+        ff.to_t_s = t_end;
     }
 
     /// The model (read-only).
@@ -422,6 +502,8 @@ impl Simulator {
         // afresh, so a rollback re-steps bit for bit.
         self.stepper.begin(self.state.adaptive_step_s, self.state.adaptive_error);
         self.ws.begin();
+        self.refresh_desired();
+        self.prepare_feed_forward(t_end);
         let result = self.advance_steps(t_end);
         // After a divergence the schemes' step is under their floor: the
         // state then says "none chosen", so that going on from it (with
@@ -559,6 +641,16 @@ impl Simulator {
         }
         s.wind.validate().map_err(|e| e.to_string())?;
         s.controller.validate().map_err(|e| e.to_string())?;
+        let p = &s.pointing;
+        if !(p.t_s.is_finite() && p.radius_m == self.state.pointing.radius_m) {
+            return Err("the state's pointing is malformed".into());
+        }
+        self.check_pointing([p.zenith_deg, p.azimuth_deg], [p.zenith_rate_deg_s, p.azimuth_rate_deg_s])?;
+        let ff = &s.feed_forward;
+        let n = self.tethers();
+        if ff.from_m.len() != n || ff.to_m.len() != n || ff.from_m.iter().chain(&ff.to_m).any(|l| !(l.is_finite() && *l > 0.0)) || !(ff.from_t_s.is_finite() && ff.to_t_s.is_finite()) {
+            return Err("the state's feed-forward lengths are malformed".into());
+        }
         self.state.clone_from(s);
         Ok(())
     }
@@ -574,6 +666,7 @@ impl Simulator {
     pub fn outputs_with(&mut self, forces: bool) -> Outputs {
         let t = self.state.t;
         let clock = self.wind_clock(t, 1e-12 * t.abs().max(1.0));
+        self.refresh_desired();
         {
             let mut rhs = rhs!(self, clock);
             if forces {
@@ -587,7 +680,8 @@ impl Simulator {
         let layout = &model.layout;
         let p = layout.position(y, PAYLOAD);
         let v = layout.velocity(y, PAYLOAD);
-        let (fp, oop) = focal_plane_error(&p, &self.p_d, &self.normal);
+        let p_d = self.state.pointing.desired_at(t).0;
+        let (fp, oop) = focal_plane_error(&p, &p_d, &(p_d / p_d.norm()));
         let (tensions, lengths, first) = (self.ws.element_tensions_n(), self.ws.cable_lengths_m(), &model.cable_first_element);
         let winches = &model.winches;
         Outputs {
@@ -597,6 +691,10 @@ impl Simulator {
             out_of_plane_error_m: oop,
             winch_tension_n: winches.iter().map(|w| force(tensions[first[w.cable]])).collect(),
             tether_length_m: winches.iter().map(|w| lengths[w.cable]).collect(),
+            feed_forward_length_m: (0..winches.len())
+                .map(|j| if self.state.controller.feed_forward { self.state.feed_forward.length_at(j, t) } else { winches[j].base_length_m })
+                .collect(),
+            desired_m: p_d,
             winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
             winch_distance_rate_m_s: winches.iter().map(|w| crate::control::distance_and_rate(&w.position, &p, &v).1).collect(),
             payload_acceleration_m_s2: if forces { layout.velocity(&self.scratch, PAYLOAD) } else { Vector3::repeat(f64::NAN) },

@@ -165,6 +165,20 @@ pub fn balance_tethers(
     props: &[ElementProps],
     g: f64,
 ) -> Result<(Vec<f64>, Vec<HangingCable>), StaticsError> {
+    balance_tethers_from(winches, payload, up_force_n, props, g, None)
+}
+
+/// [`balance_tethers`] from the unstretched lengths `warm` of a nearby
+/// balance (a warm start: a few Newton steps instead of the march from the
+/// straight chords), or from the chords when `None`.
+pub fn balance_tethers_from(
+    winches: &[Vector3<f64>],
+    payload: Vector3<f64>,
+    up_force_n: Vector3<f64>,
+    props: &[ElementProps],
+    g: f64,
+    warm: Option<&[f64]>,
+) -> Result<(Vec<f64>, Vec<HangingCable>), StaticsError> {
     let n = props.len();
     let nt = winches.len();
     let mu_top = props[n - 1].mass_per_length_kg_m;
@@ -179,7 +193,10 @@ pub fn balance_tethers(
     if t0.iter().any(|&t| t <= 0.0) {
         return Err(StaticsError("this payload position cannot be held with every tether taut".into()));
     }
-    let mut s: Vec<f64> = (0..nt).map(|j| (winches[j] - payload).norm() / (1.0 + t0[j] / ea)).collect();
+    let mut s: Vec<f64> = match warm {
+        Some(w) if w.len() == nt && w.iter().all(|l| l.is_finite() && *l > 0.0) => w.to_vec(),
+        _ => (0..nt).map(|j| (winches[j] - payload).norm() / (1.0 + t0[j] / ea)).collect(),
+    };
     let residual = |s: &[f64]| -> Result<(Vector3<f64>, Vec<HangingCable>), StaticsError> {
         let mut f = up_force_n;
         let mut shapes = Vec::with_capacity(nt);
@@ -271,10 +288,16 @@ fn least_tension(
 /// The equilibrium of the whole antenna of `params` in still air, with the
 /// payload at its desired position and the leash straight above it.
 pub fn equilibrium(params: &Params) -> Result<Equilibrium, StaticsError> {
+    equilibrium_at(params, Vector3::from(params.geometry.desired_payload_position()), None)
+}
+
+/// The inverse statics: the still-air equilibrium of the antenna of `params`
+/// with the payload at `p` (the leash straight above it), from the tether
+/// lengths `warm` of a nearby one if given.
+pub fn equilibrium_at(params: &Params, p: Vector3<f64>, warm: Option<&[f64]>) -> Result<Equilibrium, StaticsError> {
     let geo = &params.geometry;
     let g = params.environment.gravity_m_s2;
     let rho = params.environment.air_density_kg_m3;
-    let p = Vector3::from(geo.desired_payload_position());
     // Leash, from the aerostat down: node balances give each element's tension.
     let nl = geo.leash_elements;
     let lp = ElementProps::from_rope(&params.leash, rho);
@@ -296,6 +319,6 @@ pub fn equilibrium(params: &Params) -> Result<Equilibrium, StaticsError> {
     let tp = ElementProps::from_rope(&params.tether, rho);
     let props = vec![tp; geo.tether_elements];
     let winches: Vec<Vector3<f64>> = (0..geo.tethers).map(|j| Vector3::from(geo.winch_position(j))).collect();
-    let (tether_length_m, tethers) = balance_tethers(&winches, p, up, &props, g)?;
+    let (tether_length_m, tethers) = balance_tethers_from(&winches, p, up, &props, g, warm)?;
     Ok(Equilibrium { payload: p, tether_length_m, tethers, leash_positions, leash_tension_n })
 }

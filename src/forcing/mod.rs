@@ -3,11 +3,14 @@
 //! owner ([`gusts::Gusts`]). Nothing here is set into the model beforehand.
 
 pub mod gusts;
+pub mod pointing;
 pub mod winch;
 
 use crate::params::{Controller, Wind};
+use nalgebra::Vector3;
 
 pub use gusts::Gusts;
+pub use pointing::{FeedForward, Pointing};
 
 /// The wind's clock over one step: whether it blows, and how far the
 /// gradient wind has run ∫ U_g dt [m] by time `run_t_s` (the run at other
@@ -38,9 +41,22 @@ pub struct Forcing<'a> {
     pub payout_t_s: f64,
     /// The wind's clock.
     pub clock: WindClock,
+    /// The pointing inputs (the desired point p_d(t)).
+    pub pointing: &'a Pointing,
+    /// p_d at `pointing.t_s` [m] (made once per step: while the pointing is
+    /// held no trigonometry runs per evaluation).
+    pub desired_m: Vector3<f64>,
+    /// Feed-forward tether lengths (used when `controller.feed_forward`).
+    pub feed_forward: &'a FeedForward,
 }
 
 impl Forcing<'_> {
+    /// The desired point p_d(t) and its rate [m, m/s].
+    #[inline]
+    pub fn desired_at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
+        if self.pointing.is_held() { (self.desired_m, Vector3::zeros()) } else { self.pointing.desired_at(t) }
+    }
+
     /// Winch `j`'s payout at time `t` [m].
     #[inline]
     pub fn payout_at(&self, j: usize, t: f64) -> f64 {

@@ -1,7 +1,9 @@
 //! The winches' length law: each winch-driven cable's unstretched length from
 //! its payout input and, when on, the paper's PID on the payload-to-winch
 //! distance with the stabilising sign (notes, "Winch control law"):
-//! l_u = l_u0 + payout + k_p (L_d − L) + k_d (L̇_d − L̇) + k_i ∫ (L_d − L) dt.
+//! l_u = l_ff + payout + k_p (L_d − L) + k_d (L̇_d − L̇) + k_i ∫ (L_d − L) dt,
+//! L_d = |p_d(t) − w| and L̇_d its rate for the moving desired point, l_ff the
+//! feed-forward length (or the initial l_u0 with the feed-forward off).
 //! A payload too far from winch j (L > L_d) shortens tether j.
 
 use super::Forcing;
@@ -36,12 +38,15 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
     let (p, v) = (layout.position(y, m), layout.velocity(y, m));
     let integrals = &y[layout.integral_run()];
     let gains = forcing.controller;
+    let (p_d, v_d) = forcing.desired_at(t);
     for (j, (w, &integral)) in model.winches.iter().zip(integrals).enumerate() {
         let (l, ldot) = control::distance_and_rate(&w.position, &p, &v);
-        let e = w.desired_distance_m - l;
-        let mut length = w.base_length_m + forcing.payout_at(j, t);
+        let (l_d, ldot_d) = control::distance_and_rate(&w.position, &p_d, &v_d);
+        let e = l_d - l;
+        let base = if gains.feed_forward { forcing.feed_forward.length_at(j, t) } else { w.base_length_m };
+        let mut length = base + forcing.payout_at(j, t);
         if gains.enabled {
-            length += control::correction_m(gains, e, -ldot, integral);
+            length += control::correction_m(gains, e, ldot_d - ldot, integral);
         }
         length_m[w.cable] = length.max(model.min_length_fraction * w.base_length_m);
         if let Some(r) = integral_rate.as_deref_mut() {

@@ -30,15 +30,14 @@ pub struct NodeBody {
     pub sphere_diameter_m: f64,
 }
 
-/// One winch: the tether it drives, where it stands and what it aims for.
+/// One winch: the tether it drives and where it stands (what it aims for,
+/// the desired point, is forcing: [`crate::forcing::Pointing`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Winch {
     /// Index of the driven cable in the model.
     pub cable: usize,
     /// Ground position of the winch drum [m].
     pub position: Vector3<f64>,
-    /// Desired payload-to-winch distance L_d = |p_d − w| [m].
-    pub desired_distance_m: f64,
     /// Unstretched tether length of the initial equilibrium l_u0 [m].
     pub base_length_m: f64,
 }
@@ -151,8 +150,7 @@ impl ModelBuilder {
         self
     }
 
-    /// Adds a winch driving cable `cable` from `position`, aiming the measured
-    /// node at `desired_distance_m`, from base length `base_length_m`.
+    /// Adds a winch driving cable `cable` from `position`, from base length `base_length_m`.
     pub fn winch(mut self, w: Winch) -> Self {
         self.winches.push(w);
         self
