@@ -299,6 +299,21 @@ impl Simulator {
         Ok(())
     }
 
+    /// Sets the pointing inputs as ramps that hold `angles_deg` at `t_ref_s`
+    /// with `rates_deg_s` (the FMU's inputs as the importer left them),
+    /// checked at the value now; nothing changes on an error.
+    pub fn set_pointing_ramp(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2], t_ref_s: f64) -> Result<(), String> {
+        if !t_ref_s.is_finite() {
+            return Err(format!("the pointing's time must be finite, got {t_ref_s}"));
+        }
+        let radius_m = self.state.pointing.radius_m;
+        let p = Pointing { zenith_deg: angles_deg[0], azimuth_deg: angles_deg[1], zenith_rate_deg_s: rates_deg_s[0], azimuth_rate_deg_s: rates_deg_s[1], t_s: t_ref_s, radius_m };
+        self.check_pointing(p.angles_at(self.state.t), rates_deg_s)?;
+        self.state.pointing = p;
+        self.refresh_desired();
+        Ok(())
+    }
+
     /// Checks pointing inputs without applying them (see [`set_pointing`](Self::set_pointing)).
     pub fn check_pointing(&self, [za, az]: [f64; 2], [zr, ar]: [f64; 2]) -> Result<(), String> {
         let geo = &self.params.geometry;

@@ -437,7 +437,7 @@ fn declared_min_and_max_are_what_the_fmu_enforces() {
         let step = |x: f64| if v.var_type() == VarType::Integer { 1.0 } else { (x.abs() * 1e-6).max(1e-15) };
         // The zenith's true bound is 90 exclusive; the XML declares 89.99 so every
         // declared value is accepted, and 90 itself is the first one refused.
-        let above = |x: f64| if v.name == "payload.zenith" { 90.0 } else { x + step(x) };
+        let above = |x: f64| if v.name == "payload.zenith" || v.name == "pointing.zenith" { 90.0 } else { x + step(x) };
         for (bound, outside) in [(lo, lo.map(|x| x - step(x))), (hi, hi.map(above))] {
             let (Some(bound), Some(outside)) = (bound, outside) else { continue };
             let f = Fmu::new("range");

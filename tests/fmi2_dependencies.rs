@@ -33,25 +33,28 @@ fn each_declared_dependency_is_a_direct_dependency_of_the_model_and_no_other() {
     let inputs: Vec<usize> = table.iter().enumerate().filter(|(_, v)| v.causality == Causality::Input).map(|(i, _)| i).collect();
     let outs = output_vrs();
     let f = Fmu::new("deps");
-    f.init_with(&[("wind.onset", Val::R(0.0))]);
+    // Tilted, so that the azimuth moves the desired point too.
+    f.init_with(&[("wind.onset", Val::R(0.0)), ("payload.zenith", Val::R(20.0)), ("payload.azimuth", Val::R(10.0))]);
     let mut t = 0.0;
     f.run(&mut t, 0.01, 50); // in wind: every output moving, every tether taut
     let before = f.outputs();
     for &input in &inputs {
         let name = table[input].name;
-        assert_eq!(f.set1(name, Val::R(0.5)), Fmi2Status::Ok);
+        let v0 = f.real(name);
+        assert_eq!(f.set1(name, Val::R(v0 + 0.5)), Fmi2Status::Ok);
         let after = f.outputs();
         for ((k, &vr), (b, a)) in outs.iter().enumerate().zip(before.iter().zip(&after)) {
             let (index, deps) = &declared[k];
             assert_eq!(*index, vr as usize + 1);
             let depends = deps.contains(&(input + 1));
             let changed = a != b;
-            assert_eq!(changed, depends, "{} after {name} += 0.5 m without a step: {b} -> {a}, declared dependent: {depends}", table[vr as usize].name);
+            assert_eq!(changed, depends, "{} after {name} += 0.5 (m or deg) without a step: {b} -> {a}, declared dependent: {depends}", table[vr as usize].name);
         }
-        assert_eq!(f.set1(name, Val::R(0.0)), Fmi2Status::Ok);
+        assert_eq!(f.set1(name, Val::R(v0)), Fmi2Status::Ok);
         assert_eq!(f.outputs(), before, "setting {name} back restores every output");
     }
     // Not vacuous: some outputs depend on an input, most on none.
     let dependent = declared.iter().filter(|(_, d)| !d.is_empty()).count();
-    assert!(dependent == 6 && declared.len() > 20, "{dependent} of {}", declared.len());
+    // The 3 lengths, 3 tensions, 2 errors and 3 desired coordinates.
+    assert!(dependent == 11 && declared.len() > 20, "{dependent} of {}", declared.len());
 }

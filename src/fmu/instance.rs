@@ -4,7 +4,7 @@
 
 use super::variables::{Access, Causality, Variability, Variable, Variant, WinchOutput};
 use super::{CATEGORIES, Category, Logger, Status};
-use crate::forcing::winch;
+use crate::forcing::{Pointing, pointing, winch};
 use crate::params::Params;
 use crate::sim::check_payout_rate;
 use crate::recording::{self, FrameBuffers, Precision, Recorder};
@@ -82,8 +82,9 @@ pub mod mask {
 /// Version of the serialised FMU-state format (3: the gust pieces keep the
 /// finest group's previous piece; 4: the free nodes are numbered along the
 /// leash first, and the state holds all x, then all y, ... of the nodes;
-/// 5: the payout inputs' rates and reference time).
-pub const STATE_FORMAT: u32 = 5;
+/// 5: the payout inputs' rates and reference time; 6: the pointing inputs
+/// and the feed-forward lengths).
+pub const STATE_FORMAT: u32 = 6;
 
 /// Where in its life an instance was when its state was saved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -117,6 +118,8 @@ pub struct FmuState {
     pub payout_rate_m_s: Vec<f64>,
     /// Time at which `payout_m` holds.
     pub payout_t_s: f64,
+    /// The pointing inputs (ramps).
+    pub pointing: Pointing,
     /// Life-cycle phase.
     pub phase: Phase,
     /// The simulator's dynamic state, if one was built.
@@ -156,6 +159,9 @@ pub struct Instance {
     payout_m: Vec<f64>,
     payout_rate_m_s: Vec<f64>,
     payout_t_s: f64,
+    /// The pointing inputs as ramps (before initialisation the initial
+    /// pointing parameters payload.zenith/azimuth, which they set).
+    pointing: Pointing,
     record_file: String,
     recorder: Option<Recorder>,
     frame: FrameBuffers,
@@ -183,6 +189,7 @@ impl Instance {
             payout_m: vec![0.0; variant.tethers()],
             payout_rate_m_s: vec![0.0; variant.tethers()],
             payout_t_s: 0.0,
+            pointing: Self::initial_pointing(&Self::default_params(variant)),
             record_file: String::new(),
             recorder: None,
             frame: FrameBuffers::default(),
@@ -200,6 +207,17 @@ impl Instance {
         let mut p = Params::default();
         p.geometry.tethers = variant.tethers();
         p
+    }
+
+    /// The held pointing of `p`'s initial pointing parameters.
+    fn initial_pointing(p: &Params) -> Pointing {
+        Pointing::hold(p.geometry.hemisphere_radius_m, p.geometry.zenith_deg, p.geometry.azimuth_deg)
+    }
+
+    /// Whether the pointing inputs still are the initial pointing (before
+    /// fmi2ExitInitializationMode).
+    fn pointing_is_initial(&self) -> bool {
+        matches!(self.state, State::Instantiated | State::InitializationMode)
     }
 
     /// The FMU this instance is of.
@@ -295,6 +313,8 @@ impl Instance {
         sim.set_wind(self.params.wind.clone())?;
         sim.set_controller(self.params.controller.clone())?;
         sim.set_payouts(&self.payout_m, &self.payout_rate_m_s, self.payout_t_s)?;
+        let p = &self.pointing;
+        sim.set_pointing_ramp([p.zenith_deg, p.azimuth_deg], [p.zenith_rate_deg_s, p.azimuth_rate_deg_s], p.t_s)?;
         Ok(sim)
     }
 
@@ -365,6 +385,7 @@ impl Instance {
         self.payout_m.fill(0.0);
         self.payout_rate_m_s.fill(0.0);
         self.payout_t_s = 0.0;
+        self.pointing = Self::initial_pointing(&self.params);
         self.record_file.clear();
         self.recorder = None;
         self.sim = None;
@@ -408,6 +429,7 @@ impl Instance {
             out[k] = match v.access {
                 Access::Real(get, _) => get(&self.params),
                 Access::Payout(j) => winch::ramp(self.payout_m[j], self.payout_rate_m_s[j], self.payout_t_s, self.now()),
+                Access::Pointing(k) => self.pointing.angles_at(self.now())[k],
                 Access::Output(..) | Access::Winch(..) => match self.current_outputs(forces) {
                     Ok(o) => match v.output_value(o).expect("an output") {
                         x if x.is_finite() => x,
@@ -460,6 +482,7 @@ impl Instance {
             match self.variable(F, vr) {
                 Ok(v) => match v.access {
                     Access::Payout(j) => known_winch.push(j),
+                    Access::Pointing(_) => return self.error(&format!("{F}: {} (value reference {vr}): derivatives with respect to the pointing inputs are not provided (only the payouts')", v.name)),
                     _ => return self.error(&format!("{F}: {} (value reference {vr}) is not an input: only the payouts are known variables", v.name)),
                 },
                 Err(s) => return s,
@@ -544,19 +567,34 @@ impl Instance {
     }
 
     /// Applies a batch of parameter/input changes atomically: all or nothing.
-    fn set_values(&mut self, function: &str, vrs: &[ValueReference], mut apply: impl FnMut(usize, &Variable, &mut Params, &mut [f64]) -> Result<(), String>) -> Status {
+    fn set_values(&mut self, function: &str, vrs: &[ValueReference], mut apply: impl FnMut(usize, &Variable, &mut Params, &mut [f64], &mut Pointing) -> Result<(), String>) -> Status {
         let mut params = self.params.clone();
         // A new value starts from now; the other winches' ramps go on.
         let (mut payout, mut t_ref) = (self.payout_m.clone(), self.payout_t_s);
         winch::fold_ramps(&mut payout, &self.payout_rate_m_s, &mut t_ref, self.now());
+        let mut pointing = self.pointing;
+        pointing.fold(self.now());
+        let mut pointing_set = false;
         for (k, &vr) in vrs.iter().enumerate() {
             let v = match self.variable(function, vr) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            if let Err(e) = self.settable(&v).and_then(|_| apply(k, &v, &mut params, &mut payout)) {
+            pointing_set |= matches!(v.access, Access::Pointing(_));
+            if let Err(e) = self.settable(&v).and_then(|_| apply(k, &v, &mut params, &mut payout, &mut pointing)) {
                 return self.error(&format!("{function}: {e}; nothing was changed"));
             }
+        }
+        let geo = &params.geometry;
+        if let Err(e) = pointing::check_zenith(pointing.zenith_deg, geo.hemisphere_radius_m, geo.winch_radius_m).and_then(|()| pointing::check_azimuth(pointing.azimuth_deg)) {
+            return self.error(&format!("{function}: {e}; nothing was changed"));
+        }
+        if self.pointing_is_initial() {
+            // Before initialisation the pointing inputs are the initial pointing.
+            if pointing_set {
+                (params.geometry.zenith_deg, params.geometry.azimuth_deg) = (pointing.zenith_deg, pointing.azimuth_deg);
+            }
+            pointing = Pointing { t_s: pointing.t_s, ..Self::initial_pointing(&params) };
         }
         if let Err(e) = params.validate() {
             // `e` names the internal field (geometry.leash_length_m); the importer
@@ -574,6 +612,7 @@ impl Instance {
         self.params = params;
         self.payout_m = payout;
         self.payout_t_s = t_ref;
+        self.pointing = pointing;
         self.commit_inputs(function)
     }
 
@@ -602,25 +641,33 @@ impl Instance {
     pub fn set_input_derivatives(&mut self, vrs: &[ValueReference], orders: &[i32], values: &[f64]) -> Status {
         const F: &str = "fmi2SetRealInputDerivatives";
         let mut rates = self.payout_rate_m_s.clone();
+        let mut pointing_rates = [self.pointing.zenith_rate_deg_s, self.pointing.azimuth_rate_deg_s];
         for ((&vr, &order), &r) in vrs.iter().zip(orders).zip(values) {
             let v = match self.variable(F, vr) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            let Access::Payout(j) = v.access else {
-                return self.error(&format!("{F}: {} is not a Real input (only the winch payouts are); nothing was changed", v.name));
-            };
-            if order != 1 {
-                return self.error(&format!("{F}: {}: derivative order {order}: the payouts take first derivatives only; nothing was changed", v.name));
+            if !matches!(v.access, Access::Payout(_) | Access::Pointing(_)) {
+                return self.error(&format!("{F}: {} is not a Real input (the winch payouts and the pointing are); nothing was changed", v.name));
             }
-            if let Err(e) = check_payout_rate(j, r) {
+            if order != 1 {
+                return self.error(&format!("{F}: {}: derivative order {order}: the inputs take first derivatives only; nothing was changed", v.name));
+            }
+            let checked = match v.access {
+                Access::Payout(j) => check_payout_rate(j, r).map(|()| rates[j] = r),
+                Access::Pointing(_) if self.pointing_is_initial() && r != 0.0 => Err(format!("{}: a pointing rate can only be set after fmi2ExitInitializationMode (before it the pointing is the initial one)", v.name)),
+                Access::Pointing(k) => pointing::check_rate(v.name, r).map(|()| pointing_rates[k] = r),
+                _ => unreachable!("checked above"),
+            };
+            if let Err(e) = checked {
                 return self.error(&format!("{F}: {e}; nothing was changed"));
             }
-            rates[j] = r;
         }
         let now = self.now();
         winch::fold_ramps(&mut self.payout_m, &self.payout_rate_m_s, &mut self.payout_t_s, now);
         self.payout_rate_m_s = rates;
+        self.pointing.fold(now);
+        [self.pointing.zenith_rate_deg_s, self.pointing.azimuth_rate_deg_s] = pointing_rates;
         self.commit_inputs(F)
     }
 
@@ -648,7 +695,7 @@ impl Instance {
 
     /// fmi2SetReal.
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Status {
-        self.set_values("fmi2SetReal", vrs, |k, v, p, payout| {
+        self.set_values("fmi2SetReal", vrs, |k, v, p, payout, pointing| {
             let x = values[k];
             if !x.is_finite() {
                 return Err(format!("{} must be finite, got {x}", v.name));
@@ -656,6 +703,8 @@ impl Instance {
             match v.access {
                 Access::Real(_, set) => set(p, x),
                 Access::Payout(j) => payout[j] = x,
+                Access::Pointing(0) => pointing.zenith_deg = x,
+                Access::Pointing(_) => pointing.azimuth_deg = x,
                 _ => return Err(format!("{} is not a Real", v.name)),
             }
             Ok(())
@@ -664,7 +713,7 @@ impl Instance {
 
     /// fmi2SetInteger.
     pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
-        self.set_values("fmi2SetInteger", vrs, |k, v, p, _| match v.access {
+        self.set_values("fmi2SetInteger", vrs, |k, v, p, _, _| match v.access {
             Access::Integer(_, set) if values[k] >= 0 => set(p, values[k]).map_err(|e| format!("{}: {e}", v.name)),
             Access::Integer(..) => Err(format!("{} must be >= 0, got {}", v.name, values[k])),
             _ => Err(format!("{} is not an Integer", v.name)),
@@ -673,7 +722,7 @@ impl Instance {
 
     /// fmi2SetBoolean.
     pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Status {
-        self.set_values("fmi2SetBoolean", vrs, |k, v, p, _| match v.access {
+        self.set_values("fmi2SetBoolean", vrs, |k, v, p, _, _| match v.access {
             Access::Boolean(_, set) => {
                 set(p, values[k]);
                 Ok(())
@@ -737,6 +786,7 @@ impl Instance {
             payout_m: self.payout_m.clone(),
             payout_rate_m_s: self.payout_rate_m_s.clone(),
             payout_t_s: self.payout_t_s,
+            pointing: self.pointing,
             phase: match self.state {
                 State::Instantiated => Phase::Instantiated,
                 State::InitializationMode => Phase::Initialization,
@@ -756,6 +806,14 @@ impl Instance {
             check_payout_rate(j, r)?;
         }
         s.params.validate().map_err(|e| e.to_string())?;
+        let (p, geo) = (&s.pointing, &s.params.geometry);
+        pointing::check_zenith(p.zenith_deg, geo.hemisphere_radius_m, geo.winch_radius_m)?;
+        pointing::check_azimuth(p.azimuth_deg)?;
+        pointing::check_rate("pointing.zenith", p.zenith_rate_deg_s)?;
+        pointing::check_rate("pointing.azimuth", p.azimuth_rate_deg_s)?;
+        if !p.t_s.is_finite() {
+            return Err("the FMU state's pointing inputs are malformed".into());
+        }
         match (&mut self.sim, &s.sim) {
             // Same structure: restore in place (Simulator::restore checks before it writes).
             (Some(cur), Some(st)) if cur.same_structure(&s.params) => cur.restore(st)?,
@@ -770,6 +828,7 @@ impl Instance {
         self.payout_m.clone_from(&s.payout_m);
         self.payout_rate_m_s.clone_from(&s.payout_rate_m_s);
         self.payout_t_s = s.payout_t_s;
+        self.pointing = s.pointing;
         self.outputs = None;
         if let Some(sim) = &self.sim {
             self.last_successful_time = sim.time();

@@ -138,7 +138,8 @@ pub fn xml(variant: Variant) -> String {
         io(w.write_event(Event::Start(BytesStart::new(section))));
         for (i, v) in table.iter().enumerate() {
             if v.causality == Causality::Output {
-                let mut deps: Vec<String> = v.direct_inputs().map(|j| index(variant.input_vr(j))).collect();
+                let mut deps: Vec<String> = v.direct_inputs().into_iter().map(|i| index(variant.vr_of(i))).collect();
+                deps.sort_by_key(|d| d.parse::<usize>().unwrap_or(0));
                 if section == "InitialUnknowns" {
                     deps.extend(parameters.iter().cloned());
                 }

@@ -54,6 +54,8 @@ pub enum Access {
     Boolean(fn(&Params) -> bool, fn(&mut Params, bool)),
     /// The payout input of winch `j` (0-based).
     Payout(usize),
+    /// A pointing input: 0 the desired zenith, 1 the desired azimuth [deg].
+    Pointing(usize),
     /// An output of winch `j` (0-based).
     Winch(WinchOutput, usize),
     /// The recording's file (a String parameter the instance holds).
@@ -81,7 +83,21 @@ pub enum WinchOutput {
     Length,
     /// Distance from the winch to the payload [m].
     Distance,
+    /// Feed-forward length (inverse statics at the desired point) [m].
+    FeedForward,
 }
+
+/// An input of the FMU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Input {
+    /// Winch `j`'s payout.
+    Payout(usize),
+    /// Pointing input `k` (0 zenith, 1 azimuth).
+    Pointing(usize),
+}
+
+/// Both pointing inputs.
+const POINTING: [Input; 2] = [Input::Pointing(0), Input::Pointing(1)];
 
 impl WinchOutput {
     /// Its value for winch `j` in `o`.
@@ -90,6 +106,7 @@ impl WinchOutput {
             WinchOutput::Tension => o.winch_tension_n[j],
             WinchOutput::Length => o.tether_length_m[j],
             WinchOutput::Distance => o.winch_distance_m[j],
+            WinchOutput::FeedForward => o.feed_forward_length_m[j],
         }
     }
 }
@@ -139,16 +156,20 @@ impl Variable {
         }
     }
 
-    /// The winches whose payout inputs this output depends on directly
-    /// (without a step): a winch's unstretched length and its tension at the
-    /// winch end follow its payout at once; positions, velocities, errors,
-    /// distances and the leash tension are of the state alone.
-    pub fn direct_inputs(&self) -> impl Iterator<Item = usize> {
+    /// The inputs this output depends on directly (without a step): a
+    /// winch's unstretched length and its tension at the winch end follow its
+    /// payout and, through the PID's L_d, the pointing at once; the errors and
+    /// the desired point follow the pointing; positions, velocities,
+    /// distances, the feed-forward lengths (which ramp from their value now)
+    /// and the leash tension are of the state alone.
+    pub fn direct_inputs(&self) -> Vec<Input> {
         match self.access {
-            Access::Winch(WinchOutput::Tension | WinchOutput::Length, j) => Some(j),
-            _ => None,
+            Access::Winch(WinchOutput::Tension | WinchOutput::Length, j) => vec![Input::Payout(j), POINTING[0], POINTING[1]],
+            // p_d's height is R cos(zenith): of the zenith alone.
+            Access::Output(..) if self.name == "desired.z" => vec![POINTING[0]],
+            Access::Output(..) if self.name.starts_with("error.") || self.name.starts_with("desired.") => POINTING.to_vec(),
+            _ => Vec::new(),
         }
-        .into_iter()
     }
 
     /// Whether reading it needs the forces (see [`Outputs::has_forces`]).
@@ -185,6 +206,8 @@ impl Variable {
             Access::Integer(get, _) => Some(get(&d).to_string()),
             Access::Boolean(get, _) => Some(get(&d).to_string()),
             Access::Payout(_) => Some("0".into()),
+            Access::Pointing(0) => Some(fmt_real(d.geometry.zenith_deg)),
+            Access::Pointing(_) => Some(fmt_real(d.geometry.azimuth_deg)),
             Access::RecordFile => Some(String::new()),
             Access::Output(..) | Access::Winch(..) => None,
         }
@@ -254,7 +277,18 @@ impl Variant {
 
     /// Value reference of winch `j`'s payout input.
     pub fn input_vr(self, j: usize) -> usize {
-        self.table().iter().position(|v| matches!(v.access, Access::Payout(k) if k == j)).expect("an input per winch")
+        self.vr_of(Input::Payout(j))
+    }
+
+    /// Value reference of `input`.
+    pub fn vr_of(self, input: Input) -> usize {
+        self.table()
+            .iter()
+            .position(|v| match (v.access, input) {
+                (Access::Payout(k), Input::Payout(j)) | (Access::Pointing(k), Input::Pointing(j)) => k == j,
+                _ => false,
+            })
+            .expect("every input has a row")
     }
 
     /// The variant whose GUID is `guid`.
@@ -378,6 +412,11 @@ fn winch_output(kind: WinchOutput, j: usize) -> Variable {
         WinchOutput::Tension => (format!("{w}.tension"), "N", format!("Tether {n} tension at the winch end{}", if j == 0 { " (the load on the winch)" } else { "" })),
         WinchOutput::Length => (format!("{w}.length"), "m", format!("Tether {n} current unstretched length")),
         WinchOutput::Distance => (format!("{w}.distance"), "m", format!("Distance from winch {n} to the payload")),
+        WinchOutput::FeedForward => (
+            format!("{w}.feed_forward"),
+            "m",
+            format!("Tether {n} feed-forward length: the still-air equilibrium length at the desired point (inverse statics; the initial length with controller.feed_forward off)"),
+        ),
     };
     Variable { name: leak(name), causality: Causality::Output, variability: Variability::Continuous, unit: Some(unit), description: leak(description), access: Access::Winch(kind, j), range: (None, None) }
 }
@@ -477,7 +516,26 @@ fn build_table(tethers: usize) -> Vec<Variable> {
             range: (None, None),
         },
     ]);
+    // Appended, so that the older rows keep their value references.
+    v.extend([pointing_input(0), pointing_input(1)]);
+    v.extend((0..tethers).map(|j| winch_output(WinchOutput::FeedForward, j)));
+    v.extend([
+        output!("desired.x", "m", "Desired payload position p_d(t), X (from the pointing inputs)", |o| o.desired_m.x),
+        output!("desired.y", "m", "Desired payload position p_d(t), Y", |o| o.desired_m.y),
+        output!("desired.z", "m", "Desired payload position p_d(t), Z", |o| o.desired_m.z),
+        bool_param!("controller.feed_forward", Tunable, "Feed-forward tether lengths from the inverse statics at the desired point (off: the initial lengths; the PID corrects the rest either way)", controller.feed_forward),
+    ]);
     v
+}
+
+fn pointing_input(k: usize) -> Variable {
+    let (name, description) = if k == 0 {
+        ("pointing.zenith", "Desired payload zenith angle p_d(t), 0 to below 90 (start: the initial pointing payload.zenith, which it sets before initialisation)")
+    } else {
+        ("pointing.azimuth", "Desired payload azimuth p_d(t) (start: the initial pointing payload.azimuth, which it sets before initialisation)")
+    };
+    let range = if k == 0 { (Some(0.0), Some(89.99)) } else { (Some(limits::ANGLE_DEG.0), Some(limits::ANGLE_DEG.1)) };
+    Variable { name, causality: Causality::Input, variability: Variability::Continuous, unit: Some("deg"), description, access: Access::Pointing(k), range }
 }
 
 /// A GUID-shaped hash of `text`: two FNV-1a 64-bit hashes.
