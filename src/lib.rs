@@ -35,6 +35,7 @@ pub mod plant;
 pub mod recording;
 pub mod rhs;
 pub mod sim;
+pub mod sky;
 pub mod statics;
 pub mod wind;
 pub mod workspace;
