@@ -334,9 +334,9 @@ impl Simulator {
 
     /// Readies the feed-forward lengths for an advance to `t_end`: from their
     /// value now to the inverse statics at p_d(t_end), solved from the last
-    /// lengths (warm) unless the pointing there is the one last solved. A
-    /// pointing the statics cannot hold (a tether would go slack) keeps the
-    /// lengths of now.
+    /// lengths (warm, else cold) unless the pointing there is the one last
+    /// solved. A pointing the statics cannot hold (a tether would go slack)
+    /// keeps the lengths of now.
     fn prepare_feed_forward(&mut self, t_end: f64) {
         if !self.state.controller.feed_forward {
             return;
@@ -349,7 +349,10 @@ impl Simulator {
         }
         if target != ff.solved_at_deg {
             let p = pointing::desired_point(self.state.pointing.radius_m, target[0], target[1]);
-            match crate::statics::equilibrium_at(&self.params, p, Some(&ff.to_m)) {
+            // Warm from the last lengths; from the chords if that fails (a
+            // jump too far for the damped Newton from the old lengths).
+            let solved = crate::statics::equilibrium_at(&self.params, p, Some(&ff.to_m)).or_else(|_| crate::statics::equilibrium_at(&self.params, p, None));
+            match solved {
                 Ok(eq) => ff.to_m.copy_from_slice(&eq.tether_length_m),
                 Err(_) => ff.to_m.copy_from_slice(&ff.from_m),
             }

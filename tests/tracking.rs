@@ -1,0 +1,293 @@
+//! Pointing as an input (issue 15): the feed-forward lengths' inverse statics
+//! against a lumped-mass balance solved here by its own Newton, the pointing
+//! inputs' bad values and FMU state, and (long_) a sidereal track and a slew.
+
+mod fmi2_common;
+
+use fmi2_common::*;
+use nalgebra::{DMatrix, DVector, Vector3};
+use tethered_aerostat::fmi2::types::*;
+use tethered_aerostat::forcing::pointing::desired_point;
+use tethered_aerostat::params::{Controller, Params};
+use tethered_aerostat::sky::{self, Site, Track};
+use tethered_aerostat::statics;
+use tethered_aerostat::Simulator;
+
+/// Ten pointings across the usable hemisphere (zenith ≤ 60), toward and
+/// between the winches (at azimuths 0, 120 and 240).
+const POINTINGS: [[f64; 2]; 10] = [[0.0, 0.0], [15.0, 0.0], [15.0, 100.0], [30.0, 45.0], [30.0, 200.0], [45.0, -30.0], [45.0, 150.0], [60.0, 0.0], [60.0, 60.0], [60.0, 250.0]];
+
+/// The static shape of one lumped-mass tether between fixed ends `a`
+/// (winch) and `b` (payload), n elements of unstretched `lu` each, by Newton
+/// on the interior nodes' balance (stiffness matrix assembled here): the
+/// interior nodes and each element's tension, winch first.
+fn lumped_shape(a: Vector3<f64>, b: Vector3<f64>, n: usize, lu: f64, ea: f64, w_node: f64) -> (Vec<Vector3<f64>>, Vec<f64>) {
+    let m = n - 1;
+    let mut x: Vec<Vector3<f64>> = (0..=n).map(|k| a + (b - a) * (k as f64 / n as f64)).collect();
+    let element = |x: &[Vector3<f64>], k: usize| {
+        let d = x[k + 1] - x[k];
+        let l = d.norm();
+        let t = (ea * (l - lu) / lu).max(0.0);
+        (d / l, l, t)
+    };
+    for _ in 0..100 {
+        let mut r = DVector::<f64>::zeros(3 * m);
+        let mut jac = DMatrix::<f64>::zeros(3 * m, 3 * m);
+        for k in 0..n {
+            let (e, l, t) = element(&x, k);
+            let f = e * t; // on node k (toward k+1); its opposite on k+1
+            let kt = DMatrix::<f64>::from_fn(3, 3, |i, j| (if i == j { t / l } else { 0.0 }) + (ea / lu - t / l) * e[i] * e[j]);
+            // d f / d x_{k+1} = kt, d f / d x_k = −kt.
+            for (node, sign) in [(k, 1.0), (k + 1, -1.0)] {
+                if node == 0 || node == n {
+                    continue;
+                }
+                let row = 3 * (node - 1);
+                for i in 0..3 {
+                    r[row + i] += sign * f[i];
+                }
+                for (other, s2) in [(k + 1, 1.0), (k, -1.0)] {
+                    if other == 0 || other == n {
+                        continue;
+                    }
+                    let col = 3 * (other - 1);
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            jac[(row + i, col + j)] += sign * s2 * kt[(i, j)];
+                        }
+                    }
+                }
+            }
+        }
+        for node in 1..n {
+            r[3 * (node - 1) + 2] -= w_node;
+        }
+        if r.norm() < 1e-7 * ea * 1e-6 {
+            break;
+        }
+        let dx = jac.lu().solve(&(-&r)).expect("a taut tether's stiffness is regular");
+        for node in 1..n {
+            for i in 0..3 {
+                x[node][i] += dx[3 * (node - 1) + i];
+            }
+        }
+    }
+    let tensions = (0..n).map(|k| element(&x, k).2).collect();
+    (x, tensions)
+}
+
+#[test]
+fn feed_forward_lengths_balance_the_payload_at_ten_pointings() {
+    let p = Params::default();
+    let (g, geo) = (p.environment.gravity_m_s2, &p.geometry);
+    let (ea, mu) = (p.tether.axial_stiffness_n(), p.tether.mass_per_length_kg_m());
+    let n = geo.tether_elements;
+    // Everything but the tethers, from the aerostat's net lift down: the
+    // leash's whole weight and the payload's.
+    let up = p.aerostat.buoyancy_n - g * p.aerostat.mass_kg - g * p.leash.mass_per_length_kg_m() * geo.leash_length_m - g * p.payload.mass_kg + p.payload.buoyancy_n;
+    for [za, az] in POINTINGS {
+        let p_d = desired_point(geo.hemisphere_radius_m, za, az);
+        let eq = statics::equilibrium_at(&p, p_d, None).unwrap_or_else(|e| panic!("({za}, {az}): {e}"));
+        let mut force = Vector3::z() * up;
+        for j in 0..geo.tethers {
+            let w = Vector3::from(geo.winch_position(j));
+            let lu = eq.tether_length_m[j] / n as f64;
+            let (x, t) = lumped_shape(w, p_d, n, lu, ea, mu * lu * g);
+            // The settled geometry is the code's, node by node.
+            for (k, (mine, theirs)) in x.iter().zip(&eq.tethers[j].positions).enumerate() {
+                assert!((mine - theirs).norm() < 1e-6, "({za}, {az}) tether {} node {k}: {mine} vs {theirs}", j + 1);
+            }
+            for (k, (mine, theirs)) in t.iter().zip(&eq.tethers[j].tension_n).enumerate() {
+                assert!((mine - theirs).abs() < 1e-6 * mine, "({za}, {az}) tether {} element {k}: {mine} vs {theirs} N", j + 1);
+            }
+            // The top element's pull on the payload and its half weight there.
+            force += (x[n - 1] - p_d).normalize() * t[n - 1] - Vector3::z() * (0.5 * mu * lu * g);
+        }
+        assert!(force.norm() < 1e-6 * up, "({za}, {az}): the payload's net force is {force} N (up force {up} N)");
+    }
+}
+
+#[test]
+fn the_feed_forward_lengths_hold_the_payload_at_ten_pointings_in_still_air() {
+    for [za, az] in POINTINGS {
+        let mut p = Params::default();
+        (p.geometry.zenith_deg, p.geometry.azimuth_deg) = (za, az);
+        p.wind.speed_m_s = 0.0;
+        p.turbulence.enabled = false;
+        p.controller.enabled = false; // feed-forward alone
+        let mut sim = Simulator::new(p).unwrap();
+        let p_d = sim.desired_payload();
+        let mut worst = 0.0f64;
+        for k in 1..=20 {
+            sim.advance_to(0.1 * k as f64).unwrap();
+            worst = worst.max((sim.outputs_with(false).payload_m - p_d).norm());
+        }
+        assert!(worst < 1e-5, "({za}, {az}): the payload drifted {worst:.3e} m from p_d in 2 s of still air");
+    }
+}
+
+#[test]
+fn a_new_pointing_gets_the_lengths_of_its_own_equilibrium() {
+    // From zenith 0 to each pointing: the feed-forward warm-started from the
+    // old lengths lands on the cold solve at the new point, at the end of
+    // the first advance, and ramps to it linearly inside it.
+    for [za, az] in POINTINGS {
+        let mut p = Params::default();
+        p.controller.enabled = false;
+        let mut sim = Simulator::new(p.clone()).unwrap();
+        let l0: Vec<f64> = (0..3).map(|j| sim.feed_forward_now_m(j)).collect();
+        sim.set_pointing([za, az], [0.0, 0.0]).unwrap();
+        sim.advance_to(0.01).unwrap();
+        let cold = statics::equilibrium_at(&p, desired_point(500.0, za, az), None).unwrap().tether_length_m;
+        for j in 0..3 {
+            assert!((sim.feed_forward_now_m(j) - cold[j]).abs() < 1e-6, "({za}, {az}) winch {}: {} vs {}", j + 1, sim.feed_forward_now_m(j), cold[j]);
+            let ff = &sim.state().feed_forward;
+            assert!((ff.length_at(j, 0.005) - 0.5 * (l0[j] + cold[j])).abs() < 1e-9);
+        }
+        assert_eq!(sim.outputs_with(false).feed_forward_length_m, sim.state().feed_forward.to_m);
+    }
+}
+
+#[test]
+fn a_pointing_outside_the_hemisphere_is_an_error_naming_it_and_changes_nothing() {
+    let cases: [(&str, f64, &str); 6] = [
+        ("pointing.zenith", 90.0, "[0, 90)"),
+        ("pointing.zenith", 95.0, "[0, 90)"),
+        ("pointing.zenith", -1.0, "[0, 90)"),
+        ("pointing.zenith", f64::NAN, "finite"),
+        ("pointing.azimuth", f64::NAN, "finite"),
+        ("pointing.azimuth", 400.0, "within"),
+    ];
+    for (name, bad, why) in cases {
+        let f = Fmu::new("bad-pointing");
+        f.init_with(&[("wind.onset", Val::R(0.0))]);
+        let mut t = 0.0;
+        f.run(&mut t, 0.01, 5);
+        assert_eq!(f.set1("pointing.zenith", Val::R(20.0)), Fmi2Status::Ok);
+        let before = f.output_bits();
+        f.clear_log();
+        assert_eq!(f.set1(name, Val::R(bad)), Fmi2Status::Error, "{name} = {bad}");
+        f.assert_logged(Fmi2Status::Error, &[name, why]);
+        assert_eq!((f.real("pointing.zenith"), f.real("pointing.azimuth")), (20.0, 0.0), "{name} = {bad} changed the pointing");
+        assert_eq!(f.output_bits(), before, "{name} = {bad} changed the outputs");
+    }
+    // A rate beyond any winch's reach, too.
+    let f = Fmu::new("bad-rate");
+    f.init();
+    let r = [vr("pointing.azimuth")];
+    assert_eq!(fmi2SetRealInputDerivatives(f.c, r.as_ptr(), 1, [1].as_ptr(), [1e3].as_ptr()), Fmi2Status::Error);
+    f.assert_logged(Fmi2Status::Error, &["pointing.azimuth", "rate"]);
+}
+
+#[test]
+fn before_initialisation_the_pointing_inputs_are_the_initial_pointing() {
+    let f = Fmu::new("initial-pointing");
+    assert_eq!(f.set1("pointing.zenith", Val::R(30.0)), Fmi2Status::Ok);
+    assert_eq!(fmi2SetupExperiment(f.c, FMI2_FALSE, 0.0, 0.0, FMI2_FALSE, 0.0), Fmi2Status::Ok);
+    assert_eq!(fmi2EnterInitializationMode(f.c), Fmi2Status::Ok);
+    assert_eq!(f.real("payload.zenith"), 30.0);
+    assert_eq!(f.set1("payload.azimuth", Val::R(40.0)), Fmi2Status::Ok);
+    assert_eq!(f.real("pointing.azimuth"), 40.0);
+    assert_eq!(fmi2ExitInitializationMode(f.c), Fmi2Status::Ok, "{:?}", f.lines());
+    // The equilibrium is at the pointing: no error at rest.
+    let expect = desired_point(500.0, 30.0, 40.0);
+    assert!((f.real("payload.x") - expect.x).abs() < 1e-9 && (f.real("desired.y") - expect.y).abs() < 1e-9);
+    assert!(f.real("error.focal_plane") < 1e-9);
+    // After initialisation the parameter is fixed; the input moves on.
+    assert_eq!(f.set1("payload.zenith", Val::R(31.0)), Fmi2Status::Error);
+}
+
+#[test]
+fn an_fmu_state_carries_a_moving_pointing_and_its_feed_forward() {
+    let f = Fmu::new("state-pointing");
+    f.init_with(&[("wind.onset", Val::R(0.0)), ("payload.zenith", Val::R(10.0))]);
+    let r = [vr("pointing.zenith"), vr("pointing.azimuth")];
+    assert_eq!(fmi2SetRealInputDerivatives(f.c, r.as_ptr(), 2, [1, 1].as_ptr(), [0.5, 2.0].as_ptr()), Fmi2Status::Ok);
+    let mut t = 0.0;
+    f.run(&mut t, 0.05, 10);
+    let st = f.get_state();
+    let bytes = f.serialize(st);
+    f.free_state(st);
+    let t0 = t;
+    let first = f.run(&mut t, 0.05, 10);
+    assert!((f.real("pointing.zenith") - (10.0 + 0.5 * t)).abs() < 1e-9, "the zenith ramps at 0.5 deg/s");
+    let json: serde_json::Value = serde_json::from_slice(&bytes).expect("JSON");
+    assert_eq!(json["pointing"]["zenith_rate_deg_s"], 0.5);
+    assert!(json["sim"]["feed_forward"]["to_m"].as_array().is_some_and(|a| a.len() == 3));
+    let g = Fmu::new("state-pointing-2");
+    g.init();
+    let (s, st2) = g.deserialize(&bytes);
+    assert_eq!(s, Fmi2Status::Ok, "{:?}", g.lines());
+    assert_eq!(fmi2SetFMUstate(g.c, st2), Fmi2Status::Ok);
+    g.free_state(st2);
+    let mut t = t0;
+    assert_same(&g.run(&mut t, 0.05, 10), &first, "a moving pointing restored from its serialisation");
+}
+
+/// Peak focal-plane and out-of-plane error [m], and the peak winch power
+/// (tension × reel-in speed between communication points) [W], along `track`
+/// from `t_from` to `t_end`.
+fn run_track(p: Params, track: &Track, comm: f64, t_from: f64, t_end: f64) -> (f64, f64, f64, f64) {
+    let mut sim = Simulator::new(track.initial_params(p)).unwrap();
+    let (mut fp, mut oop, mut power, mut tension) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let mut last: Option<(f64, Vec<f64>)> = None;
+    sky::follow(&mut sim, track, comm, t_end, |sim| {
+        let o = sim.outputs();
+        let t = sim.time();
+        if let Some((t0, l0)) = &last {
+            for j in 0..3 {
+                power = power.max(o.winch_tension_n[j] * (l0[j] - o.tether_length_m[j]).abs() / (t - t0));
+            }
+        }
+        last = Some((t, o.tether_length_m.clone()));
+        tension = tension.max(o.winch_tension_n.iter().copied().fold(0.0, f64::max));
+        if t >= t_from {
+            fp = fp.max(o.focal_plane_error_m);
+            oop = oop.max(o.out_of_plane_error_m.abs());
+        }
+    })
+    .unwrap();
+    (fp, oop, power, tension)
+}
+
+#[test]
+fn long_sidereal_track_in_still_air_follows_p_d() {
+    let mut p = Params::default();
+    p.wind.speed_m_s = 0.0;
+    p.turbulence.enabled = false;
+    p.controller.enabled = false;
+    let track = Track::Source { site: Site::default(), dec_deg: 30.0, start_hour_angle_deg: -7.5 };
+    // Feed-forward alone: the abrupt start of the motion (0.03 m/s at once)
+    // rings the lightly damped pendulum modes, 1.5 cm at first (measured);
+    // the quasi-static error of the linear ramps between 0.1 s points is far under it.
+    let (fp, oop, ..) = run_track(p, &track, 0.1, 0.0, 300.0);
+    assert!(fp.hypot(oop) < 0.02, "feed-forward alone: {fp:.4} m in the focal plane, {oop:.4} m out of it");
+}
+
+#[test]
+fn long_slew_from_zenith_0_to_60_in_ten_minutes() {
+    let mut p = Params::default();
+    p.wind.speed_m_s = 0.0;
+    p.turbulence.enabled = false;
+    p.controller = Controller::scenario_b();
+    let track = Track::Slew { azimuth_deg: 0.0, from_zenith_deg: 0.0, to_zenith_deg: 60.0, duration_s: 600.0 };
+    let (fp, oop, power, tension) = run_track(p, &track, 0.1, 0.0, 660.0);
+    // The winch work a slew needs: the peak rate of the geometric distance
+    // |p_d − w| of winch 1 (closed form along the half-cosine slew) times the
+    // largest tension; the payload's dynamics add to it, but the smooth
+    // profile leaves no reason for more than 50 % on top.
+    let w = Vector3::new(1200.0, 0.0, 0.0);
+    let speed = (0..=6000)
+        .map(|k| {
+            let t = k as f64 * 0.1;
+            let ([za, az], [rate, _]) = track.pointing_and_rate(t);
+            let q = desired_point(500.0, za, az);
+            let dq = (desired_point(500.0, za + 1e-6, az) - q) / 1e-6 * rate;
+            ((q - w).dot(&dq) / (q - w).norm()).abs()
+        })
+        .fold(0.0, f64::max);
+    assert!(power < 1.5 * speed * tension, "peak winch power {power:.0} W against {:.0} W of the geometry", speed * tension);
+    // Error: the scenario-B loop with the feed-forward lags a slew by little;
+    // within 5 cm (the LAR's pointing budget in wind, the paper's scenario A).
+    assert!(fp.hypot(oop) < 0.05, "slew: {fp:.4} m in the focal plane, {oop:.4} m out of it");
+}
