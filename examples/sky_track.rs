@@ -3,6 +3,7 @@
 //! ```text
 //! cargo run --release --example sky_track -- track [--dec 30] [--latitude 49.32] [--bearing 0] [--hours 1]
 //! cargo run --release --example sky_track -- slew [--to 60] [--minutes 10] [--azimuth 0]
+//! cargo run --release --example sky_track -- ff-cost     (the inverse statics' cost, warm and cold)
 //!   common: [--wind 10] [--no-turbulence] [--seed N] [--no-pid] [--no-ff] [--gains a|b] [--method 0|1|2] [--comm 0.1] [--out out/sky]
 //!   (gains: the paper's scenario A or B; default A for a track, B for a slew)
 //! ```
@@ -45,8 +46,12 @@ fn main() {
             // A minute past the slew's end to settle.
             (track, minutes * 60.0 + 60.0, "slew".to_string())
         }
+        "ff-cost" => {
+            ff_cost();
+            return;
+        }
         m => {
-            eprintln!("mode must be track or slew, not {m}");
+            eprintln!("mode must be track, slew or ff-cost, not {m}");
             std::process::exit(2);
         }
     };
@@ -134,4 +139,32 @@ fn main() {
         println!("  tether {}: length {:.1} .. {:.1} m", j + 1, min_len[j], max_len[j]);
     }
     println!("  wrote {path}");
+}
+
+/// Times the inverse statics along the default track: warm-started from the
+/// last solution 0.1 s (and 1 s) of sidereal motion apart, and from the straight chords.
+fn ff_cost() {
+    use tethered_aerostat::forcing::pointing::desired_point;
+    use tethered_aerostat::statics::equilibrium_at;
+    let site = Site::default();
+    let p = Params::default();
+    let point = |h: f64| {
+        let [za, az] = site.pointing(30.0, h);
+        desired_point(p.geometry.hemisphere_radius_m, za, az)
+    };
+    for dt in [0.1, 1.0, 10.0] {
+        let n = 2000;
+        let mut warm = equilibrium_at(&p, point(-7.5), None).unwrap().tether_length_m;
+        let start = Instant::now();
+        for k in 1..=n {
+            warm = equilibrium_at(&p, point(-7.5 + k as f64 * dt * sky::SIDEREAL_RATE_DEG_S), Some(&warm)).unwrap().tether_length_m;
+        }
+        println!("warm start {dt} s apart: {:.1} us per solve", start.elapsed().as_secs_f64() / n as f64 * 1e6);
+    }
+    let n = 200;
+    let start = Instant::now();
+    for k in 0..n {
+        std::hint::black_box(equilibrium_at(&p, point(-7.5 + k as f64 * 0.075), None).unwrap());
+    }
+    println!("cold (straight chords): {:.1} us per solve", start.elapsed().as_secs_f64() / n as f64 * 1e6);
 }

@@ -61,8 +61,10 @@ def test_layout_and_csv_rules(bundle):
         rows = np.array([[float(x) for x in line.split(",")] for line in lines[1:]])
         assert rows.shape[1] == len(header) and np.all(np.isfinite(rows))
         assert np.all(np.diff(rows[:, 0]) > 0), f"{name}: time not increasing"
-    # Every input of the FMU is driven.
-    inputs = {v.name for v in md.modelVariables if v.causality == "input"}
+    # Every payout input of the FMU is driven (the pointing inputs stay at
+    # their start values: held over a step, a moving pointing feeds the PID's
+    # k_p and the errors at once, and would measure the hold, not the import).
+    inputs = {v.name for v in md.modelVariables if v.causality == "input" and not v.name.startswith("pointing.")}
     assert set(next(csv.reader([(folder / f"{MODEL}_in.csv").read_text().splitlines()[0]]))[1:]) == inputs
     inputs, reference, opts = check.load(folder)
     assert opts["StartTime"] == reference["time"][0] == inputs["time"][0]

@@ -36,12 +36,14 @@ def test_each_fmu_is_its_own_model(tethered, fmu_path):
     names = {v.name: v for v in md.modelVariables}
     for j in range(1, n + 1):
         assert names[f"winch{j}.payout"].causality == "input"
-        for out in ("tension", "length", "distance"):
+        for out in ("tension", "length", "distance", "feed_forward"):
             assert names[f"winch{j}.{out}"].causality == "output"
     assert f"winch{n + 1}.payout" not in names
     # Every output is listed in the ModelStructure.
     outputs = [v for v in md.modelVariables if v.causality == "output"]
-    assert len(md.outputs) == len(outputs) == 8 + 3 * n + 4
+    # 8 payload and error outputs, 4 per winch, the aerostat's 3 and the leash
+    # tension, the desired point's 3.
+    assert len(md.outputs) == len(outputs) == 8 + 4 * n + 4 + 3
 
 
 def test_scenario_a_with_n_tethers_through_fmpy(tethered):
