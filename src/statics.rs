@@ -22,6 +22,9 @@ pub struct HangingCable {
     pub tension_n: Vec<f64>,
     /// Force of the top element on the top node [N] (its weight share excluded).
     pub pull_on_top_n: Vector3<f64>,
+    /// The bottom element's horizontal and vertical tension (H, V) [N]: the
+    /// shooting's unknowns, a warm start for a nearby shape.
+    pub bottom_hv_n: (f64, f64),
 }
 
 /// A failed static solve.
@@ -59,6 +62,12 @@ fn march(props: &[ElementProps], lengths: &[f64], g: f64, h: f64, v: f64, mut vi
 /// lengths `lengths` [m], hanging in gravity `g` between `bottom` and `top`
 /// (the top must not lie straight above the bottom).
 pub fn hang(props: &[ElementProps], lengths: &[f64], bottom: Vector3<f64>, top: Vector3<f64>, g: f64) -> Result<HangingCable, StaticsError> {
+    hang_from(props, lengths, bottom, top, g, None)
+}
+
+/// [`hang`] from the bottom tension (H, V) `guess` of a nearby shape (a warm
+/// start), or from the straight chord or parabola when `None`.
+pub fn hang_from(props: &[ElementProps], lengths: &[f64], bottom: Vector3<f64>, top: Vector3<f64>, g: f64, guess: Option<(f64, f64)>) -> Result<HangingCable, StaticsError> {
     let n = props.len();
     assert_eq!(n, lengths.len());
     let d = top - bottom;
@@ -81,15 +90,22 @@ pub fn hang(props: &[ElementProps], lengths: &[f64], bottom: Vector3<f64>, top: 
         let h = (weight / s) * span * span / (8.0 * sag);
         (h, h * rise / span - 0.5 * weight)
     };
+    if let Some((gh, gv)) = guess.filter(|(gh, gv)| gh.is_finite() && *gh > 0.0 && gv.is_finite()) {
+        (h, v) = (gh, gv);
+    }
     let resid = |h: f64, v: f64| {
         let (x, z, _) = march(props, lengths, g, h, v, |_, _, _, _| {});
         (x - span, z - rise)
     };
     let tol = 1e-10 * chord.max(1.0);
     let mut r = resid(h, v);
-    for _ in 0..200 {
+    // From a guess, one Newton step at least: a guess inside the tolerance
+    // would otherwise end at a miss of up to `tol`, noise the outer solve's
+    // finite differences see (quadratic convergence then lands far under it).
+    let warm = guess.is_some();
+    'shoot: for iteration in 0..200 {
         let norm = r.0.hypot(r.1);
-        if norm < tol {
+        if norm < tol && !(warm && iteration == 0) {
             break;
         }
         let scale = h.abs().max(v.abs()).max(1.0);
@@ -115,6 +131,9 @@ pub fn hang(props: &[ElementProps], lengths: &[f64], bottom: Vector3<f64>, top: 
                     r = rn;
                     break;
                 }
+                if norm < tol {
+                    break 'shoot; // the warm guess was at the noise floor already
+                }
             }
             step *= 0.5;
             if step < 1e-12 {
@@ -133,7 +152,7 @@ pub fn hang(props: &[ElementProps], lengths: &[f64], bottom: Vector3<f64>, top: 
     });
     positions[n] = top; // land exactly on the target (the miss is below `tol`)
     let pull_on_top_n = -(e_h * h + Vector3::z() * v_top);
-    Ok(HangingCable { positions, tension_n, pull_on_top_n })
+    Ok(HangingCable { positions, tension_n, pull_on_top_n, bottom_hv_n: (h, v) })
 }
 
 /// The antenna at rest: tether lengths and every node's position.
@@ -197,12 +216,18 @@ pub fn balance_tethers_from(
         Some(w) if w.len() == nt && w.iter().all(|l| l.is_finite() && *l > 0.0) => w.to_vec(),
         _ => (0..nt).map(|j| (winches[j] - payload).norm() / (1.0 + t0[j] / ea)).collect(),
     };
+    // Warm: each tether's shooting starts from its last (H, V) (a cold solve
+    // keeps the chord guesses, so the initial equilibrium is what it was).
+    let guesses = std::cell::RefCell::new(vec![None; nt]);
     let residual = |s: &[f64]| -> Result<(Vector3<f64>, Vec<HangingCable>), StaticsError> {
         let mut f = up_force_n;
         let mut shapes = Vec::with_capacity(nt);
         for j in 0..nt {
             let lengths = vec![s[j] * share; n];
-            let c = hang(props, &lengths, winches[j], payload, g)?;
+            let c = hang_from(props, &lengths, winches[j], payload, g, guesses.borrow()[j])?;
+            if warm.is_some() {
+                guesses.borrow_mut()[j] = Some(c.bottom_hv_n);
+            }
             f += c.pull_on_top_n - Vector3::z() * (0.5 * g * mu_top * s[j] * share);
             shapes.push(c);
         }

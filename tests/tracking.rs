@@ -142,7 +142,7 @@ fn a_new_pointing_gets_the_lengths_of_its_own_equilibrium() {
         for j in 0..3 {
             assert!((sim.feed_forward_now_m(j) - cold[j]).abs() < 1e-6, "({za}, {az}) winch {}: {} vs {}", j + 1, sim.feed_forward_now_m(j), cold[j]);
             let ff = &sim.state().feed_forward;
-            assert!((ff.length_at(j, 0.005) - 0.5 * (l0[j] + cold[j])).abs() < 1e-9);
+            assert!((ff.length_at(j, 0.005) - 0.5 * (l0[j] + ff.to_m[j])).abs() < 1e-9, "linear inside the advance");
         }
         assert_eq!(sim.outputs_with(false).feed_forward_length_m, sim.state().feed_forward.to_m);
     }

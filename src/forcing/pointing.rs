@@ -61,20 +61,20 @@ impl Pointing {
         [self.zenith_deg + self.zenith_rate_deg_s * dt, self.azimuth_deg + self.azimuth_rate_deg_s * dt]
     }
 
-    /// Desired point p_d(t) and its rate ṗ_d(t) [m, m/s].
+    /// Desired point p_d(t) and its rate ṗ_d(t) [m, m/s] (two sine-cosine
+    /// pairs per call while moving: it runs at every evaluation then).
     #[inline]
     pub fn desired_at(&self, t: f64) -> (Vector3<f64>, Vector3<f64>) {
         let [za, az] = self.angles_at(t);
-        let p = desired_point(self.radius_m, za, az);
         if self.is_held() {
-            return (p, Vector3::zeros());
+            return (desired_point(self.radius_m, za, az), Vector3::zeros());
         }
-        let (zr, ar) = (za.to_radians(), az.to_radians());
-        let (dz, da) = (self.zenith_rate_deg_s.to_radians(), self.azimuth_rate_deg_s.to_radians());
+        let ((sz, cz), (sa, ca)) = (za.to_radians().sin_cos(), az.to_radians().sin_cos());
         let r = self.radius_m;
-        let d_za = Vector3::new(r * ar.cos() * zr.cos(), r * ar.sin() * zr.cos(), -r * zr.sin());
-        let d_az = Vector3::new(-r * ar.sin() * zr.sin(), r * ar.cos() * zr.sin(), 0.0);
-        (p, d_za * dz + d_az * da)
+        let p = Vector3::new(r * ca * sz, r * sa * sz, r * cz);
+        let (dz, da) = (self.zenith_rate_deg_s.to_radians(), self.azimuth_rate_deg_s.to_radians());
+        let v = Vector3::new(r * (ca * cz * dz - sa * sz * da), r * (sa * cz * dz + ca * sz * da), -r * sz * dz);
+        (p, v)
     }
 
     /// Moves the reference time to `t`, keeping both ramps.
