@@ -50,7 +50,7 @@ struct Run {
 fn scheduled(za: f64) -> Controller {
     let (a, b) = (Params::scenario_a().controller, Params::scenario_b().controller);
     let s = (za / 60.0).clamp(0.0, 1.0);
-    Controller { enabled: true, kp: a.kp + (b.kp - a.kp) * s, ki: a.ki + (b.ki - a.ki) * s, kd: a.kd + (b.kd - a.kd) * s }
+    Controller { enabled: true, feed_forward: true, kp: a.kp + (b.kp - a.kp) * s, ki: a.ki + (b.ki - a.ki) * s, kd: a.kd + (b.kd - a.kd) * s }
 }
 
 fn run(p: &Params, g: &lqr::WinchGains, t_end: f64) -> Result<[f64; 7], String> {
@@ -81,7 +81,7 @@ fn run(p: &Params, g: &lqr::WinchGains, t_end: f64) -> Result<[f64; 7], String> 
         for (j, w) in model.winches.iter().enumerate() {
             let d = pp - w.position;
             let l = d.norm();
-            e[j] = w.desired_distance_m - l;
+            e[j] = (pd - w.position).norm() - l;
             ed[j] = -d.dot(&v) / l;
         }
         for j in 0..nw {

@@ -141,6 +141,7 @@ fn lqr_gains_hold_the_nonlinear_plant_at_zenith_60() {
     let mut rk = Rk4::new(y.len());
     let h = 1e-3;
     let mut peak: f64 = 0.0;
+    let p_d = plant.pointing.desired_at(plant.pointing.t_s).0;
     for k in 0..60_000 {
         let (pp, v) = (model.layout.position(&y, mn), model.layout.velocity(&y, mn));
         let mut e = [0.0; 3];
@@ -148,7 +149,7 @@ fn lqr_gains_hold_the_nonlinear_plant_at_zenith_60() {
         for (j, w) in model.winches.iter().enumerate() {
             let d = pp - w.position;
             let l = d.norm();
-            e[j] = w.desired_distance_m - l;
+            e[j] = (p_d - w.position).norm() - l;
             ed[j] = -d.dot(&v) / l;
         }
         for (j, (u, &base)) in plant.payout_m.iter_mut().zip(&u0).enumerate() {

@@ -478,7 +478,7 @@ pub fn lar_open_loop_at_hold(params: &Params) -> Result<(Plant, Vec<f64>, StateS
     let mut p = params.clone();
     // Any gains with integral action hold the payload at p_d; the trim needs
     // only that.
-    p.controller = crate::params::Controller { enabled: true, kp: 0.0, ki: 1.0, kd: 0.0 };
+    p.controller = crate::params::Controller { enabled: true, feed_forward: true, kp: 0.0, ki: 1.0, kd: 0.0 };
     let (mut plant, y, _) = lar_operating_point(&p)?;
     let layout = plant.model.layout;
     for (j, &integral) in y[layout.integral_run()].iter().enumerate() {
