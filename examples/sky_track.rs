@@ -4,6 +4,7 @@
 //! cargo run --release --example sky_track -- track [--dec 30] [--latitude 49.32] [--bearing 0] [--hours 1]
 //! cargo run --release --example sky_track -- slew [--to 60] [--minutes 10] [--azimuth 0]
 //! cargo run --release --example sky_track -- ff-cost     (the inverse statics' cost, warm and cold)
+//! cargo run --release --example sky_track -- mesh        (the fixed-proportion mesh at zenith 0 and 60: element lengths, convergence)
 //!   common: [--wind 10] [--no-turbulence] [--seed N] [--no-pid] [--no-ff] [--gains a|b] [--method 0|1|2] [--comm 0.1] [--out out/sky]
 //!   (gains: the paper's scenario A or B; default A for a track, B for a slew)
 //! ```
@@ -48,6 +49,10 @@ fn main() {
         }
         "ff-cost" => {
             ff_cost();
+            return;
+        }
+        "mesh" => {
+            mesh();
             return;
         }
         m => {
@@ -167,4 +172,29 @@ fn ff_cost() {
         std::hint::black_box(equilibrium_at(&p, point(-7.5 + k as f64 * 0.075), None).unwrap());
     }
     println!("cold (straight chords): {:.1} us per solve", start.elapsed().as_secs_f64() / n as f64 * 1e6);
+}
+
+/// The price of the fixed-proportion mesh (every tether keeps its element
+/// count whatever its length): at zenith 0 and at 60° toward winch 1, each
+/// tether's element length and its winch-end tension and payload-end pull
+/// against finer meshes of the same tether.
+fn mesh() {
+    use tethered_aerostat::statics::equilibrium_at;
+    use tethered_aerostat::forcing::pointing::desired_point;
+    for za in [0.0, 60.0] {
+        let mut rows = Vec::new();
+        for n in [10usize, 20, 40, 80, 160] {
+            let mut p = Params::default();
+            p.geometry.tether_elements = n;
+            let eq = equilibrium_at(&p, desired_point(500.0, za, 0.0), None).unwrap();
+            rows.push((n, eq.tether_length_m.clone(), eq.tethers.iter().map(|c| c.tension_n[0]).collect::<Vec<f64>>()));
+        }
+        let (_, l_fine, t_fine) = rows.last().cloned().unwrap();
+        for (n, l, t) in &rows {
+            let el: Vec<String> = l.iter().map(|l| format!("{:.1}", l / *n as f64)).collect();
+            let dl: Vec<String> = l.iter().zip(&l_fine).map(|(a, b)| format!("{:+.3}", a - b)).collect();
+            let dt: Vec<String> = t.iter().zip(&t_fine).map(|(a, b)| format!("{:+.1}", a - b)).collect();
+            println!("zenith {za:>4}: n = {n:>3}: element {} m; length - n160 {} m; winch tension - n160 {} N", el.join("/"), dl.join("/"), dt.join("/"));
+        }
+    }
 }
