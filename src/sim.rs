@@ -748,6 +748,26 @@ impl Simulator {
             .collect()
     }
 
+    /// The outputs (with the forces) at the pointing moved by ±h·`seed_deg`
+    /// from now, without a step, and h [-]: for the outputs' directional
+    /// derivatives along a pointing direction, (o₊ − o₋) / 2h (central
+    /// differences; the outputs are smooth in the pointing, and h is 1e-4°
+    /// along the seed, well above rounding). The state is left as it was.
+    pub fn pointing_outputs(&mut self, seed_deg: [f64; 2]) -> (Outputs, Outputs, f64) {
+        let saved = self.state.pointing;
+        let h = 1e-4 / seed_deg[0].hypot(seed_deg[1]).max(f64::MIN_POSITIVE);
+        let [za, az] = saved.angles_at(self.state.t);
+        let at = |sign: f64, sim: &mut Self| {
+            sim.state.pointing = Pointing { zenith_deg: za + sign * h * seed_deg[0], azimuth_deg: az + sign * h * seed_deg[1], t_s: sim.state.t, ..saved };
+            sim.outputs_with(true)
+        };
+        let plus = at(1.0, self);
+        let minus = at(-1.0, self);
+        self.state.pointing = saved;
+        self.refresh_desired();
+        (plus, minus, h)
+    }
+
     /// Positions of every node, fixed winch nodes included [m].
     pub fn node_positions(&self) -> Vec<Vector3<f64>> {
         self.model.node_positions(&self.state.y)

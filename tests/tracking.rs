@@ -291,3 +291,34 @@ fn long_slew_from_zenith_0_to_60_in_ten_minutes() {
     // within 5 cm (the LAR's pointing budget in wind, the paper's scenario A).
     assert!(fp.hypot(oop) < 0.05, "slew: {fp:.4} m in the focal plane, {oop:.4} m out of it");
 }
+
+#[test]
+fn directional_derivatives_along_the_pointing_match_set_and_get() {
+    let f = Fmu::new("dd-pointing");
+    f.init_with(&[("wind.onset", Val::R(0.0)), ("payload.zenith", Val::R(20.0)), ("payload.azimuth", Val::R(30.0))]);
+    let mut t = 0.0;
+    f.run(&mut t, 0.01, 30); // in wind, controller on
+    let outputs = ["winch1.length", "winch2.tension", "error.focal_plane", "error.out_of_plane", "desired.x", "desired.z", "payload.x", "winch1.feed_forward"];
+    let (u, k): (Vec<u32>, Vec<u32>) = (outputs.iter().map(|n| vr(n)).collect(), vec![vr("pointing.zenith"), vr("pointing.azimuth")]);
+    let seed = [0.7, -1.3];
+    let mut got = vec![f64::NAN; u.len()];
+    assert_eq!(fmi2GetDirectionalDerivative(f.c, u.as_ptr(), u.len(), k.as_ptr(), 2, seed.as_ptr(), got.as_mut_ptr()), Fmi2Status::Ok, "{:?}", f.lines());
+    // Central differences of Set/Get (no step) along the seed, here in the
+    // test (a smaller step than the FMU's: the focal-plane error is a norm of
+    // a few cm whose curvature a 1e-3° step would see).
+    let h = 1e-5;
+    let read = |s: f64| {
+        assert_eq!(f.set(&[("pointing.zenith", Val::R(20.0 + s * seed[0])), ("pointing.azimuth", Val::R(30.0 + s * seed[1]))]), Fmi2Status::Ok);
+        outputs.iter().map(|n| f.real(n)).collect::<Vec<f64>>()
+    };
+    let (plus, minus) = (read(h), read(-h));
+    read(0.0);
+    for (i, name) in outputs.iter().enumerate() {
+        let fd = (plus[i] - minus[i]) / (2.0 * h);
+        assert!((got[i] - fd).abs() <= 1e-4 * fd.abs().max(1e-6), "{name}: {} vs {fd}", got[i]);
+    }
+    // Not vacuous: the errors and the lengths move with the pointing; the
+    // payload and the feed-forward (a ramp from now) do not.
+    assert!(got[0].abs() > 1.0 && got[4].abs() > 1.0, "{got:?}");
+    assert_eq!((got[6], got[7]), (0.0, 0.0));
+}

@@ -474,16 +474,18 @@ impl Instance {
     /// fmi2GetDirectionalDerivative: `dv_unknown = J dv_known`, J the partial
     /// derivatives of the outputs `unknowns` with respect to the inputs
     /// `knowns` at the current state (direct feedthrough only: zero but for a
-    /// winch's length and tension with respect to its own payout).
+    /// winch's length and tension with respect to its own payout, exact, and
+    /// the declared dependents of the pointing, by central differences).
     pub fn directional_derivative(&mut self, unknowns: &[ValueReference], knowns: &[ValueReference], dv_known: &[f64], dv_unknown: &mut [f64]) -> Status {
         const F: &str = "fmi2GetDirectionalDerivative";
         let mut known_winch = Vec::with_capacity(knowns.len());
-        for &vr in knowns {
+        let mut pointing_seed = [0.0; 2];
+        for (&vr, &dv) in knowns.iter().zip(dv_known) {
             match self.variable(F, vr) {
                 Ok(v) => match v.access {
-                    Access::Payout(j) => known_winch.push(j),
-                    Access::Pointing(_) => return self.error(&format!("{F}: {} (value reference {vr}): derivatives with respect to the pointing inputs are not provided (only the payouts')", v.name)),
-                    _ => return self.error(&format!("{F}: {} (value reference {vr}) is not an input: only the payouts are known variables", v.name)),
+                    Access::Payout(j) => known_winch.push((j, dv)),
+                    Access::Pointing(k) => pointing_seed[k] += dv,
+                    _ => return self.error(&format!("{F}: {} (value reference {vr}) is not an input: the payouts and the pointing are the known variables", v.name)),
                 },
                 Err(s) => return s,
             }
@@ -499,21 +501,34 @@ impl Instance {
         if let Some(x) = dv_known.iter().find(|x| !x.is_finite()) {
             return self.error(&format!("{F}: a seed is not finite ({x})"));
         }
-        let partials = match self.ensure_sim() {
-            Ok(sim) => sim.winch_partials(),
+        let (partials, along_pointing) = match self.ensure_sim() {
+            Ok(sim) => {
+                let moved = (pointing_seed != [0.0; 2]).then(|| sim.pointing_outputs(pointing_seed));
+                (sim.winch_partials(), moved)
+            }
             Err(e) => return self.error(&format!("{F}: {e}")),
         };
         self.outputs = None;
         for (out, v) in dv_unknown.iter_mut().zip(&unknown) {
-            *out = known_winch
+            let payouts: f64 = known_winch
                 .iter()
-                .zip(dv_known)
-                .map(|(&j, &dv)| match v.access {
+                .map(|&(j, dv)| match v.access {
                     Access::Winch(WinchOutput::Length, k) if k == j => partials[j][0] * dv,
                     Access::Winch(WinchOutput::Tension, k) if k == j => partials[j][1] * dv,
                     _ => 0.0,
                 })
                 .sum();
+            // Along the pointing seed: only the declared dependents move.
+            let pointing = match &along_pointing {
+                Some((plus, minus, h)) if !v.direct_inputs().is_empty() => {
+                    (v.output_value(plus).expect("an output") - v.output_value(minus).expect("an output")) / (2.0 * h)
+                }
+                _ => 0.0,
+            };
+            *out = payouts + pointing;
+            if !out.is_finite() {
+                return self.error(&format!("{F}: the derivative of {} is not finite: the state is not physical", v.name));
+            }
         }
         Status::Ok
     }
