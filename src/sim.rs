@@ -384,6 +384,12 @@ impl Simulator {
         &self.ws.element_tensions_n()[e[c]..e[c + 1]]
     }
 
+    /// Every node's inertia at the last outputs with forces [kg] (bodies,
+    /// rope and added mass; the rope's share follows the cable lengths).
+    pub fn node_masses_kg(&self) -> &[f64] {
+        self.ws.node_masses_kg()
+    }
+
     /// Current unstretched length of every cable at the last outputs [m].
     pub fn cable_lengths_m(&self) -> &[f64] {
         self.ws.cable_lengths_m()

@@ -111,6 +111,13 @@ impl Workspace {
         &self.elements
     }
 
+    /// Every node's inertia at the last evaluation (bodies plus half of
+    /// each adjacent element's rope, for the cable lengths then, plus the
+    /// added mass) [kg].
+    pub fn node_masses_kg(&self) -> &[f64] {
+        &self.mass
+    }
+
     /// Current unstretched length of every cable at the last evaluation [m].
     pub fn cable_lengths_m(&self) -> &[f64] {
         &self.cable_length_m

@@ -322,3 +322,31 @@ fn directional_derivatives_along_the_pointing_match_set_and_get() {
     assert!(got[0].abs() > 1.0 && got[4].abs() > 1.0, "{got:?}");
     assert_eq!((got[6], got[7]), (0.0, 0.0));
 }
+
+#[test]
+fn a_long_payout_keeps_the_rope_mass_of_the_unstretched_lengths() {
+    // A fast slew (0 → 60° in 60 s): 500 m reeled in at winch 1, 180 m paid
+    // out at each of the others. The model's rope mass is μ times the
+    // unstretched lengths at every instant (rope paid out comes off the drum,
+    // rope reeled in goes onto it): model + drums conserve it.
+    let mut p = Params::default();
+    p.wind.speed_m_s = 0.0;
+    p.turbulence.enabled = false;
+    p.controller = Controller::scenario_b();
+    let (mu_t, mu_l, leash) = (p.tether.mass_per_length_kg_m(), p.leash.mass_per_length_kg_m(), p.geometry.leash_length_m);
+    let track = Track::Slew { azimuth_deg: 0.0, from_zenith_deg: 0.0, to_zenith_deg: 60.0, duration_s: 60.0 };
+    let mut sim = Simulator::new(track.initial_params(p)).unwrap();
+    let (mut reeled, mut first) = (0.0f64, None);
+    sky::follow(&mut sim, &track, 1.0, 70.0, |sim| {
+        let o = sim.outputs();
+        let m = sim.model();
+        let bodies: f64 = m.body_mass_kg.iter().chain(&m.body_added_mass_kg).sum();
+        let rope: f64 = sim.node_masses_kg().iter().sum::<f64>() - bodies;
+        let expect = mu_t * o.tether_length_m.iter().sum::<f64>() + mu_l * leash;
+        assert!((rope - expect).abs() < 1e-9 * expect, "t = {}: rope {rope} kg vs {expect} kg", sim.time());
+        let l0 = first.get_or_insert_with(|| o.tether_length_m.clone());
+        reeled = reeled.max(l0[0] - o.tether_length_m[0]);
+    })
+    .unwrap();
+    assert!(reeled > 450.0, "the slew reels in {reeled:.0} m only");
+}
