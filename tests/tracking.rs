@@ -324,7 +324,7 @@ fn directional_derivatives_along_the_pointing_match_set_and_get() {
 }
 
 #[test]
-fn a_long_payout_keeps_the_rope_mass_of_the_unstretched_lengths() {
+fn reeling_in_500_m_keeps_the_rope_mass_of_the_unstretched_lengths() {
     // A fast slew (0 → 60° in 60 s): 500 m reeled in at winch 1, 180 m paid
     // out at each of the others. The model's rope mass is μ times the
     // unstretched lengths at every instant (rope paid out comes off the drum,
