@@ -293,7 +293,7 @@ fn long_slew_from_zenith_0_to_60_in_ten_minutes() {
 }
 
 #[test]
-fn directional_derivatives_along_the_pointing_match_set_and_get() {
+fn directional_derivatives_with_respect_to_the_pointing_match_set_and_get() {
     let f = Fmu::new("dd-pointing");
     f.init_with(&[("wind.onset", Val::R(0.0)), ("payload.zenith", Val::R(20.0)), ("payload.azimuth", Val::R(30.0))]);
     let mut t = 0.0;
