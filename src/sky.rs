@@ -12,7 +12,7 @@
 //! model azimuth β − A.
 
 /// Earth's rotation rate relative to the stars [deg/s] (360° per sidereal day of 86 164.0905 s).
-pub const SIDEREAL_RATE_DEG_S: f64 = 360.0 / 86_164.0905;
+pub const SIDEREAL_RATE_DEG_S: f64 = 360.0 / 86_164.090_5;
 
 /// The DRAO site of the LAR studies [deg north].
 pub const DRAO_LATITUDE_DEG: f64 = 49.32;

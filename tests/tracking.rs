@@ -235,8 +235,8 @@ fn run_track(p: Params, track: &Track, comm: f64, t_from: f64, t_end: f64) -> (f
         let o = sim.outputs();
         let t = sim.time();
         if let Some((t0, l0)) = &last {
-            for j in 0..3 {
-                power = power.max(o.winch_tension_n[j] * (l0[j] - o.tether_length_m[j]).abs() / (t - t0));
+            for ((tension, l_then), l_now) in o.winch_tension_n.iter().zip(l0).zip(&o.tether_length_m) {
+                power = power.max(tension * (l_then - l_now).abs() / (t - t0));
             }
         }
         last = Some((t, o.tether_length_m.clone()));
