@@ -1,7 +1,7 @@
 //! The receiver along a sky track: an hour on a source, or a slew.
 //!
 //! ```text
-//! cargo run --release --example sky_track -- track [--dec 30] [--latitude 49.32] [--bearing 0] [--hours 1]
+//! cargo run --release --example sky_track -- track [--dec 30] [--latitude 49.32] [--bearing 0] [--hours 1] [--lead-in 0]
 //! cargo run --release --example sky_track -- slew [--to 60] [--minutes 10] [--azimuth 0]
 //! cargo run --release --example sky_track -- ff-cost     (the inverse statics' cost, warm and cold)
 //! cargo run --release --example sky_track -- mesh        (the fixed-proportion mesh at zenith 0 and 60: element lengths, convergence)
@@ -39,7 +39,8 @@ fn main() {
             // Centred on transit, within zenith 60 (a margin of 1e-6 deg).
             let half = (hours * 3600.0 * sky::SIDEREAL_RATE_DEG_S / 2.0).min(h60 - 1e-6);
             let t_end = 2.0 * half / sky::SIDEREAL_RATE_DEG_S;
-            (Track::Source { site, dec_deg: dec, start_hour_angle_deg: -half }, t_end, format!("track_dec{dec}"))
+            let lead_in_s = arg("--lead-in").unwrap_or(0.0);
+            (Track::Source { site, dec_deg: dec, start_hour_angle_deg: -half, lead_in_s }, t_end + 0.5 * lead_in_s, format!("track_dec{dec}"))
         }
         "slew" => {
             let minutes = arg("--minutes").unwrap_or(10.0);

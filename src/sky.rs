@@ -114,7 +114,8 @@ mod tests {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Track {
     /// A source followed across the sky: hour angle `start_hour_angle_deg` at
-    /// t = 0, growing at the sidereal rate.
+    /// t = 0, growing at the sidereal rate, reached along a half cosine over
+    /// `lead_in_s` (zero: at once; the receiver then starts moving abruptly).
     Source {
         /// Where the antenna stands.
         site: Site,
@@ -122,6 +123,8 @@ pub enum Track {
         dec_deg: f64,
         /// Its hour angle at t = 0 [deg].
         start_hour_angle_deg: f64,
+        /// Time over which the rate rises from zero to the sidereal [s].
+        lead_in_s: f64,
     },
     /// A slew at a fixed azimuth, zenith from `from_zenith_deg` to
     /// `to_zenith_deg` over `duration_s` along a half cosine (the rate rises
@@ -142,7 +145,17 @@ impl Track {
     /// The desired (zenith, azimuth) and their rates at time `t` [deg, deg/s].
     pub fn pointing_and_rate(&self, t: f64) -> ([f64; 2], [f64; 2]) {
         match *self {
-            Track::Source { site, dec_deg, start_hour_angle_deg } => site.pointing_and_rate(dec_deg, start_hour_angle_deg + SIDEREAL_RATE_DEG_S * t),
+            Track::Source { site, dec_deg, start_hour_angle_deg, lead_in_s } => {
+                // Sidereal time run since t = 0: ∫ s(t) dt with s rising as (1 − cos(π t / T)) / 2.
+                let (run, share) = if t >= lead_in_s {
+                    (t - 0.5 * lead_in_s, 1.0)
+                } else {
+                    let x = std::f64::consts::PI * t / lead_in_s;
+                    (0.5 * t - 0.5 * lead_in_s / std::f64::consts::PI * x.sin(), 0.5 * (1.0 - x.cos()))
+                };
+                let (angles, [zr, ar]) = site.pointing_and_rate(dec_deg, start_hour_angle_deg + SIDEREAL_RATE_DEG_S * run);
+                (angles, [zr * share, ar * share])
+            }
             Track::Slew { azimuth_deg, from_zenith_deg, to_zenith_deg, duration_s } => {
                 let tau = (t / duration_s).clamp(0.0, 1.0);
                 let span = to_zenith_deg - from_zenith_deg;

@@ -255,13 +255,18 @@ fn long_sidereal_track_in_still_air_follows_p_d() {
     let mut p = Params::default();
     p.wind.speed_m_s = 0.0;
     p.turbulence.enabled = false;
-    p.controller.enabled = false;
-    let track = Track::Source { site: Site::default(), dec_deg: 30.0, start_hour_angle_deg: -7.5 };
-    // Feed-forward alone: the abrupt start of the motion (0.03 m/s at once)
-    // rings the lightly damped pendulum modes, 1.5 cm at first (measured);
-    // the quasi-static error of the linear ramps between 0.1 s points is far under it.
-    let (fp, oop, ..) = run_track(p, &track, 0.1, 0.0, 300.0);
-    assert!(fp.hypot(oop) < 0.02, "feed-forward alone: {fp:.4} m in the focal plane, {oop:.4} m out of it");
+    p.controller.enabled = false; // feed-forward alone
+    p.solver.method = tethered_aerostat::params::Method::Rk43;
+    // With a 60 s lead-in (the rate rising to the sidereal along a half
+    // cosine) the feed-forward alone holds 0.8 mm over the hour (measured);
+    // the issue asks 1 cm; bound 2 mm over ten minutes. Started abruptly
+    // (0.03 m/s at once) the lightly damped pendulum modes ring at 1.5 cm.
+    let smooth = Track::Source { site: Site::default(), dec_deg: 30.0, start_hour_angle_deg: -7.5, lead_in_s: 60.0 };
+    let (fp, oop, ..) = run_track(p.clone(), &smooth, 0.1, 0.0, 600.0);
+    assert!(fp.hypot(oop) < 2e-3, "feed-forward alone: {fp:.5} m in the focal plane, {oop:.5} m out of it");
+    let abrupt = Track::Source { site: Site::default(), dec_deg: 30.0, start_hour_angle_deg: -7.5, lead_in_s: 0.0 };
+    let (fp, oop, ..) = run_track(p, &abrupt, 0.1, 0.0, 120.0);
+    assert!(fp.hypot(oop) > 5e-3, "not vacuous: the abrupt start rings the pendulum modes ({fp:.5} m)");
 }
 
 #[test]
