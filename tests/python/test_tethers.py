@@ -41,7 +41,9 @@ def test_each_fmu_is_its_own_model(tethered, fmu_path):
     assert f"winch{n + 1}.payout" not in names
     # Every output is listed in the ModelStructure.
     outputs = [v for v in md.modelVariables if v.causality == "output"]
-    assert len(md.outputs) == len(outputs) == 8 + 3 * n + 4
+    # 8 payload and error outputs, 7 per winch (tension, length, distance, lowest and
+    # highest tension, peak speed and power), aerostat x/y/z, leash tension, lowest point.
+    assert len(md.outputs) == len(outputs) == 8 + 7 * n + 5
 
 
 def test_scenario_a_with_n_tethers_through_fmpy(tethered):
