@@ -77,6 +77,20 @@ impl Pointing {
         (p, v)
     }
 
+    /// Desired point's acceleration p̈_d(t) [m/s²] (the angles' rates held:
+    /// the ramps' centripetal and Coriolis terms).
+    #[inline]
+    pub fn desired_acceleration_at(&self, t: f64) -> Vector3<f64> {
+        if self.is_held() {
+            return Vector3::zeros();
+        }
+        let [za, az] = self.angles_at(t);
+        let ((sz, cz), (sa, ca)) = (za.to_radians().sin_cos(), az.to_radians().sin_cos());
+        let (dz, da) = (self.zenith_rate_deg_s.to_radians(), self.azimuth_rate_deg_s.to_radians());
+        let (r, sq) = (self.radius_m, dz * dz + da * da);
+        Vector3::new(r * (-ca * sz * sq - 2.0 * sa * cz * dz * da), r * (-sa * sz * sq + 2.0 * ca * cz * dz * da), -r * cz * dz * dz)
+    }
+
     /// Moves the reference time to `t`, keeping both ramps.
     pub fn fold(&mut self, t: f64) {
         if t != self.t_s {
@@ -154,11 +168,12 @@ impl FeedForward {
         }
     }
 
-    /// Its rate for winch `j` inside the interval [m/s].
+    /// Its rate for winch `j` at time `t` [m/s]: the slope inside the
+    /// interval, zero outside it.
     #[inline]
-    pub fn rate(&self, j: usize) -> f64 {
+    pub fn rate_at(&self, j: usize, t: f64) -> f64 {
         let span = self.to_t_s - self.from_t_s;
-        if span > 0.0 { (self.to_m[j] - self.from_m[j]) / span } else { 0.0 }
+        if span > 0.0 && t >= self.from_t_s && t < self.to_t_s { (self.to_m[j] - self.from_m[j]) / span } else { 0.0 }
     }
 }
 
@@ -173,6 +188,9 @@ mod tests {
         let (_, v) = p.desired_at(t);
         let fd = (p.desired_at(t + h).0 - p.desired_at(t - h).0) / (2.0 * h);
         assert!((v - fd).norm() < 1e-6, "{v} vs {fd}");
+        let a = p.desired_acceleration_at(t);
+        let fd = (p.desired_at(t + h).1 - p.desired_at(t - h).1) / (2.0 * h);
+        assert!((a - fd).norm() < 1e-6 && a.norm() > 1e-3, "{a} vs {fd}");
         assert!((p.desired_at(t).0.norm() - 500.0).abs() < 1e-9);
         let mut q = p;
         q.fold(5.0);
