@@ -330,8 +330,8 @@ fn directional_derivatives_with_respect_to_the_pointing_match_set_and_get() {
 
 #[test]
 fn reeling_in_500_m_keeps_the_rope_mass_of_the_unstretched_lengths() {
-    // A fast slew (0 → 60° in 60 s): 500 m reeled in at winch 1, 180 m paid
-    // out at each of the others. The model's rope mass is μ times the
+    // The slew 0 → 60° in 10 min (within the winches' 2 m/s): 500 m reeled
+    // in at winch 1, 180 m paid out at each of the others. The model's rope mass is μ times the
     // unstretched lengths at every instant (rope paid out comes off the drum,
     // rope reeled in goes onto it): model + drums conserve it.
     let mut p = Params::default();
@@ -339,10 +339,11 @@ fn reeling_in_500_m_keeps_the_rope_mass_of_the_unstretched_lengths() {
     p.turbulence.enabled = false;
     p.controller = Controller::scenario_b();
     let (mu_t, mu_l, leash) = (p.tether.mass_per_length_kg_m(), p.leash.mass_per_length_kg_m(), p.geometry.leash_length_m);
-    let track = Track::Slew { azimuth_deg: 0.0, from_zenith_deg: 0.0, to_zenith_deg: 60.0, duration_s: 60.0 };
+    p.solver.method = tethered_aerostat::params::Method::Rk43;
+    let track = Track::Slew { azimuth_deg: 0.0, from_zenith_deg: 0.0, to_zenith_deg: 60.0, duration_s: 600.0 };
     let mut sim = Simulator::new(track.initial_params(p)).unwrap();
     let (mut reeled, mut first) = (0.0f64, None);
-    sky::follow(&mut sim, &track, 1.0, 70.0, |sim| {
+    sky::follow(&mut sim, &track, 5.0, 610.0, |sim| {
         let o = sim.outputs();
         let m = sim.model();
         let bodies: f64 = m.body_mass_kg.iter().chain(&m.body_added_mass_kg).sum();
