@@ -36,12 +36,13 @@ def test_each_fmu_is_its_own_model(tethered, fmu_path):
     names = {v.name: v for v in md.modelVariables}
     for j in range(1, n + 1):
         assert names[f"winch{j}.payout"].causality == "input"
-        for out in ("tension", "length", "distance"):
+        for out in ("tension", "length", "distance", "min_tension", "max_tension", "peak_speed", "peak_power"):
             assert names[f"winch{j}.{out}"].causality == "output"
     assert f"winch{n + 1}.payout" not in names
     # Every output is listed in the ModelStructure.
     outputs = [v for v in md.modelVariables if v.causality == "output"]
-    assert len(md.outputs) == len(outputs) == 8 + 3 * n + 4
+    # Payload and errors 8, per winch 7, aerostat 3, leash tension, lowest point.
+    assert len(md.outputs) == len(outputs) == 8 + 7 * n + 5
 
 
 def test_scenario_a_with_n_tethers_through_fmpy(tethered):
