@@ -31,12 +31,22 @@ from typing import Any
 import numpy as np
 
 #: Outputs read at every communication point, in this order.
-OUTPUTS = ("error.focal_plane", "error.out_of_plane", "winch1.tension", "winch2.tension", "winch3.tension")
+OUTPUTS = ("error.focal_plane", "error.out_of_plane", "winch1.tension", "winch2.tension", "winch3.tension",
+           "winch1.max_tension", "winch2.max_tension", "winch3.max_tension",
+           "winch1.min_tension", "winch2.min_tension", "winch3.min_tension",
+           "winch1.peak_power", "winch2.peak_power", "winch3.peak_power",
+           "aerostat.z", "ground.lowest_point")
 
 #: Result fields a run returns (besides status, error and bookkeeping).
 METRICS = ("peak_focal_m", "rms_focal_m", "peak_out_of_plane_m",
            "peak_tension1_n", "peak_tension2_n", "peak_tension3_n",
-           "mean_tension1_n", "mean_tension2_n", "mean_tension3_n")
+           "mean_tension1_n", "mean_tension2_n", "mean_tension3_n",
+           # Over every integrator stage of every step after the onset (the
+           # FMU's per-step extremes): the highest and lowest tension anywhere
+           # in the tethers, the winches' peak power, the aerostat's altitude
+           # loss from its start and the lowest point of any node.
+           "max_tension_anywhere_n", "min_tension_anywhere_n", "peak_winch_power_kw",
+           "aerostat_altitude_loss_m", "lowest_point_m")
 
 
 def file_sha256(path) -> str:
@@ -219,13 +229,18 @@ class FmuCaseRunner:
             after = buf[np.arange(n + 1) * step >= onset - 1e-9 * max(1.0, onset)]
             if len(after) == 0:
                 raise ValueError(f"no communication point at or after the wind onset {onset} s")
-            focal, oop, tension = after[:, 0], after[:, 1], after[:, 2:]
+            focal, oop, tension = after[:, 0], after[:, 1], after[:, 2:5]
             result.update({
                 "peak_focal_m": float(focal.max()),
                 "rms_focal_m": float(np.sqrt(np.mean(focal * focal))),
                 "peak_out_of_plane_m": float(np.abs(oop).max()),
                 **{f"peak_tension{j + 1}_n": float(tension[:, j].max()) for j in range(3)},
                 **{f"mean_tension{j + 1}_n": float(tension[:, j].mean()) for j in range(3)},
+                "max_tension_anywhere_n": float(after[:, 5:8].max()),
+                "min_tension_anywhere_n": float(after[:, 8:11].min()),
+                "peak_winch_power_kw": float(after[:, 11:14].max()),
+                "aerostat_altitude_loss_m": float(buf[0, 14] - after[:, 14].min()),
+                "lowest_point_m": float(after[:, 15].min()),
             })
         except Exception as e:  # the FMU said no (FMICallException) or the settings were bad
             result["status"] = "failed"
