@@ -120,13 +120,16 @@ fn long_first_transverse_mode_of_a_taut_tether_is_the_string_mode() {
 }
 
 /// The antenna with every dissipation off: no air (no drag, no added mass; the
-/// buoyancy is a fixed force and stays), undamped ropes, no controller, calm.
+/// buoyancy is a fixed force and stays), undamped ropes, no controller and no
+/// winch limits, calm.
 fn conservative_antenna() -> lar::Antenna {
     let mut p = Params::default();
     p.environment.air_density_kg_m3 = 0.0;
     p.tether.damping_ratio = 0.0;
     p.leash.damping_ratio = 0.0;
     p.controller.enabled = false;
+    // No winch limits: a winch under its minimum tension reels in, doing work.
+    p.winch = tethered_aerostat::params::WinchDrive::off();
     p.wind.speed_m_s = 0.0;
     p.turbulence.enabled = false;
     lar::build(&p).expect("antenna builds")
