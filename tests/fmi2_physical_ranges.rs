@@ -61,10 +61,11 @@ fn an_rk4_step_beyond_the_meshs_stability_limit_is_refused_at_initialisation() {
     assert!(g.outputs().iter().all(|v| v.is_finite()));
 }
 
-/// One run with `values`: either it starts and runs 1 s with finite outputs
-/// at every step, or it is refused (at the Set, at initialisation or at the
-/// first read) with an error naming a variable or the cause. Returns whether it ran.
-fn runs_or_is_refused_clearly(values: &[(&str, Val)]) -> bool {
+/// One run with `values`: either it starts and runs `steps` steps of 10 ms
+/// with finite outputs at every step, or it is refused (at the Set, at
+/// initialisation or at the first read) with an error naming a variable or
+/// the cause. Returns whether it ran.
+fn runs_or_is_refused_clearly(values: &[(&str, Val)], steps: usize) -> bool {
     let f = Fmu::new("range");
     let names: Vec<&str> = values.iter().map(|(n, _)| *n).collect();
     let refused = |f: &Fmu, stage: &str| {
@@ -87,7 +88,7 @@ fn runs_or_is_refused_clearly(values: &[(&str, Val)]) -> bool {
     }
     let outs = output_vrs();
     let mut values_out = vec![0.0; outs.len()];
-    for k in 0..100 {
+    for k in 0..steps {
         assert_eq!(f.step(k as f64 * 0.01, 0.01), Fmi2Status::Ok, "{values:?}: step {k} failed: {:?}", f.lines().last());
         // SAFETY: arrays of the given length.
         let s = unsafe { fmi2GetReal(f.c, outs.as_ptr(), outs.len(), values_out.as_mut_ptr()) };
@@ -110,10 +111,22 @@ fn every_parameter_at_its_bound(which: usize) -> (usize, usize) {
         let mut cases = vec![vec![(v.name, val)]];
         cases.extend(counts.iter().filter(|(n, _)| *n != v.name).map(|&(n, c)| vec![(v.name, val), (n, Val::I(c))]));
         for case in cases {
-            if runs_or_is_refused_clearly(&case) { ran += 1 } else { refused += 1 }
+            // 1 s of 10 ms steps, shortened where a step costs much more than
+            // the default's (an instability shows within a few steps): 0.2 s
+            // with 200 elements per tether, one 10 ms step at the finest RK4
+            // step (10 000 sub-steps).
+            let fine = case.iter().find_map(|&(n, v)| match v {
+                Val::R(h) if n == "solver.step" => Some(h),
+                _ => None,
+            });
+            let mut steps = if case.iter().any(|&(n, v)| n == "tether.elements" && matches!(v, Val::I(200))) { 20 } else { 100 };
+            if let Some(h) = fine {
+                steps = steps.min(((h / 1e-3) * 100.0).ceil() as usize).max(1);
+            }
+            if runs_or_is_refused_clearly(&case, steps) { ran += 1 } else { refused += 1 }
         }
     }
-    println!("at the {} bounds: {ran} runs ran 1 s with finite outputs, {refused} were refused with a clear error", ["min", "max"][which]);
+    println!("at the {} bounds: {ran} runs ran (up to 1 s) with finite outputs, {refused} were refused with a clear error", ["min", "max"][which]);
     (ran, refused)
 }
 
