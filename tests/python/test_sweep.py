@@ -28,8 +28,10 @@ from aerostat_sweep.table import COLUMNS  # noqa: E402
 
 ON = Controller.on(5.0, 5.0, 2.0)
 #: Negative derivative gain: the winch loop pumps energy in and the FMU's
-#: state goes non-finite within a second (fmi2DoStep returns fmi2Discard).
+#: state goes non-finite within a second (fmi2DoStep returns fmi2Discard),
+#: once the winches' speed and power limits, which would hold it back, are off.
 DIVERGING = Controller.on(5.0, 5.0, -50.0)
+LIMITS_OFF = (("winch.limits", False),)
 
 
 def four_cases():
@@ -156,7 +158,7 @@ def test_killed_worker_loses_only_its_case_in_flight(fmu_path, tmp_path):
 
 @pytest.mark.slow
 def test_diverging_gains_are_recorded_as_failed_and_the_sweep_goes_on(fmu_path, tmp_path):
-    bad = Case(zenith_deg=0.0, azimuth_deg=0.0, wind_speed_m_s=10.0, wind_direction_deg=0.0, controller=DIVERGING,
+    bad = Case(zenith_deg=0.0, azimuth_deg=0.0, wind_speed_m_s=10.0, wind_direction_deg=0.0, controller=DIVERGING, extra=LIMITS_OFF,
                seed=1, duration_s=10.0)
     # It really fails on its own, whichever way it is run.
     alone = run_sweep([bad], fmu_path, tmp_path / "alone.csv", serial=True, fresh_instance=True, progress=False)
@@ -170,7 +172,7 @@ def test_diverging_gains_are_recorded_as_failed_and_the_sweep_goes_on(fmu_path, 
     failed = rows[bad.case_id]
     assert failed["status"] == "failed"
     # The FMU's own diagnosis, and the FMI status fmpy saw.
-    assert "fmi2DoStep: the simulation diverged after t = " in failed["error"]
+    assert "fmi2DoStep: the simulation diverged" in failed["error"]
     assert "status 2 (discard)" in failed["error"]
     assert 0 < failed["t_end_s"] < bad.duration_s
     assert failed["peak_focal_m"] is None
@@ -248,7 +250,7 @@ def external_cluster(tmp_path):
 def test_existing_scheduler_by_address(fmu_path, tmp_path, external_cluster):
     """--scheduler: the worker code is uploaded; two FMU instances share one worker process (2 threads),
     each FMU message reaches its own case."""
-    bad = Case(zenith_deg=60.0, azimuth_deg=0.0, wind_speed_m_s=10.0, wind_direction_deg=0.0, controller=DIVERGING,
+    bad = Case(zenith_deg=60.0, azimuth_deg=0.0, wind_speed_m_s=10.0, wind_direction_deg=0.0, controller=DIVERGING, extra=LIMITS_OFF,
                seed=1, duration_s=10.0)
     cases = [bad, *four_cases()]
     res = run_sweep(cases, fmu_path, tmp_path / "cases.csv", scheduler=external_cluster, progress=False)
@@ -511,7 +513,7 @@ def test_exit_codes_and_a_stop_after_identical_errors(fmu_path, tmp_path):
     assert ok.returncode == 0, ok.stderr
     # The diverging gains blow up within a second, before the gusts matter: every seed gives the
     # same error. Four seeds, a stop after two: one message, two rows, two cases not run.
-    bad = ["--controller", "5/5/-50", "--seed-list", "1,2,3,4"]
+    bad = ["--controller", "5/5/-50", "--seed-list", "1,2,3,4", "--param", "winch.limits=false"]
     r = sweep_cli("run", *common, *bad, "--max-same-error", "2")
     assert r.returncode == 3, r.stderr
     assert r.stderr.count("the simulation diverged") == 1, r.stderr

@@ -221,9 +221,9 @@ def test_tether_colour_changes_between_taut_and_slack(payout):
 
 
 @pytest.mark.slow
-def test_scenario_a_at_the_gust_peak_and_a_storm_with_a_slack_tether(browser):
+def test_scenario_a_at_the_gust_peak_and_a_storm_with_a_tether_on_the_ground(browser):
     """The README's pictures: scenario A at its peak focal-plane error, and the
-    25 m/s storm once tether 1 lies slack; both pages load cleanly."""
+    25 m/s storm once tether 1 lies on the ground; both pages load cleanly."""
     for name, args, pick in [
         ("scenario_a", ["--scenario", "a", "--t-end", "20"], lambda r: int(np.argmax(r["focal_plane"]))),
         ("storm", ["--scenario", "storm", "--t-end", "16"], lambda r: len(r["t"]) - 1),
@@ -236,5 +236,10 @@ def test_scenario_a_at_the_gust_peak_and_a_storm_with_a_slack_tether(browser):
         screenshot(browser, f"{name}_frame")
         errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
         assert errors == [], errors
+    # With the ground and the winch limits (defaults), tether 1 is not left slack in the
+    # storm: its winch holds the minimum tension, and the rope sags onto the ground.
     n1 = len(rec["cables"][0]["elements"])
-    assert (rec["tensions"][-1, :n1] == 0).any(), "the storm's tether 1 is not slack at the end"
+    nodes1 = sorted({i for e in rec["cables"][0]["elements"] for i in e} - {b["node"] for b in rec["bodies"]})
+    z1 = rec["positions"][-1, nodes1, 2]
+    assert np.abs(z1).min() < 0.05 and z1.min() > -0.05, f"tether 1's nodes at the end: z = {z1}"
+    assert (rec["tensions"][-1, :n1] > 0).all(), "the storm's tether 1 should be held taut by its winch"
