@@ -7,7 +7,7 @@
 //! The arithmetic is generic over [`Arith`]: [`Plain`] (separate multiply and
 //! add, the portable baseline) or [`Fused`] (fused multiply-add, only inside
 //! functions compiled with `#[target_feature(enable = "avx2,fma")]` (or
-//! AVX-512) and called after [`Simd::detect`] said so). The two differ by
+//! AVX-512) and called after [`Simd::cpu`] said so). The two differ by
 //! rounding only.
 // The polynomial coefficients are kept as derived, digits past f64 included.
 #![allow(clippy::excessive_precision)]
@@ -55,9 +55,24 @@ pub enum Simd {
     Avx512,
 }
 
+/// The environment variable that caps the level ([`Simd::detect`]): `avx2`
+/// runs the AVX2+FMA build on an AVX-512 machine, `baseline` the portable
+/// one (`avx512`: no cap). Read at every instantiation of a simulator.
+pub const SIMD_ENV: &str = "TETHERED_AEROSTAT_SIMD";
+
 impl Simd {
-    /// The best level this CPU runs (detected once).
+    /// The level a new simulator runs: the best this CPU has, capped by
+    /// [`SIMD_ENV`] when that is set to a known level (an unknown value is
+    /// no cap: [`Simd::requested`] says why).
     pub fn detect() -> Simd {
+        match Simd::requested() {
+            Ok(Some(cap)) => cap.usable(),
+            _ => Simd::cpu(),
+        }
+    }
+
+    /// The best level this CPU runs (detected once).
+    pub fn cpu() -> Simd {
         if avx512() {
             Simd::Avx512
         } else if avx2_fma() {
@@ -67,9 +82,39 @@ impl Simd {
         }
     }
 
+    /// The cap [`SIMD_ENV`] asks for now: none when unset or empty, an
+    /// error naming the accepted values when it is set to anything else.
+    pub fn requested() -> Result<Option<Simd>, String> {
+        match std::env::var(SIMD_ENV) {
+            Err(std::env::VarError::NotPresent) => Ok(None),
+            Err(std::env::VarError::NotUnicode(v)) => Err(format!("{SIMD_ENV}={v:?}: not one of baseline, avx2, avx512; ignored")),
+            Ok(v) if v.trim().is_empty() => Ok(None),
+            Ok(v) => Simd::parse(&v).map(Some).ok_or_else(|| format!("{SIMD_ENV}={v:?}: not one of baseline, avx2, avx512; ignored")),
+        }
+    }
+
+    /// A level by name: `baseline`, `avx2` (or `avx2_fma`), `avx512` (any case).
+    pub fn parse(name: &str) -> Option<Simd> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "baseline" => Some(Simd::Baseline),
+            "avx2" | "avx2_fma" | "avx2fma" => Some(Simd::Avx2Fma),
+            "avx512" | "avx512f" => Some(Simd::Avx512),
+            _ => None,
+        }
+    }
+
+    /// The level's name as [`Simd::parse`] reads it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Simd::Baseline => "baseline",
+            Simd::Avx2Fma => "avx2",
+            Simd::Avx512 => "avx512",
+        }
+    }
+
     /// This level, lowered to what the CPU runs.
     pub fn usable(self) -> Simd {
-        self.min(Simd::detect())
+        self.min(Simd::cpu())
     }
 }
 

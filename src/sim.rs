@@ -311,6 +311,13 @@ impl Simulator {
         self.gusts.set_exact(exact);
     }
 
+    /// The instruction-set level its hot loops run at: the CPU's best, capped
+    /// by the environment's `TETHERED_AEROSTAT_SIMD` at construction
+    /// ([`Simd::detect`]) and by [`limit_simd`](Self::limit_simd).
+    pub fn simd(&self) -> Simd {
+        self.simd
+    }
+
     /// Lowers the instruction-set level of the hot loops (for benchmarks and
     /// the tests of the paths' agreement; the best the CPU runs by default).
     pub fn limit_simd(&mut self, level: Simd) {

@@ -84,3 +84,62 @@ fn trajectories_of_both_paths_agree() {
     // Same operations in the same order, only wider: bit for bit.
     assert!(f.iter().zip(&w).all(|(p, q)| p.to_bits() == q.to_bits()), "AVX2 and AVX-512 paths differ");
 }
+
+/// The level a child run of this test binary found, built under the
+/// environment's cap: (the simulator's level, what the FMU instance logged).
+fn simd_in_child(cap: &str) -> String {
+    let out = std::process::Command::new(std::env::current_exe().expect("test binary"))
+        .args(["--exact", "simd_switch_child", "--nocapture", "--test-threads=1"])
+        .env(tethered_aerostat::fastmath::SIMD_ENV, cap)
+        .env("SIMD_SWITCH_CHILD", "1")
+        .output()
+        .expect("runs");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(out.status.success(), "child failed:\n{text}\n{}", String::from_utf8_lossy(&out.stderr));
+    text.lines().find_map(|l| l.split_once("CHILD ").map(|(_, r)| r)).unwrap_or_else(|| panic!("no report:\n{text}")).to_string()
+}
+
+/// Run by `simd_switch_is_honoured` in a process of its own (the cap is
+/// read from the environment at instantiation); a no-op otherwise.
+#[test]
+fn simd_switch_child() {
+    use std::sync::{Arc, Mutex};
+    use tethered_aerostat::fmu::instance::Instance;
+    use tethered_aerostat::fmu::variables::Variant;
+    use tethered_aerostat::fmu::{Logger, Status};
+    if std::env::var_os("SIMD_SWITCH_CHILD").is_none() {
+        return;
+    }
+    struct Keep(Arc<Mutex<Vec<String>>>);
+    impl Logger for Keep {
+        fn log(&self, _: Status, _: &str, msg: &str) {
+            self.0.lock().unwrap().push(msg.to_string());
+        }
+    }
+    let mut p = Params::default();
+    p.turbulence.enabled = false;
+    let sim = tethered_aerostat::Simulator::new(p).expect("builds");
+    let log = Arc::new(Mutex::new(Vec::new()));
+    let mut inst = Instance::new(Variant::PAPER, "child", "", Box::new(Keep(log.clone())), true);
+    assert_eq!(inst.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(inst.enter_initialization(), Status::Ok);
+    assert_eq!(inst.exit_initialization(), Status::Ok);
+    let logged = log.lock().unwrap().iter().filter(|m| m.starts_with("SIMD build: ") || m.contains("ignored")).cloned().collect::<Vec<_>>().join(" | ");
+    println!("CHILD {} {} {logged}", sim.simd().name(), inst.simulator_mut().expect("built").simd().name());
+}
+
+#[test]
+fn simd_switch_is_honoured() {
+    let cpu = Simd::cpu().name();
+    for (cap, want) in [(Simd::Baseline, Simd::Baseline), (Simd::Avx2Fma, Simd::Avx2Fma.usable()), (Simd::Avx512, Simd::cpu())] {
+        let (w, c) = (want.name(), cap.name());
+        assert_eq!(simd_in_child(c), format!("{w} {w} SIMD build: {w} (CPU: {cpu}; TETHERED_AEROSTAT_SIMD={c})"), "cap {c}");
+    }
+    // Unknown or empty: no cap, and the FMU says why it took none.
+    let got = simd_in_child("sse9");
+    assert!(got.starts_with(&format!("{cpu} {cpu} ")) && got.contains("\"sse9\": not one of baseline, avx2, avx512; ignored"), "{got}");
+    assert!(simd_in_child("").starts_with(&format!("{cpu} {cpu} SIMD build: {cpu}")));
+    assert_eq!(Simd::parse("AVX2"), Some(Simd::Avx2Fma));
+    assert_eq!(Simd::parse("avx512f"), Some(Simd::Avx512));
+    assert_eq!(Simd::parse("neon"), None);
+}

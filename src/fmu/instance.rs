@@ -4,6 +4,7 @@
 
 use super::variables::{Access, Causality, Variability, Variable, Variant, WinchOutput};
 use super::{CATEGORIES, Category, Logger, Status};
+use crate::fastmath::{SIMD_ENV, Simd};
 use crate::forcing::winch;
 use crate::params::Params;
 use crate::sim::check_payout_rate;
@@ -288,6 +289,7 @@ impl Instance {
         if self.sim.as_ref().is_none_or(|s| !s.same_structure(&self.params)) {
             let mut sim = Simulator::new(self.params.clone()).map_err(|e| format!("cannot build the model: {e}"))?;
             sim.start_at(self.start_time);
+            self.log_simd(&sim);
             self.sim = Some(sim);
             self.outputs = None;
         }
@@ -296,6 +298,16 @@ impl Instance {
         sim.set_controller(self.params.controller.clone())?;
         sim.set_payouts(&self.payout_m, &self.payout_rate_m_s, self.payout_t_s)?;
         Ok(sim)
+    }
+
+    /// Says which SIMD build the model runs (and why a cap in the
+    /// environment was not taken).
+    fn log_simd(&self, sim: &Simulator) {
+        if let Err(e) = Simd::requested() {
+            self.log(Status::Warning, Category::Warning, &e);
+        }
+        let msg = format!("SIMD build: {} (CPU: {}; {}={})", sim.simd().name(), Simd::cpu().name(), SIMD_ENV, std::env::var(SIMD_ENV).unwrap_or_default());
+        self.log(Status::Ok, Category::Events, &msg);
     }
 
     /// fmi2EnterInitializationMode.

@@ -143,20 +143,31 @@ sim.close()
 """
 
 
+LEVELS = ["baseline", "avx2_fma", "avx512"]
+
+
 @pytest.mark.skipif(shutil.which("gdb") is None, reason="needs gdb (.ci/run installs it)")
-def test_cpu_dispatch_picks_the_best_build_the_cpu_runs(fmu_path, tmp_path):
+@pytest.mark.parametrize("cap", [None, "avx2", "baseline"])
+def test_cpu_dispatch_picks_the_best_build_the_cpu_runs(fmu_path, tmp_path, cap):
+    """Without a cap the best build the CPU runs; TETHERED_AEROSTAT_SIMD=avx2
+    (or baseline) keeps the FMU on that build even where the CPU has more."""
     driver = tmp_path / "drive.py"
     driver.write_text(DRIVER.format(helpers=str(HERE)))
     out = tmp_path / "probe.json"
+    env = {k: v for k, v in os.environ.items() if k != "TETHERED_AEROSTAT_SIMD"}
+    if cap is not None:
+        env["TETHERED_AEROSTAT_SIMD"] = cap
     proc = subprocess.run(
         ["gdb", "-batch", "-nx", "-x", str(HERE / "gdb_simd_probe.py"), "--args", sys.executable, str(driver), str(fmu_path)],
-        env={**os.environ, "SIMD_PROBE_OUT": str(out)}, capture_output=True, text=True, timeout=600)
+        env={**env, "SIMD_PROBE_OUT": str(out)}, capture_output=True, text=True, timeout=600)
     assert out.is_file(), f"gdb wrote no counts:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
     probe = json.loads(out.read_text())
     calls, functions = probe["calls"], probe["functions"]
     # Every build is in the library (the AVX-512 one too, whatever this CPU runs).
     assert all(n >= 1 for n in functions.values()), functions
     level = cpu_level()
+    if cap is not None:
+        level = LEVELS[min(LEVELS.index(level), LEVELS.index({"avx2": "avx2_fma"}.get(cap, cap)))]
     if level == "avx512":
         assert calls["at_level::avx512"] > 0 and calls["eval_avx512"] > 0, calls
         assert calls["at_level::avx2_fma"] == calls["eval_avx2_fma"] == calls["eval_baseline"] == 0, calls
