@@ -5,7 +5,7 @@
 //!   cargo run --release --example realtime
 //!
 //! `--only N [--tolerance X] [--seconds S] [--comm H] [--no-turbulence]
-//! [--simd baseline|avx2|avx512]` runs
+//! [--simd baseline|avx2|avx512] [--outputs full|tensions|kinematics]` runs
 //! scenario A once with `solver.method = N` and prints nothing but the payload,
 //! its CPU time and the adaptive schemes' work counters: for counting the
 //! work, free of the machine's noise, with
@@ -14,6 +14,7 @@
 use std::time::Instant;
 use tethered_aerostat::fastmath::Simd;
 use tethered_aerostat::params::Method;
+use tethered_aerostat::sim::{Outputs, Refresh};
 use tethered_aerostat::{Params, Simulator};
 
 const T_END: f64 = 60.0;
@@ -63,10 +64,20 @@ fn main() {
             Some("avx512") => sim.limit_simd(Simd::Avx512),
             Some(s) => panic!("--simd {s}: baseline, avx2 or avx512"),
         }
+        // What is read after each step: the whole evaluation (the default),
+        // the tensions alone (the FMU's fmi2GetReal of every output), or the kinematics.
+        let refresh = match arg("--outputs").as_deref() {
+            None | Some("full") => Refresh::Full,
+            Some("tensions") => Refresh::Tensions,
+            Some("kinematics") => Refresh::Kinematics,
+            Some(s) => panic!("--outputs {s}: full, tensions or kinematics"),
+        };
+        let mut out = Outputs::empty();
         let cpu = cpu_s();
         for k in 1..=(seconds / comm).round() as usize {
             sim.advance_to(k as f64 * comm).expect("no divergence");
-            std::hint::black_box(sim.outputs());
+            sim.outputs_into(refresh, &mut out);
+            std::hint::black_box(&out);
         }
         let cpu = cpu_s() - cpu;
         println!("payload at {seconds} s: {:?}", sim.outputs().payload_m);

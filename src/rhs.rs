@@ -64,6 +64,14 @@ impl Rhs<'_> {
         self.evaluate(t, y, scratch);
     }
 
+    /// The element tensions and cable lengths for state `y` at time `t`,
+    /// without the rest of an evaluation (gusts, drag, accelerations): the
+    /// same bits as [`observe`](Self::observe) leaves in the workspace.
+    pub fn observe_tensions(&mut self, t: f64, y: &[f64]) {
+        let Rhs { model, forcing, ws, simd, .. } = self;
+        at_level(*simd, #[inline(always)] || tensions_in(model, forcing, ws, t, y));
+    }
+
     /// Net force on each free node at rest in still air for state `y` [N]: the
     /// static residual, zero at an equilibrium.
     pub fn static_residual(&mut self, y: &[f64]) -> Vec<Vector3<f64>> {
@@ -220,6 +228,24 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
     let (ay, az) = rest.split_at_mut(nf);
     let [fx, fy, fz] = &ws.force;
     accelerations(&ws.mass[..nf], &fx[..nf], &fy[..nf], &fz[..nf], ax, ay, az);
+}
+
+/// [`Rhs::observe_tensions`] with its parts as parameters of their own.
+#[inline(always)]
+fn tensions_in(model: &Model, forcing: &Forcing, ws: &mut Workspace, t: f64, y: &[f64]) {
+    let nf = model.n_free();
+    let layout = model.layout;
+    for k in 0..3 {
+        ws.pos[k][..nf].copy_from_slice(&y[layout.position_run(k)]);
+        ws.vel[k][..nf].copy_from_slice(&y[layout.velocity_run(k)]);
+    }
+    winch::cable_lengths(model, forcing, t, y, &mut ws.cable_length_m, None);
+    element_props_and_masses(model, ws);
+    let el = &mut ws.elements;
+    for k in 0..3 {
+        gather_runs(&model.el_runs, &model.el_nodes, [&ws.pos[k], &ws.vel[k], &ws.rel_air[k]], [&mut el.dx[k], &mut el.dv[k], &mut el.rel[k]]);
+    }
+    el.tensions();
 }
 
 /// Gathers every cable element's end-node data, computes all element

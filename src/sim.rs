@@ -142,9 +142,56 @@ pub struct Outputs {
     pub aerostat_m: Vector3<f64>,
     /// Tension of the leash's bottom element, at the payload [N].
     pub leash_tension_n: f64,
-    /// Whether the tensions were computed (they take a right-hand-side
-    /// evaluation; see [`Simulator::outputs_with`]). Without them they are NaN.
+    /// Whether the tensions were computed (see [`Refresh`]). Without them
+    /// they are NaN.
     pub has_forces: bool,
+    /// Whether the payload acceleration was (a whole right-hand-side
+    /// evaluation, [`Refresh::Full`]). Without it it is NaN.
+    pub has_acceleration: bool,
+}
+
+impl Outputs {
+    /// Outputs with nothing in them yet (NaN, empty), to be filled by
+    /// [`Simulator::outputs_into`].
+    pub fn empty() -> Self {
+        let nan = Vector3::repeat(f64::NAN);
+        Self {
+            payload_m: nan,
+            payload_velocity_m_s: nan,
+            focal_plane_error_m: f64::NAN,
+            out_of_plane_error_m: f64::NAN,
+            winch_tension_n: Vec::new(),
+            tether_length_m: Vec::new(),
+            winch_distance_m: Vec::new(),
+            winch_distance_rate_m_s: Vec::new(),
+            payload_acceleration_m_s2: nan,
+            aerostat_m: nan,
+            leash_tension_n: f64::NAN,
+            has_forces: false,
+            has_acceleration: false,
+        }
+    }
+
+    /// What was computed.
+    pub fn refresh(&self) -> Refresh {
+        match (self.has_forces, self.has_acceleration) {
+            (_, true) => Refresh::Full,
+            (true, false) => Refresh::Tensions,
+            _ => Refresh::Kinematics,
+        }
+    }
+}
+
+/// What an outputs refresh computes beyond the state's kinematics, cheapest first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Refresh {
+    /// Positions, velocities, lengths and distances; tensions and acceleration NaN.
+    Kinematics,
+    /// And the element tensions (no gusts, drag or accelerations: a fraction
+    /// of an evaluation, the same bits).
+    Tensions,
+    /// And the payload acceleration: one whole right-hand-side evaluation.
+    Full,
 }
 
 /// Checks a payout rate for winch `j` (0-based): finite and within what any
@@ -570,25 +617,34 @@ impl Simulator {
         Ok(())
     }
 
-    /// The outputs at the current state.
+    /// The outputs at the current state, with the forces and acceleration.
     pub fn outputs(&mut self) -> Outputs {
         self.outputs_with(true)
     }
 
-    /// The outputs at the current state; the tensions (which take an
-    /// evaluation of every force, a few per cent of a 10 ms RK4 interval)
-    /// only when `forces`, NaN otherwise.
+    /// The outputs at the current state; the tensions and the payload
+    /// acceleration (which take an evaluation of every force, a few per cent
+    /// of a 10 ms RK4 interval) only when `forces`, NaN otherwise.
     pub fn outputs_with(&mut self, forces: bool) -> Outputs {
+        let mut o = Outputs::empty();
+        self.outputs_into(if forces { Refresh::Full } else { Refresh::Kinematics }, &mut o);
+        o
+    }
+
+    /// The outputs at the current state into `out`, computing what `level`
+    /// asks for; reuses `out`'s buffers (no allocation once they are sized).
+    pub fn outputs_into(&mut self, level: Refresh, out: &mut Outputs) {
         let t = self.state.t;
         let clock = self.wind_clock(t, 1e-12 * t.abs().max(1.0));
         {
             let mut rhs = rhs!(self, clock);
-            if forces {
-                rhs.observe(t, &self.state.y, &mut self.scratch);
-            } else {
-                rhs.set_cable_lengths(t, &self.state.y);
+            match level {
+                Refresh::Full => rhs.observe(t, &self.state.y, &mut self.scratch),
+                Refresh::Tensions => rhs.observe_tensions(t, &self.state.y),
+                Refresh::Kinematics => rhs.set_cable_lengths(t, &self.state.y),
             }
         }
+        let forces = level >= Refresh::Tensions;
         let force = |v: f64| if forces { v } else { f64::NAN };
         let (model, y) = (&self.model, &self.state.y);
         let layout = &model.layout;
@@ -597,20 +653,23 @@ impl Simulator {
         let (fp, oop) = focal_plane_error(&p, &self.p_d, &self.normal);
         let (tensions, lengths, first) = (self.ws.element_tensions_n(), self.ws.cable_lengths_m(), &model.cable_first_element);
         let winches = &model.winches;
-        Outputs {
-            payload_m: p,
-            payload_velocity_m_s: v,
-            focal_plane_error_m: fp,
-            out_of_plane_error_m: oop,
-            winch_tension_n: winches.iter().map(|w| force(tensions[first[w.cable]])).collect(),
-            tether_length_m: winches.iter().map(|w| lengths[w.cable]).collect(),
-            winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
-            winch_distance_rate_m_s: winches.iter().map(|w| crate::control::distance_and_rate(&w.position, &p, &v).1).collect(),
-            payload_acceleration_m_s2: if forces { layout.velocity(&self.scratch, PAYLOAD) } else { Vector3::repeat(f64::NAN) },
-            aerostat_m: layout.position(y, self.aerostat),
-            leash_tension_n: force(tensions[first[self.leash]]),
-            has_forces: forces,
-        }
+        let refill = |buf: &mut Vec<f64>, f: &dyn Fn(&crate::model::Winch) -> f64| {
+            buf.clear();
+            buf.extend(winches.iter().map(f));
+        };
+        refill(&mut out.winch_tension_n, &|w| force(tensions[first[w.cable]]));
+        refill(&mut out.tether_length_m, &|w| lengths[w.cable]);
+        refill(&mut out.winch_distance_m, &|w| (p - w.position).norm());
+        refill(&mut out.winch_distance_rate_m_s, &|w| crate::control::distance_and_rate(&w.position, &p, &v).1);
+        out.payload_m = p;
+        out.payload_velocity_m_s = v;
+        out.focal_plane_error_m = fp;
+        out.out_of_plane_error_m = oop;
+        out.payload_acceleration_m_s2 = if level == Refresh::Full { layout.velocity(&self.scratch, PAYLOAD) } else { Vector3::repeat(f64::NAN) };
+        out.aerostat_m = layout.position(y, self.aerostat);
+        out.leash_tension_n = force(tensions[first[self.leash]]);
+        out.has_forces = forces;
+        out.has_acceleration = level == Refresh::Full;
     }
 
     /// The outputs' partial derivatives with respect to each winch's own
@@ -621,7 +680,7 @@ impl Simulator {
     /// l_u is its share of the tether's length (zero while it is slack).
     /// Exact, for one evaluation of the forces.
     pub fn winch_partials(&mut self) -> Vec<[f64; 2]> {
-        self.outputs_with(true);
+        self.outputs_into(Refresh::Tensions, &mut Outputs::empty());
         let (model, ws) = (&self.model, &self.ws);
         let el = ws.elements();
         model

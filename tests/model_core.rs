@@ -52,3 +52,44 @@ fn a_rollback_restep_is_bit_identical_without_clearing_anything() {
         assert!(first == again, "{method:?}: the re-step differs");
     }
 }
+
+/// Every element tension of every cable, as bits.
+fn all_tensions(sim: &Simulator) -> Vec<u64> {
+    (0..=sim.tethers()).flat_map(|c| sim.element_tensions_n(c).to_vec()).map(f64::to_bits).collect()
+}
+
+#[test]
+fn tension_refresh_matches_the_whole_evaluation_bit_for_bit() {
+    use tethered_aerostat::sim::{Outputs, Refresh};
+    // Gusts from 0.2 s, a winch reeling (its element lengths move inside
+    // the steps), the PID on: two simulators stepped alike, one refreshed
+    // with the tensions alone, the other with a whole evaluation.
+    let mut p = Params::scenario_a();
+    p.wind.onset_s = 0.2;
+    let (mut lean, mut full) = (Simulator::new(p.clone()).unwrap(), Simulator::new(p).unwrap());
+    for s in [&mut lean, &mut full] {
+        s.set_payout_rate(1, 0.3).unwrap();
+    }
+    let (mut a, mut b) = (Outputs::empty(), Outputs::empty());
+    for k in 1..=60 {
+        let t = k as f64 * 0.01;
+        lean.advance_to(t).unwrap();
+        full.advance_to(t).unwrap();
+        lean.outputs_into(Refresh::Tensions, &mut a);
+        full.outputs_into(Refresh::Full, &mut b);
+        assert!(a.has_forces && !a.has_acceleration && a.payload_acceleration_m_s2.x.is_nan());
+        assert!(b.has_acceleration && b.payload_acceleration_m_s2.norm().is_finite());
+        assert_eq!(all_tensions(&lean), all_tensions(&full), "element tensions at t = {t}");
+        assert!(a.leash_tension_n > 0.0 && a.winch_tension_n.iter().all(|&x| x > 0.0));
+        b.payload_acceleration_m_s2 = a.payload_acceleration_m_s2;
+        b.has_acceleration = false;
+        let bits = |o: &Outputs| {
+            let mut v = vec![o.payload_m.x, o.payload_m.z, o.payload_velocity_m_s.y, o.focal_plane_error_m, o.out_of_plane_error_m, o.aerostat_m.z, o.leash_tension_n];
+            for w in [&o.winch_tension_n, &o.tether_length_m, &o.winch_distance_m, &o.winch_distance_rate_m_s] {
+                v.extend(w);
+            }
+            v.into_iter().map(f64::to_bits).collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&a), bits(&b), "outputs at t = {t}");
+    }
+}

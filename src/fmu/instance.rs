@@ -9,7 +9,7 @@ use crate::forcing::winch;
 use crate::params::Params;
 use crate::sim::check_payout_rate;
 use crate::recording::{self, FrameBuffers, Precision, Recorder};
-use crate::sim::{Outputs, SimError, SimState, Simulator};
+use crate::sim::{Outputs, Refresh, SimError, SimState, Simulator};
 use serde::{Deserialize, Serialize};
 
 /// A value reference.
@@ -165,6 +165,8 @@ pub struct Instance {
     pub strings_out: Vec<std::ffi::CString>,
     sim: Option<Simulator>,
     outputs: Option<Outputs>,
+    /// The buffers of outputs made stale, for the next refresh (no allocation per step).
+    spare_outputs: Option<Outputs>,
     start_time: f64,
     stop_time: Option<f64>,
     last_successful_time: f64,
@@ -190,6 +192,7 @@ impl Instance {
             strings_out: Vec::new(),
             sim: None,
             outputs: None,
+            spare_outputs: None,
             start_time: 0.0,
             stop_time: None,
             last_successful_time: 0.0,
@@ -279,7 +282,7 @@ impl Instance {
     /// instance differed in speed by more than the layer costs).
     /// The cached outputs are dropped: the caller may advance it.
     pub fn simulator_mut(&mut self) -> Option<&mut Simulator> {
-        self.outputs = None;
+        self.stale_outputs();
         self.sim.as_mut()
     }
 
@@ -291,7 +294,7 @@ impl Instance {
             sim.start_at(self.start_time);
             self.log_simd(&sim);
             self.sim = Some(sim);
-            self.outputs = None;
+            self.stale_outputs();
         }
         let sim = self.sim.as_mut().expect("built above");
         sim.set_wind(self.params.wind.clone())?;
@@ -380,7 +383,7 @@ impl Instance {
         self.record_file.clear();
         self.recorder = None;
         self.sim = None;
-        self.outputs = None;
+        self.stale_outputs();
         self.start_time = 0.0;
         self.stop_time = None;
         self.last_successful_time = 0.0;
@@ -396,11 +399,20 @@ impl Instance {
         }
     }
 
-    /// The outputs at the current state, computed once per state; the forces
-    /// only once an output that needs them is read.
-    fn current_outputs(&mut self, forces: bool) -> Result<&Outputs, String> {
-        if self.outputs.as_ref().is_none_or(|o| forces && !o.has_forces) {
-            let o = self.ensure_sim()?.outputs_with(forces);
+    /// The cached outputs no longer hold (their buffers are kept for the next refresh).
+    fn stale_outputs(&mut self) {
+        if let Some(o) = self.outputs.take() {
+            self.spare_outputs = Some(o);
+        }
+    }
+
+    /// The outputs at the current state, computed once per state; the
+    /// tensions only once an output that needs them is read, the whole
+    /// evaluation only for the payload's acceleration.
+    fn current_outputs(&mut self, level: Refresh) -> Result<&Outputs, String> {
+        if self.outputs.as_ref().is_none_or(|o| o.refresh() < level) {
+            let mut o = self.outputs.take().or_else(|| self.spare_outputs.take()).unwrap_or_else(Outputs::empty);
+            self.ensure_sim()?.outputs_into(level, &mut o);
             self.outputs = Some(o);
         }
         Ok(self.outputs.as_ref().expect("computed above"))
@@ -411,7 +423,7 @@ impl Instance {
         // Whether this call reads a force output: then the outputs are made
         // once, with the forces, whatever the order of the references.
         let table = self.variant.table();
-        let forces = vrs.iter().any(|&vr| table.get(vr as usize).is_some_and(Variable::needs_forces));
+        let forces = if vrs.iter().any(|&vr| table.get(vr as usize).is_some_and(Variable::needs_forces)) { Refresh::Tensions } else { Refresh::Kinematics };
         for (k, &vr) in vrs.iter().enumerate() {
             let v = match self.variable("fmi2GetReal", vr) {
                 Ok(v) => v,
@@ -492,7 +504,7 @@ impl Instance {
             Ok(sim) => sim.winch_partials(),
             Err(e) => return self.error(&format!("{F}: {e}")),
         };
-        self.outputs = None;
+        self.stale_outputs();
         for (out, v) in dv_unknown.iter_mut().zip(&unknown) {
             *out = known_winch
                 .iter()
@@ -597,7 +609,7 @@ impl Instance {
     /// After a change of parameters or inputs: the outputs are stale, and
     /// while stepping the change goes straight into the simulation.
     fn commit_inputs(&mut self, function: &str) -> Status {
-        self.outputs = None;
+        self.stale_outputs();
         if self.state == State::StepComplete {
             // Tunables and inputs go straight into the running simulation.
             if let Err(e) = self.ensure_sim() {
@@ -645,7 +657,8 @@ impl Instance {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            let value = match self.current_outputs(true) {
+            // The payload position's second derivative is its acceleration: a whole evaluation.
+            let value = match self.current_outputs(Refresh::Full) {
                 Ok(o) => v.output_derivative(o, order),
                 Err(e) => Err(e),
             };
@@ -714,7 +727,7 @@ impl Instance {
             return self.error(&format!("fmi2DoStep: t + h = {} is past the stop time {stop}", t + h));
         }
         let result = sim.advance_to(t + h);
-        self.outputs = None;
+        self.stale_outputs();
         match result {
             Ok(()) => {
                 self.last_successful_time = t + h;
@@ -782,7 +795,7 @@ impl Instance {
         self.payout_m.clone_from(&s.payout_m);
         self.payout_rate_m_s.clone_from(&s.payout_rate_m_s);
         self.payout_t_s = s.payout_t_s;
-        self.outputs = None;
+        self.stale_outputs();
         if let Some(sim) = &self.sim {
             self.last_successful_time = sim.time();
         }

@@ -169,6 +169,27 @@ impl ElementBatch {
     }
 
 
+    /// The tensions alone into `t`, the same expressions as
+    /// [`forces_with`](Self::forces_with) (bit for bit): for outputs, which
+    /// need no drag.
+    #[inline(always)]
+    pub fn tensions(&mut self) {
+        let n = self.len();
+        let [dx, dy, dz] = &self.dx;
+        let [dvx, dvy, dvz] = &self.dv;
+        let (lu, ea, cv) = (&self.lu[..n], &self.ea[..n], &self.cv[..n]);
+        let (dx, dy, dz, dvx, dvy, dvz) = (&dx[..n], &dy[..n], &dz[..n], &dvx[..n], &dvy[..n], &dvz[..n]);
+        let out_t = &mut self.t[..n];
+        for e in 0..n {
+            let l = ((dx[e] * dx[e] + dy[e] * dy[e]) + dz[e] * dz[e]).sqrt();
+            let inv_l = 1.0 / l;
+            let (ax, ay, az) = if l > 0.0 { (dx[e] * inv_l, dy[e] * inv_l, dz[e] * inv_l) } else { (0.0, 0.0, 1.0) };
+            let rate = (dvx[e] * ax + dvy[e] * ay) + dvz[e] * az;
+            let stretched = ea[e] * (l - lu[e]) / lu[e] + cv[e] * rate;
+            out_t[e] = if l <= lu[e] { 0.0 } else { stretched.max(0.0) };
+        }
+    }
+
     /// Tension and end forces of every element: the arithmetic of [`tension`]
     /// and [`drag`] on each, with a polynomial atan2 (a few ulp) and
     /// reciprocals of the length and the speed in place of three divisions
