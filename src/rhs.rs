@@ -240,7 +240,10 @@ fn tensions_in(model: &Model, forcing: &Forcing, ws: &mut Workspace, t: f64, y: 
         ws.vel[k][..nf].copy_from_slice(&y[layout.velocity_run(k)]);
     }
     winch::cable_lengths(model, forcing, t, y, &mut ws.cable_length_m, None);
-    element_props_and_masses(model, ws);
+    // The unstretched lengths as `element_props_and_masses` makes them (the masses are not needed).
+    for (&l, e) in ws.cable_length_m.iter().zip(model.cable_first_element.windows(2)) {
+        scale_into(&mut ws.elements.lu[e[0]..e[1]], &model.el_share[e[0]..e[1]], l);
+    }
     let el = &mut ws.elements;
     for k in 0..3 {
         gather_runs(&model.el_runs, &model.el_nodes, [&ws.pos[k], &ws.vel[k], &ws.rel_air[k]], [&mut el.dx[k], &mut el.dv[k], &mut el.rel[k]]);

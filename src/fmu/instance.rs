@@ -420,26 +420,37 @@ impl Instance {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Status {
-        // Whether this call reads a force output: then the outputs are made
-        // once, with the forces, whatever the order of the references.
+        // The rows borrowed from the static table (no copy per value), and
+        // the outputs made once, with the tensions if one of them is read,
+        // whatever the order of the references.
         let table = self.variant.table();
-        let forces = if vrs.iter().any(|&vr| table.get(vr as usize).is_some_and(Variable::needs_forces)) { Refresh::Tensions } else { Refresh::Kinematics };
+        let mut level = None;
+        for &vr in vrs {
+            match table.get(vr as usize) {
+                Some(v) if matches!(v.access, Access::Output(..) | Access::Winch(..)) => {
+                    let need = if v.needs_forces() { Refresh::Tensions } else { Refresh::Kinematics };
+                    level = level.max(Some(need));
+                }
+                Some(_) => {}
+                None => return self.error(&format!("fmi2GetReal: unknown value reference {vr}")),
+            }
+        }
+        if let Some(level) = level
+            && let Err(e) = self.current_outputs(level)
+        {
+            return self.error(&format!("fmi2GetReal: {e}"));
+        }
+        let now = self.now();
         for (k, &vr) in vrs.iter().enumerate() {
-            let v = match self.variable("fmi2GetReal", vr) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
+            let v = &table[vr as usize];
             out[k] = match v.access {
                 Access::Real(get, _) => get(&self.params),
-                Access::Payout(j) => winch::ramp(self.payout_m[j], self.payout_rate_m_s[j], self.payout_t_s, self.now()),
-                Access::Output(..) | Access::Winch(..) => match self.current_outputs(forces) {
-                    Ok(o) => match v.output_value(o).expect("an output") {
-                        x if x.is_finite() => x,
-                        // Never a non-finite output with OK (the step guard
-                        // should have stopped the run first).
-                        x => return self.error(&format!("fmi2GetReal: {} is {x}: the state is not physical", v.name)),
-                    },
-                    Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
+                Access::Payout(j) => winch::ramp(self.payout_m[j], self.payout_rate_m_s[j], self.payout_t_s, now),
+                Access::Output(..) | Access::Winch(..) => match v.output_value(self.outputs.as_ref().expect("made above")).expect("an output") {
+                    x if x.is_finite() => x,
+                    // Never a non-finite output with OK (the step guard
+                    // should have stopped the run first).
+                    x => return self.error(&format!("fmi2GetReal: {} is {x}: the state is not physical", v.name)),
                 },
                 _ => return self.error(&format!("fmi2GetReal: {} is not a Real", v.name)),
             };
