@@ -6,6 +6,9 @@
 //!   cargo run --release --example trajectory -- --write benches/reference/scenario_a.csv
 //!   cargo run --release --example trajectory -- --check benches/reference/scenario_a.csv [--method 1 --tolerance 1e-4]
 //!
+//! `--comm 0.01` advances every 10 ms instead of every 0.1 s (the rows stay
+//! every 0.1 s): the adaptive schemes at a coupling step.
+//!
 //! `--check` prints the largest payload deviation [m] and the largest relative
 //! deviation of every column, and exits non-zero when the relative deviation
 //! exceeds `--tol` (default 1e-9).
@@ -14,13 +17,20 @@ use tethered_aerostat::{Params, Simulator};
 
 const COLUMNS: &str = "t,payload_x,payload_y,payload_z,winch1_tension,winch2_tension,winch3_tension,leash_tension";
 
-fn run(p: Params, t_end: f64) -> Vec<[f64; 8]> {
+/// The rows every 0.1 s, advancing every `comm` s (0.1 s divided by a whole number).
+fn run(p: Params, t_end: f64, comm: f64) -> Vec<[f64; 8]> {
     let wall = std::time::Instant::now();
     let mut sim = Simulator::new(p).expect("scenario builds");
     let n = (t_end / 0.1).round() as usize;
+    let per_row = (0.1 / comm).round() as usize;
     let mut rows = Vec::with_capacity(n + 1);
     for k in 0..=n {
         let t = k as f64 * 0.1;
+        if k > 0 {
+            for j in 1..per_row {
+                sim.advance_to((k - 1) as f64 * 0.1 + j as f64 * comm).expect("no divergence");
+            }
+        }
         sim.advance_to(t).expect("no divergence");
         let o = sim.outputs();
         rows.push([t, o.payload_m.x, o.payload_m.y, o.payload_m.z, o.winch_tension_n[0], o.winch_tension_n[1], o.winch_tension_n[2], o.leash_tension_n]);
@@ -47,7 +57,9 @@ fn main() {
     }
     let t_end: f64 = arg("--t-end").map_or(60.0, |s| s.parse().expect("--t-end seconds"));
     let tol: f64 = arg("--tol").map_or(1e-9, |s| s.parse().expect("--tol X"));
-    let rows = run(p, t_end);
+    // `--comm 0.01`: advance every 10 ms (a coupling step), rows still every 0.1 s.
+    let comm: f64 = arg("--comm").map_or(0.1, |s| s.parse().expect("--comm seconds"));
+    let rows = run(p, t_end, comm);
     if let Some(path) = arg("--write") {
         let mut text = String::from(COLUMNS);
         text.push('\n');

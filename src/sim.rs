@@ -73,6 +73,17 @@ pub struct SimState {
     pub adaptive_step_s: f64,
     /// See `adaptive_step_s`.
     pub adaptive_error: f64,
+    /// RK4(3)'s derivative f(t, y) at this state, from its last step (its
+    /// first stage-last-as-first, carried across communication points: one
+    /// evaluation less per interval); empty when none holds (another
+    /// scheme, the start, or inputs or tunables changed since). Part of
+    /// the state, so that a rollback re-steps bit for bit.
+    #[serde(default)]
+    pub rate: Vec<f64>,
+    /// Whether `rate` was evaluated with the wind blowing (it holds only
+    /// for an advance that starts on the same side of the onset).
+    #[serde(default)]
+    pub rate_wind_active: bool,
     /// Winch payout inputs [m] at `payout_t_s`.
     pub payout_m: Vec<f64>,
     /// Their rates [m/s] (input derivatives; zero: held over a step).
@@ -87,7 +98,7 @@ pub struct SimState {
 
 impl Clone for SimState {
     fn clone(&self) -> Self {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = self;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = self;
         Self {
             t: *t,
             y: y.clone(),
@@ -95,6 +106,8 @@ impl Clone for SimState {
             wind_run_m: *wind_run_m,
             adaptive_step_s: *adaptive_step_s,
             adaptive_error: *adaptive_error,
+            rate: rate.clone(),
+            rate_wind_active: *rate_wind_active,
             payout_m: payout_m.clone(),
             payout_rate_m_s: payout_rate_m_s.clone(),
             payout_t_s: *payout_t_s,
@@ -106,9 +119,11 @@ impl Clone for SimState {
     /// copy a state at every step in some importers. (The destructuring
     /// makes a new field a compile error here, not a field left behind.)
     fn clone_from(&mut self, s: &Self) {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = s;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = s;
         (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error, self.payout_t_s) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error, *payout_t_s);
         self.y.clone_from(y);
+        self.rate.clone_from(rate);
+        self.rate_wind_active = *rate_wind_active;
         self.gusts.clone_from(gusts);
         self.payout_m.clone_from(payout_m);
         self.payout_rate_m_s.clone_from(payout_rate_m_s);
@@ -265,6 +280,8 @@ impl Simulator {
             gusts: GustPieces::default(),
             adaptive_step_s: 0.0,
             adaptive_error: 1.0,
+            rate: Vec::new(),
+            rate_wind_active: false,
             wind_run_m: 0.0,
             payout_m: vec![0.0; params.geometry.tethers],
             payout_rate_m_s: vec![0.0; params.geometry.tethers],
@@ -369,6 +386,7 @@ impl Simulator {
     /// the tests of the paths' agreement; the best the CPU runs by default).
     pub fn limit_simd(&mut self, level: Simd) {
         self.simd = level.usable();
+        self.state.rate.clear();
     }
 
     /// Drops the scratch and caches and makes them anew (they never change a
@@ -393,6 +411,9 @@ impl Simulator {
     pub fn set_payout(&mut self, j: usize, payout_m: f64) -> Result<(), String> {
         self.check_payout(j, payout_m)?;
         self.fold_payout_ramps();
+        if self.state.payout_m[j] != payout_m {
+            self.state.rate.clear();
+        }
         self.state.payout_m[j] = payout_m;
         Ok(())
     }
@@ -403,6 +424,9 @@ impl Simulator {
     pub fn set_payout_rate(&mut self, j: usize, rate_m_s: f64) -> Result<(), String> {
         check_payout_rate(j, rate_m_s)?;
         self.fold_payout_ramps();
+        if self.state.payout_rate_m_s[j] != rate_m_s {
+            self.state.rate.clear();
+        }
         self.state.payout_rate_m_s[j] = rate_m_s;
         Ok(())
     }
@@ -422,6 +446,10 @@ impl Simulator {
             self.check_payout(j, winch::ramp(u, r, t_ref_s, now))?;
         }
         let s = &mut self.state;
+        // The same ramps (the FMU sets them at every step) keep the rate.
+        if s.payout_m != payout_m || s.payout_rate_m_s != rate_m_s || s.payout_t_s != t_ref_s {
+            s.rate.clear();
+        }
         s.payout_m.copy_from_slice(payout_m);
         s.payout_rate_m_s.copy_from_slice(rate_m_s);
         s.payout_t_s = t_ref_s;
@@ -446,6 +474,7 @@ impl Simulator {
         if wind != self.state.wind {
             // The pieces ahead were sampled for the old wind.
             self.state.gusts.clear();
+            self.state.rate.clear();
         }
         self.state.wind = wind;
         Ok(())
@@ -454,6 +483,9 @@ impl Simulator {
     /// Changes the controller gains or switch (tunable between steps).
     pub fn set_controller(&mut self, c: Controller) -> Result<(), String> {
         c.validate().map_err(|e| e.to_string())?;
+        if c != self.state.controller {
+            self.state.rate.clear();
+        }
         self.state.controller = c;
         Ok(())
     }
@@ -477,6 +509,11 @@ impl Simulator {
         self.stepper.begin(self.state.adaptive_step_s, self.state.adaptive_error);
         self.ws.begin();
         let result = self.advance_steps(t_end);
+        // The rate at the end, for the next advance (RK4(3) only).
+        match (&result, self.stepper.rate()) {
+            (Ok(()), Some(rate)) => { self.state.rate.clear(); self.state.rate.extend_from_slice(rate) },
+            _ => self.state.rate.clear(),
+        }
         // After a divergence the schemes' step is under their floor: the
         // state then says "none chosen", so that going on from it (with
         // better gains, say) starts from the largest step.
@@ -498,11 +535,18 @@ impl Simulator {
             // Adaptive steps go up to the onset or the end; their failure (the
             // step fell below its floor) is a divergence, with the state left
             // at the last accepted step.
+            // A rate carried in the state holds if it was evaluated on
+            // this side of the wind onset (the forcing jumps there).
+            let carried = (self.state.rate.len() == self.state.y.len() && self.state.rate_wind_active == clock.active).then_some(&self.state.rate[..]);
+            self.stepper.start_with(carried);
+            self.state.rate_wind_active = clock.active;
             let mut rhs = rhs!(self, clock);
             let (h, failed) = match self.stepper.advance(self.simd, &mut rhs, t, stop, &mut self.state.y) {
                 Reached::Stepped(h) => (h, false),
                 Reached::Failed(h) => (h, true),
             };
+            // Used or not, it no longer belongs to the state.
+            self.state.rate.clear();
             if failed || !self.state_is_sane() {
                 return Err(self.diverged(t, h, failed, clock.active));
             }
@@ -555,6 +599,7 @@ impl Simulator {
     pub fn start_at(&mut self, t0: f64) {
         self.state.t = t0;
         self.state.gusts.clear();
+        self.state.rate.clear();
         self.initial.clone_from(&self.state);
     }
 
@@ -607,6 +652,9 @@ impl Simulator {
         }
         for (j, &r) in s.payout_rate_m_s.iter().enumerate() {
             check_payout_rate(j, r)?;
+        }
+        if !(s.rate.is_empty() || (s.rate.len() == s.y.len() && s.rate.iter().all(|v| v.is_finite()))) {
+            return Err("the state's carried rate is malformed".into());
         }
         if !(s.adaptive_step_s.is_finite() && s.adaptive_step_s >= 0.0 && s.adaptive_error.is_finite() && s.adaptive_error > 0.0) {
             return Err("the state's adaptive step is not a finite positive number".into());

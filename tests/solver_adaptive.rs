@@ -220,3 +220,46 @@ fn regression_a_tiny_advance_is_not_a_divergence() {
         assert!(gap < bound, "{method:?}: {gap:e} m from the run without the tiny advances");
     }
 }
+
+/// Regression (issue 19): at a 10 ms communication step RK4(3) took two 5 ms
+/// steps per interval (a landing step's growth was capped by its own length,
+/// h_try settled at 8.98 ms) and re-evaluated f at every interval's start.
+/// Now one step per interval, its last stage carried in the state as the
+/// next one's first: four evaluations per interval, one more at the start
+/// and at the wind onset. A rollback, through the state's serialised form
+/// too, re-steps bit for bit; an input change drops the carried stage.
+#[test]
+fn regression_rk43_takes_one_step_per_coupling_interval() {
+    let mut p = Params::scenario_a();
+    p.solver.method = Method::Rk43;
+    let mut sim = Simulator::new(p).expect("builds");
+    let n = 2000; // 20 s at 10 ms, the wind onset at 10 s
+    let mut saved = None;
+    for k in 1..=n {
+        sim.advance_to(k as f64 * 0.01).expect("runs");
+        if k == 1500 {
+            saved = Some(serde_json::to_string(sim.state()).expect("serialises"));
+        }
+    }
+    let s = sim.solver_stats();
+    assert!(s.steps <= n + 5 && s.rejected == 0, "{s:?}");
+    assert_eq!(s.evaluations, 4 * s.steps + 2, "{s:?}");
+    let end = sim.state().y.clone();
+    let state: tethered_aerostat::sim::SimState = serde_json::from_str(&saved.expect("saved")).expect("parses");
+    assert_eq!(state.rate.len(), state.y.len(), "the carried stage is in the state");
+    sim.restore(&state).expect("restores");
+    for k in 1501..=n {
+        sim.advance_to(k as f64 * 0.01).expect("runs");
+    }
+    assert!(end.iter().zip(&sim.state().y).all(|(a, b)| a.to_bits() == b.to_bits()), "the rollback re-stepped differently");
+    // A new payout rate: the stage carried was for the old forcing.
+    let before = sim.solver_stats().evaluations;
+    sim.set_payout_rate(0, 0.1).expect("a rate");
+    assert!(sim.state().rate.is_empty());
+    sim.advance_to(20.01).expect("runs");
+    assert_eq!(sim.solver_stats().evaluations - before, 5, "a fresh first stage, then one step");
+    // A malformed carried stage is refused.
+    let mut bad = sim.state().clone();
+    bad.rate.pop();
+    assert!(sim.restore(&bad).is_err());
+}

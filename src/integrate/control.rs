@@ -60,13 +60,19 @@ pub struct StepControl {
     pub stats: StepStats,
     law: StepLaw,
     rejected_last: bool,
+    /// This interval has had a full-length step or a rejection.
+    full_or_rejected: bool,
 }
+
+/// Largest growth of the step meant after a step shortened to land, in an
+/// interval of landing steps only (a communication step under the step).
+pub const LANDING_GROWTH: f64 = 1.1;
 
 impl StepControl {
     /// A controller of `law` to `atol`, starting at `first_step`, between
     /// `min_step` and `max_step`.
     pub fn new(law: StepLaw, atol: f64, first_step: f64, max_step: f64, min_step: f64) -> Self {
-        Self { atol, max_step, min_step, h: first_step.min(max_step), err_prev: 1.0, stats: StepStats::default(), law, rejected_last: false }
+        Self { atol, max_step, min_step, h: first_step.min(max_step), err_prev: 1.0, stats: StepStats::default(), law, rejected_last: false, full_or_rejected: false }
     }
 
     /// The divergence floor over the interval `t0..t1`.
@@ -79,6 +85,7 @@ impl StepControl {
     #[inline]
     pub fn begin(&mut self) {
         self.rejected_last = false;
+        self.full_or_rejected = false;
     }
 
     /// Whether time `t` has not yet reached the interval's end `t1`.
@@ -109,21 +116,42 @@ impl StepControl {
     /// `floor` either, so that an importer's sub-microsecond step does not
     /// look like a run-away). Err when a full-length step was under the
     /// floor: the solution runs away faster than any physics here.
+    ///
+    /// A step shortened to land is also judged as the step meant: its
+    /// error scaled by (h_try/h)^k (the estimate's order) gives a proposal
+    /// from `h_try`, grown by at most [`LANDING_GROWTH`] and only in an
+    /// interval that has had no full-length step nor a rejection (those know
+    /// better: the stability limit is not in the error's scaling); the next
+    /// step is the larger of that and the landing step's own proposal.
+    /// From its own length alone, a landing step capped the growth (the PI
+    /// law's bound on small errors gives ~1.8 h): at a 10 ms communication
+    /// step RK4(3) settled at two 5 ms steps per interval (h_try 8.98 ms,
+    /// under the 9.5 ms that one whole step needs).
     #[inline]
     pub fn accept(&mut self, h: f64, h_try: f64, err: f64, floor: f64) -> Result<(), UnderFloor> {
         self.stats.steps += 1;
-        let fac = match self.law {
+        let landed = h < h_try;
+        let err_prev = self.err_prev;
+        let factor = |err: f64, rejected_last: bool| match self.law {
             StepLaw::Integral => Self::integral_factor(err),
             StepLaw::Pi { k } => {
                 let err = err.max(1e-4);
-                let fac = 0.9 * err.powf(-0.7 / k) * self.err_prev.powf(0.4 / k);
-                self.err_prev = err;
-                fac.min(if self.rejected_last { 1.0 } else { 2.0 })
+                (0.9 * err.powf(-0.7 / k) * err_prev.powf(0.4 / k)).min(if rejected_last { 1.0 } else { 2.0 })
             }
         };
+        let next = (h * factor(err, self.rejected_last)).min(2.0 * h_try).max(0.2 * h);
+        let next = if landed {
+            let meant = err * (h_try / h).powf(self.order());
+            let cap = if self.full_or_rejected { 1.0 } else { LANDING_GROWTH };
+            next.max(h_try * factor(meant, self.rejected_last).min(cap)).max(floor)
+        } else {
+            next
+        };
+        if let StepLaw::Pi { .. } = self.law {
+            self.err_prev = err.max(1e-4);
+        }
+        self.full_or_rejected |= !landed;
         self.rejected_last = false;
-        let next = (h * fac).min(2.0 * h_try).max(0.2 * h);
-        let next = if h < h_try { next.max(floor) } else { next };
         self.h = next.min(self.max_step);
         if h >= h_try && h < floor { Err(UnderFloor) } else { Ok(()) }
     }
@@ -134,12 +162,22 @@ impl StepControl {
     pub fn reject(&mut self, h: f64, err: f64, floor: f64) -> Result<(), UnderFloor> {
         self.stats.rejected += 1;
         self.rejected_last = true;
+        self.full_or_rejected = true;
         let fac = match self.law {
             StepLaw::Integral => Self::integral_factor(err).clamp(0.2, 0.8),
             StepLaw::Pi { k } => (0.9 * err.powf(-1.0 / k)).clamp(0.2, 0.8),
         };
         self.h = h * if err.is_finite() { fac } else { 0.25 };
         if self.h < floor { Err(UnderFloor) } else { Ok(()) }
+    }
+
+    /// The power of h the local error estimate goes with.
+    #[inline]
+    fn order(&self) -> f64 {
+        match self.law {
+            StepLaw::Integral => 2.0,
+            StepLaw::Pi { k } => k,
+        }
     }
 
     #[inline]

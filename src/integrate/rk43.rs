@@ -23,21 +23,26 @@ pub struct Rk43 {
     pub control: StepControl,
     k: [Vec<f64>; 5],
     tmp: Vec<f64>,
+    /// The next call's first stage is already in `k[0]` ([`start_with`](Self::start_with)).
+    reuse_k1: bool,
+    /// `k[0]` is f at the end of the last call, which succeeded.
+    rate_at_end: bool,
 }
 
 impl Rk43 {
     /// Buffers for a state of length `dim`, to `atol`, from `first_step`, at
     /// most `max_step`, diverged under `min_step`.
     pub fn new(dim: usize, atol: f64, first_step: f64, max_step: f64, min_step: f64) -> Self {
-        Self { control: StepControl::new(StepLaw::Pi { k: 4.0 }, atol, first_step, max_step, min_step), k: std::array::from_fn(|_| vec![0.0; dim]), tmp: vec![0.0; dim] }
+        Self { control: StepControl::new(StepLaw::Pi { k: 4.0 }, atol, first_step, max_step, min_step), k: std::array::from_fn(|_| vec![0.0; dim]), tmp: vec![0.0; dim], reuse_k1: false, rate_at_end: false }
     }
 
     /// Integrates `y` from `t0` to exactly `t1`; on failure (the step fell
     /// below its floor, rejected down to it or accepted below it at full
     /// length) `y` is the last accepted state and its time is returned.
-    /// The first stage is evaluated afresh, since the system may have changed
-    /// since the last call; within the call each step's last stage is the
-    /// next one's first.
+    /// The first stage is evaluated afresh (the system may have changed
+    /// since the last call) unless the caller handed it over
+    /// ([`start_with`](Self::start_with)); within the call each step's last
+    /// stage is the next one's first.
     pub fn integrate<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
         self.integrate_inline(sys, t0, t1, y)
     }
@@ -49,6 +54,24 @@ impl Rk43 {
         at_level(simd, #[inline(always)] || self.integrate_inline(sys, t0, t1, y))
     }
 
+    /// Gives the next call its first stage, f(t0, y), when the caller kept
+    /// it (from [`rate`](Self::rate) after the last call, the system
+    /// unchanged since); `None`: evaluated afresh, as by default.
+    pub fn start_with(&mut self, k1: Option<&[f64]>) {
+        self.reuse_k1 = match k1 {
+            Some(k) if k.len() == self.k[0].len() => {
+                self.k[0].copy_from_slice(k);
+                true
+            }
+            _ => false,
+        };
+    }
+
+    /// f at the end of the last call, if it succeeded (the next step's first stage).
+    pub fn rate(&self) -> Option<&[f64]> {
+        self.rate_at_end.then_some(&self.k[0][..])
+    }
+
     #[inline(always)]
     fn integrate_inline<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
         let n = y.len();
@@ -56,9 +79,12 @@ impl Rk43 {
         let c = &mut self.control;
         let floor = c.floor(t0, t1);
         c.begin();
+        self.rate_at_end = false;
         sys.prepare_step(t, t, y);
-        sys.rhs(t, y, &mut self.k[0]);
-        c.stats.evaluations += 1;
+        if !std::mem::take(&mut self.reuse_k1) {
+            sys.rhs(t, y, &mut self.k[0]);
+            c.stats.evaluations += 1;
+        }
         while StepControl::before_end(t, t1) {
             let (h_try, h) = c.next_try(t1 - t);
             let h = allowed_step(sys, t, h, y);
@@ -90,6 +116,7 @@ impl Rk43 {
                 return Err(t);
             }
         }
+        self.rate_at_end = true;
         Ok(())
     }
 }

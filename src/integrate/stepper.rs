@@ -76,6 +76,22 @@ impl Stepper {
         }
     }
 
+    /// Hands the next advance its first stage f(t, y) if the scheme has one
+    /// to reuse (RK4(3)) and the caller kept it; `None` evaluates it afresh.
+    pub fn start_with(&mut self, rate: Option<&[f64]>) {
+        if let Stepper::Rk43(r) = self {
+            r.start_with(rate);
+        }
+    }
+
+    /// f at the end of the last advance, if the scheme keeps one (RK4(3)) and it succeeded.
+    pub fn rate(&self) -> Option<&[f64]> {
+        match self {
+            Stepper::Rk43(r) => r.rate(),
+            _ => None,
+        }
+    }
+
     /// The step and error to keep after an advance (see [`begin`](Self::begin)).
     pub fn memory(&self) -> (f64, f64) {
         match self {
