@@ -5,7 +5,7 @@
 //!   cargo run --release --example realtime
 //!
 //! `--only N [--tolerance X] [--seconds S] [--comm H] [--no-turbulence]
-//! [--simd baseline|avx2|avx512] [--outputs full|tensions|kinematics]` runs
+//! [--simd baseline|avx2|avx512] [--outputs full|tensions|kinematics] [--elements N]` runs
 //! scenario A once with `solver.method = N` and prints nothing but the payload,
 //! its CPU time and the adaptive schemes' work counters: for counting the
 //! work, free of the machine's noise, with
@@ -53,6 +53,9 @@ fn main() {
         }
         if args.iter().any(|a| a == "--no-turbulence") {
             p.turbulence.enabled = false;
+        }
+        if let Some(n) = arg("--elements") {
+            p.geometry.tether_elements = n.parse().expect("--elements N (per tether)");
         }
         let seconds: f64 = arg("--seconds").map_or(T_END, |s| s.parse().expect("--seconds S"));
         let comm: f64 = arg("--comm").map_or(COMM_STEP, |s| s.parse().expect("--comm H"));
