@@ -22,6 +22,10 @@ the median of the rounds and of the per-round ratios kept:
 
     .venv/bin/python benches/importer_loop.py [--fmu PATH] [--seconds 30] [--rounds 7]
 
+Times are this thread's CPU time (`time.thread_time`), both codes' (MoorDyn
+runs in this thread too): on the shared 2-core machine wall time also counts
+the moments another process held the core. `--wall` takes wall time instead.
+
 Set TETHERED_AEROSTAT_SIMD=avx2 to time the AVX2 path on an AVX-512 machine.
 """
 import os
@@ -45,6 +49,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import peer_moordyn  # noqa: E402
 
 STEP = 0.01
+clock = time.thread_time
 
 
 def outputs_of(md):
@@ -70,11 +75,11 @@ class Loop:
         return fmu
 
     def init_only(self):
-        t = time.perf_counter()
+        t = clock()
         fmu = self.slave()
         fmu.terminate()
         fmu.freeInstance()
-        return time.perf_counter() - t
+        return clock() - t
 
     def run(self, seconds, read):
         fmu = self.slave()
@@ -83,7 +88,7 @@ class Loop:
         vals = (fmi2Real * len(self.out_vrs))()
         do_step, get_real, c, nv = fmu.fmi2DoStep, fmu.fmi2GetReal, fmu.component, len(self.out_vrs)
         getter, out_list = fmu.getReal, list(self.out_vrs)
-        wall = time.perf_counter()
+        wall = clock()
         t = 0.0
         for k in range(n):
             do_step(c, t, STEP, fmi2True)
@@ -92,7 +97,7 @@ class Loop:
                 get_real(c, vrs, nv, vals)
             elif read == "fmpy":
                 getter(out_list)
-        wall = time.perf_counter() - wall
+        wall = clock() - wall
         fmu.terminate()
         fmu.freeInstance()
         return wall
@@ -102,9 +107,29 @@ class Loop:
 
 
 def timed(f):
-    t = time.perf_counter()
+    t = clock()
     r = f()
-    return time.perf_counter() - t, r
+    return clock() - t, r
+
+
+def run_moordyn(path, seconds):
+    """benches/peer_moordyn.py's MoorDyn loop (one position read per step), on `clock`."""
+    import moordyn
+    with peer_moordyn.Quiet():
+        system = moordyn.Create(path)
+        moordyn.Init(system, [], [])
+    payload = moordyn.GetPoint(system, 4)
+    n = round(seconds / STEP)
+    t0 = clock()
+    t = 0.0
+    for k in range(n):
+        moordyn.Step(system, [], [], t, STEP)
+        t = (k + 1) * STEP
+        moordyn.GetPointPos(payload)
+    elapsed = clock() - t0
+    with peer_moordyn.Quiet():
+        moordyn.Close(system)
+    return elapsed
 
 
 def main():
@@ -113,7 +138,11 @@ def main():
     ap.add_argument("--seconds", type=float, default=30.0, help="simulated seconds per run")
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--no-moordyn", action="store_true")
+    ap.add_argument("--wall", action="store_true", help="wall time instead of this thread's CPU time")
     a = ap.parse_args()
+    global clock
+    if a.wall:
+        clock = time.perf_counter
     path = a.fmu or peer_moordyn.build_fmu()
     loop = Loop(path)
     work = tempfile.mkdtemp(prefix="importer_loop_")
@@ -136,7 +165,7 @@ def main():
     if md_path:
         cwd = os.getcwd()
         os.chdir(work)
-        cases["MoorDyn"] = lambda: peer_moordyn.run_moordyn(md_path, a.seconds)[0]
+        cases["MoorDyn"] = lambda: run_moordyn(md_path, a.seconds)
     runs = {k: [] for k in cases}
     loads = []
     try:
@@ -154,7 +183,7 @@ def main():
     per_sim = lambda s: s / a.seconds * 1e3
     print(f"scenario A (FMU defaults), {a.seconds:g} s simulated, {STEP * 1e3:g} ms steps, {len(loop.out_vrs)} Real outputs, "
           f"median of {a.rounds} rounds; load average {min(loads):.2f}-{max(loads):.2f}; "
-          f"SIMD cap {os.environ.get('TETHERED_AEROSTAT_SIMD', '(none)')}")
+          f"SIMD cap {os.environ.get('TETHERED_AEROSTAT_SIMD', '(none)')}; {'wall' if a.wall else 'thread CPU'} time")
     for k in ("bare", "get all", "fmpy get", "simulate"):
         print(f"  {k:<10} {per_sim(med[k]):7.3f} ms/s   {per_step(med[k]):7.2f} us/step   "
               f"(+{per_step(med[k] - med['bare']):6.2f} us/step over bare)")
