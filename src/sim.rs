@@ -5,6 +5,7 @@
 
 use crate::fastmath::Simd;
 use crate::forcing::{Forcing, Gusts, WindClock, winch};
+use crate::integrate::ros2::FactorPoint;
 use crate::integrate::stepper::Reached;
 use crate::integrate::{Scheme, StepStats, Stepper};
 use crate::lar::{self, PAYLOAD};
@@ -84,6 +85,21 @@ pub struct SimState {
     /// for an advance that starts on the same side of the onset).
     #[serde(default)]
     pub rate_wind_active: bool,
+    /// ROS2's factorisation of W, kept across communication points: the
+    /// state it was made at (empty: none; the next step makes one), its
+    /// time, step and age in steps. Part of the state, so that a rollback
+    /// makes the same W again and re-steps bit for bit.
+    #[serde(default)]
+    pub jacobian_y: Vec<f64>,
+    /// See `jacobian_y` [s].
+    #[serde(default)]
+    pub jacobian_t_s: f64,
+    /// See `jacobian_y` [s].
+    #[serde(default)]
+    pub jacobian_h_s: f64,
+    /// See `jacobian_y`.
+    #[serde(default)]
+    pub jacobian_age: u32,
     /// Winch payout inputs [m] at `payout_t_s`.
     pub payout_m: Vec<f64>,
     /// Their rates [m/s] (input derivatives; zero: held over a step).
@@ -96,9 +112,18 @@ pub struct SimState {
     pub controller: Controller,
 }
 
+impl SimState {
+    /// Drops what the schemes carry across communication points (RK4(3)'s
+    /// last stage, ROS2's factorisation point): the forcing changed.
+    pub fn forget_carried(&mut self) {
+        self.rate.clear();
+        self.jacobian_y.clear();
+    }
+}
+
 impl Clone for SimState {
     fn clone(&self) -> Self {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = self;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = self;
         Self {
             t: *t,
             y: y.clone(),
@@ -108,6 +133,10 @@ impl Clone for SimState {
             adaptive_error: *adaptive_error,
             rate: rate.clone(),
             rate_wind_active: *rate_wind_active,
+            jacobian_y: jacobian_y.clone(),
+            jacobian_t_s: *jacobian_t_s,
+            jacobian_h_s: *jacobian_h_s,
+            jacobian_age: *jacobian_age,
             payout_m: payout_m.clone(),
             payout_rate_m_s: payout_rate_m_s.clone(),
             payout_t_s: *payout_t_s,
@@ -119,11 +148,13 @@ impl Clone for SimState {
     /// copy a state at every step in some importers. (The destructuring
     /// makes a new field a compile error here, not a field left behind.)
     fn clone_from(&mut self, s: &Self) {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = s;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = s;
         (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error, self.payout_t_s) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error, *payout_t_s);
         self.y.clone_from(y);
         self.rate.clone_from(rate);
         self.rate_wind_active = *rate_wind_active;
+        self.jacobian_y.clone_from(jacobian_y);
+        (self.jacobian_t_s, self.jacobian_h_s, self.jacobian_age) = (*jacobian_t_s, *jacobian_h_s, *jacobian_age);
         self.gusts.clone_from(gusts);
         self.payout_m.clone_from(payout_m);
         self.payout_rate_m_s.clone_from(payout_rate_m_s);
@@ -282,6 +313,10 @@ impl Simulator {
             adaptive_error: 1.0,
             rate: Vec::new(),
             rate_wind_active: false,
+            jacobian_y: Vec::new(),
+            jacobian_t_s: 0.0,
+            jacobian_h_s: 0.0,
+            jacobian_age: 0,
             wind_run_m: 0.0,
             payout_m: vec![0.0; params.geometry.tethers],
             payout_rate_m_s: vec![0.0; params.geometry.tethers],
@@ -386,7 +421,7 @@ impl Simulator {
     /// the tests of the paths' agreement; the best the CPU runs by default).
     pub fn limit_simd(&mut self, level: Simd) {
         self.simd = level.usable();
-        self.state.rate.clear();
+        self.state.forget_carried();
     }
 
     /// Drops the scratch and caches and makes them anew (they never change a
@@ -412,7 +447,7 @@ impl Simulator {
         self.check_payout(j, payout_m)?;
         self.fold_payout_ramps();
         if self.state.payout_m[j] != payout_m {
-            self.state.rate.clear();
+            self.state.forget_carried();
         }
         self.state.payout_m[j] = payout_m;
         Ok(())
@@ -425,7 +460,7 @@ impl Simulator {
         check_payout_rate(j, rate_m_s)?;
         self.fold_payout_ramps();
         if self.state.payout_rate_m_s[j] != rate_m_s {
-            self.state.rate.clear();
+            self.state.forget_carried();
         }
         self.state.payout_rate_m_s[j] = rate_m_s;
         Ok(())
@@ -448,7 +483,7 @@ impl Simulator {
         let s = &mut self.state;
         // The same ramps (the FMU sets them at every step) keep the rate.
         if s.payout_m != payout_m || s.payout_rate_m_s != rate_m_s || s.payout_t_s != t_ref_s {
-            s.rate.clear();
+            s.forget_carried();
         }
         s.payout_m.copy_from_slice(payout_m);
         s.payout_rate_m_s.copy_from_slice(rate_m_s);
@@ -474,7 +509,7 @@ impl Simulator {
         if wind != self.state.wind {
             // The pieces ahead were sampled for the old wind.
             self.state.gusts.clear();
-            self.state.rate.clear();
+            self.state.forget_carried();
         }
         self.state.wind = wind;
         Ok(())
@@ -484,7 +519,7 @@ impl Simulator {
     pub fn set_controller(&mut self, c: Controller) -> Result<(), String> {
         c.validate().map_err(|e| e.to_string())?;
         if c != self.state.controller {
-            self.state.rate.clear();
+            self.state.forget_carried();
         }
         self.state.controller = c;
         Ok(())
@@ -506,13 +541,24 @@ impl Simulator {
         // The scheme starts every call from the state (a fresh factorisation,
         // the step and error the state carries), and the workspace's series
         // afresh, so a rollback re-steps bit for bit.
-        self.stepper.begin(self.state.adaptive_step_s, self.state.adaptive_error);
+        let s = &self.state;
+        let jacobian = (!s.jacobian_y.is_empty()).then(|| FactorPoint { t: s.jacobian_t_s, h: s.jacobian_h_s, age: s.jacobian_age, y: &s.jacobian_y });
+        self.stepper.begin(s.adaptive_step_s, s.adaptive_error, jacobian);
         self.ws.begin();
         let result = self.advance_steps(t_end);
         // The rate at the end, for the next advance (RK4(3) only).
         match (&result, self.stepper.rate()) {
             (Ok(()), Some(rate)) => { self.state.rate.clear(); self.state.rate.extend_from_slice(rate) },
             _ => self.state.rate.clear(),
+        }
+        match (&result, self.stepper.factor_point()) {
+            (Ok(()), Some(p)) => {
+                let s = &mut self.state;
+                s.jacobian_y.clear();
+                s.jacobian_y.extend_from_slice(p.y);
+                (s.jacobian_t_s, s.jacobian_h_s, s.jacobian_age) = (p.t, p.h, p.age);
+            }
+            _ => self.state.jacobian_y.clear(),
         }
         // After a divergence the schemes' step is under their floor: the
         // state then says "none chosen", so that going on from it (with
@@ -599,7 +645,7 @@ impl Simulator {
     pub fn start_at(&mut self, t0: f64) {
         self.state.t = t0;
         self.state.gusts.clear();
-        self.state.rate.clear();
+        self.state.forget_carried();
         self.initial.clone_from(&self.state);
     }
 
@@ -655,6 +701,9 @@ impl Simulator {
         }
         if !(s.rate.is_empty() || (s.rate.len() == s.y.len() && s.rate.iter().all(|v| v.is_finite()))) {
             return Err("the state's carried rate is malformed".into());
+        }
+        if !(s.jacobian_y.is_empty() || (s.jacobian_y.len() == s.y.len() && s.jacobian_y.iter().all(|v| v.is_finite()) && s.jacobian_t_s.is_finite() && s.jacobian_h_s.is_finite() && s.jacobian_h_s > 0.0)) {
+            return Err("the state's kept factorisation point is malformed".into());
         }
         if !(s.adaptive_step_s.is_finite() && s.adaptive_step_s >= 0.0 && s.adaptive_error.is_finite() && s.adaptive_error > 0.0) {
             return Err("the state's adaptive step is not a finite positive number".into());

@@ -263,3 +263,47 @@ fn regression_rk43_takes_one_step_per_coupling_interval() {
     bad.rate.pop();
     assert!(sim.restore(&bad).is_err());
 }
+
+/// Regression (issue 19): ROS2 factored W afresh at every communication
+/// point (6 010 factorisations over scenario A at 10 ms, one per interval);
+/// the factorisation's point is now carried in the state, so W is kept
+/// across intervals (made again after 20 steps or a step ratio out of
+/// [0.5, 2]) and a rollback, through the serialised state too, makes the
+/// same W again and re-steps bit for bit.
+#[test]
+fn regression_ros2_keeps_its_factorisation_across_coupling_intervals() {
+    let mut p = Params::scenario_a();
+    p.solver.method = Method::Ros2;
+    let mut sim = Simulator::new(p).expect("builds");
+    let n = 1000; // 10 s at 10 ms, the wind from 5 s
+    let mut saved = None;
+    for k in 1..=n {
+        sim.advance_to(k as f64 * 0.01).expect("runs");
+        if k == 700 {
+            saved = Some(serde_json::to_string(sim.state()).expect("serialises"));
+        }
+    }
+    let s = sim.solver_stats();
+    // At most one W per 20 steps, a few more for the steps' changes.
+    assert!(s.factorizations * 10 < s.steps, "{s:?}");
+    let end = sim.state().y.clone();
+    let state: tethered_aerostat::sim::SimState = serde_json::from_str(&saved.expect("saved")).expect("parses");
+    assert_eq!(state.jacobian_y.len(), state.y.len(), "the factorisation point is in the state");
+    // Restored into a fresh simulator (no W of its own) and into this one (another W).
+    let mut fresh = Simulator::new(sim.params().clone()).expect("builds");
+    fresh.restore(&state).expect("restores");
+    sim.restore(&state).expect("restores");
+    for k in 701..=n {
+        sim.advance_to(k as f64 * 0.01).expect("runs");
+        fresh.advance_to(k as f64 * 0.01).expect("runs");
+    }
+    for other in [&sim, &fresh] {
+        assert!(end.iter().zip(&other.state().y).all(|(a, b)| a.to_bits() == b.to_bits()), "the rollback re-stepped differently");
+    }
+    // An input change drops the kept W: the next advance factors afresh.
+    sim.set_payout_rate(2, -0.1).expect("a rate");
+    assert!(sim.state().jacobian_y.is_empty());
+    let mut bad = sim.state().clone();
+    bad.jacobian_y = vec![f64::NAN; bad.y.len()];
+    assert!(sim.restore(&bad).is_err());
+}

@@ -42,6 +42,27 @@ pub struct Ros2 {
     // h of the current factorisation (None: none valid) and its age in steps.
     factored_h: Option<f64>,
     age: u32,
+    /// Where the current factorisation was made: time and state.
+    factored_t: f64,
+    factored_y: Vec<f64>,
+    /// A factorisation to make before the next step, at a point handed over
+    /// by [`resume`](Self::resume).
+    pending: bool,
+}
+
+/// Where a factorisation of W was made, as a state keeps it: enough to make
+/// the same one again (a W-method may step with any W; keeping it across
+/// communication points must not make a rollback step differently).
+#[derive(Debug, Clone, Copy)]
+pub struct FactorPoint<'a> {
+    /// Time [s].
+    pub t: f64,
+    /// The step it was made for (W = I − γ·h·J) [s].
+    pub h: f64,
+    /// Steps taken with it.
+    pub age: u32,
+    /// The state.
+    pub y: &'a [f64],
 }
 
 impl Ros2 {
@@ -55,12 +76,41 @@ impl Ros2 {
             tmp: vec![0.0; dim],
             factored_h: None,
             age: 0,
+            factored_t: 0.0,
+            factored_y: vec![0.0; dim],
+            pending: false,
+        }
+    }
+
+    /// The current factorisation's point, if one is valid.
+    pub fn factor_point(&self) -> Option<FactorPoint<'_>> {
+        self.factored_h.map(|h| FactorPoint { t: self.factored_t, h, age: self.age, y: &self.factored_y })
+    }
+
+    /// Starts an advance with the factorisation `point` describes: kept if
+    /// it is the current one (bit for bit), else made again before the first
+    /// step; `None`: a fresh one at the first step.
+    pub fn resume(&mut self, point: Option<FactorPoint>) {
+        self.pending = false;
+        match point {
+            Some(p) if p.y.len() == self.factored_y.len() && p.h > 0.0 => {
+                let same = self.factored_h.is_some_and(|h| h.to_bits() == p.h.to_bits())
+                    && self.factored_t.to_bits() == p.t.to_bits()
+                    && self.factored_y.iter().zip(p.y).all(|(a, b)| a.to_bits() == b.to_bits());
+                if !same {
+                    self.factored_y.copy_from_slice(p.y);
+                    (self.factored_t, self.factored_h, self.pending) = (p.t, Some(p.h), true);
+                }
+                self.age = p.age;
+            }
+            _ => self.invalidate(),
         }
     }
 
     /// Forgets the factorisation (call when the system changed under it).
     pub fn invalidate(&mut self) {
         self.factored_h = None;
+        self.pending = false;
     }
 
     /// Integrates `y` from `t0` to exactly `t1`, with as many steps as the
@@ -72,6 +122,15 @@ impl Ros2 {
         let c = &mut self.control;
         let floor = c.floor(t0, t1);
         c.begin();
+        if std::mem::take(&mut self.pending)
+            && let Some(h) = self.factored_h
+        {
+            c.stats.factorizations += 1;
+            if !sys.factor_shifted(self.factored_t, &self.factored_y, GAMMA * h) {
+                self.factored_h = None;
+                return Err((Ros2Error::Factor, t));
+            }
+        }
         while StepControl::before_end(t, t1) {
             let (h_try, h) = c.next_try(t1 - t);
             let h = allowed_step(sys, t, h, y);
@@ -88,6 +147,8 @@ impl Ros2 {
                     return Err((Ros2Error::Factor, t));
                 }
                 self.factored_h = Some(h);
+                self.factored_t = t;
+                self.factored_y.copy_from_slice(y);
                 self.age = 0;
             }
             // The W in use is I − γ·h_f·J for the factored h_f: that is this

@@ -1,6 +1,7 @@
 //! The one stepper a simulator holds: the fixed-step RK4 or one of the
 //! adaptive schemes, behind one call that advances towards a stop time.
 
+use super::ros2::FactorPoint;
 use super::{Rk4, Rk43, Ros2, ShiftedSolve, StepStats, allowed_step};
 use crate::fastmath::Simd;
 
@@ -60,19 +61,28 @@ impl Stepper {
     }
 
     /// Starts an advance from the step and error the caller kept (0: none
-    /// chosen, start from `max_step`), with a fresh factorisation, so that a
-    /// rollback re-steps bit for bit.
-    pub fn begin(&mut self, step_s: f64, error: f64) {
+    /// chosen, start from `max_step`), so that a rollback re-steps bit for
+    /// bit. ROS2 keeps the factorisation `jacobian` describes (made again if it
+    /// is not the current one; `None`: a fresh one).
+    pub fn begin(&mut self, step_s: f64, error: f64, jacobian: Option<FactorPoint>) {
         match self {
             Stepper::Rk4(..) => {}
             Stepper::Ros2(r) => {
-                r.invalidate();
+                r.resume(jacobian);
                 r.control.h = if step_s > 0.0 { step_s } else { r.control.max_step };
             }
             Stepper::Rk43(r) => {
                 r.control.h = if step_s > 0.0 { step_s } else { r.control.max_step };
                 r.control.err_prev = error;
             }
+        }
+    }
+
+    /// Where ROS2's current factorisation was made, if it has one.
+    pub fn factor_point(&self) -> Option<FactorPoint<'_>> {
+        match self {
+            Stepper::Ros2(r) => r.factor_point(),
+            _ => None,
         }
     }
 
