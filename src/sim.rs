@@ -428,6 +428,9 @@ impl Simulator {
     /// result between advances: a test shows it).
     pub fn rebuild_workspace(&mut self) {
         self.ws = Workspace::new(&self.model);
+        // ROS2's factorisation lived in the old workspace: the next advance
+        // makes it again at the point the state keeps (the same W).
+        self.stepper.forget_factorisation();
     }
 
     /// The current state.

@@ -78,6 +78,13 @@ impl Stepper {
         }
     }
 
+    /// Forgets ROS2's factorisation (the workspace that held it was dropped).
+    pub fn forget_factorisation(&mut self) {
+        if let Stepper::Ros2(r) = self {
+            r.invalidate();
+        }
+    }
+
     /// Where ROS2's current factorisation was made, if it has one.
     pub fn factor_point(&self) -> Option<FactorPoint<'_>> {
         match self {
