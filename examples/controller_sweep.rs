@@ -63,7 +63,7 @@ fn run(p: &Params, g: &lqr::WinchGains, t_end: f64) -> Result<[f64; 7], String> 
     let pd = Vector3::from(p.geometry.desired_payload_position());
     let normal = pd.normalize();
     let mut stepper = Stepper::new(Scheme::Rk4 { step_s: 1e-3 }, y.len(), 0.05, 1e-6);
-    stepper.begin(0.0, 1.0);
+    stepper.begin(0.0, 1.0, None);
     plant.ws.begin();
     let simd = plant.simd;
     let mut integral = vec![0.0; nw];
