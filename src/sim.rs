@@ -5,6 +5,7 @@
 
 use crate::fastmath::Simd;
 use crate::forcing::{Forcing, Gusts, WindClock, winch};
+use crate::integrate::ros2::FactorPoint;
 use crate::integrate::stepper::Reached;
 use crate::integrate::{Scheme, StepStats, Stepper};
 use crate::lar::{self, PAYLOAD};
@@ -101,6 +102,32 @@ pub struct SimState {
     pub adaptive_step_s: f64,
     /// See `adaptive_step_s`.
     pub adaptive_error: f64,
+    /// RK4(3)'s derivative f(t, y) at this state, from its last step (its
+    /// first stage-last-as-first, carried across communication points: one
+    /// evaluation less per interval); empty when none holds (another
+    /// scheme, the start, or inputs or tunables changed since). Part of
+    /// the state, so that a rollback re-steps bit for bit.
+    #[serde(default)]
+    pub rate: Vec<f64>,
+    /// Whether `rate` was evaluated with the wind blowing (it holds only
+    /// for an advance that starts on the same side of the onset).
+    #[serde(default)]
+    pub rate_wind_active: bool,
+    /// ROS2's factorisation of W, kept across communication points: the
+    /// state it was made at (empty: none; the next step makes one), its
+    /// time, step and age in steps. Part of the state, so that a rollback
+    /// makes the same W again and re-steps bit for bit.
+    #[serde(default)]
+    pub jacobian_y: Vec<f64>,
+    /// See `jacobian_y` [s].
+    #[serde(default)]
+    pub jacobian_t_s: f64,
+    /// See `jacobian_y` [s].
+    #[serde(default)]
+    pub jacobian_h_s: f64,
+    /// See `jacobian_y`.
+    #[serde(default)]
+    pub jacobian_age: u32,
     /// Winch payout inputs [m] at `payout_t_s`.
     pub payout_m: Vec<f64>,
     /// Their rates [m/s] (input derivatives; zero: held over a step).
@@ -113,9 +140,18 @@ pub struct SimState {
     pub controller: Controller,
 }
 
+impl SimState {
+    /// Drops what the schemes carry across communication points (RK4(3)'s
+    /// last stage, ROS2's factorisation point): the forcing changed.
+    pub fn forget_carried(&mut self) {
+        self.rate.clear();
+        self.jacobian_y.clear();
+    }
+}
+
 impl Clone for SimState {
     fn clone(&self) -> Self {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = self;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = self;
         Self {
             t: *t,
             y: y.clone(),
@@ -123,6 +159,12 @@ impl Clone for SimState {
             wind_run_m: *wind_run_m,
             adaptive_step_s: *adaptive_step_s,
             adaptive_error: *adaptive_error,
+            rate: rate.clone(),
+            rate_wind_active: *rate_wind_active,
+            jacobian_y: jacobian_y.clone(),
+            jacobian_t_s: *jacobian_t_s,
+            jacobian_h_s: *jacobian_h_s,
+            jacobian_age: *jacobian_age,
             payout_m: payout_m.clone(),
             payout_rate_m_s: payout_rate_m_s.clone(),
             payout_t_s: *payout_t_s,
@@ -134,9 +176,13 @@ impl Clone for SimState {
     /// copy a state at every step in some importers. (The destructuring
     /// makes a new field a compile error here, not a field left behind.)
     fn clone_from(&mut self, s: &Self) {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = s;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = s;
         (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error, self.payout_t_s) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error, *payout_t_s);
         self.y.clone_from(y);
+        self.rate.clone_from(rate);
+        self.rate_wind_active = *rate_wind_active;
+        self.jacobian_y.clone_from(jacobian_y);
+        (self.jacobian_t_s, self.jacobian_h_s, self.jacobian_age) = (*jacobian_t_s, *jacobian_h_s, *jacobian_age);
         self.gusts.clone_from(gusts);
         self.payout_m.clone_from(payout_m);
         self.payout_rate_m_s.clone_from(payout_rate_m_s);
@@ -183,9 +229,61 @@ pub struct Outputs {
     pub winch_peak_speed_m_s: Vec<f64>,
     /// Per winch, its largest power |T l̇| at the drum over the last advance [kW].
     pub winch_peak_power_kw: Vec<f64>,
-    /// Whether the tensions were computed (they take a right-hand-side
-    /// evaluation; see [`Simulator::outputs_with`]). Without them they are NaN.
+    /// Whether the tensions were computed (see [`Refresh`]). Without them
+    /// they are NaN.
     pub has_forces: bool,
+    /// Whether the payload acceleration was (a whole right-hand-side
+    /// evaluation, [`Refresh::Full`]). Without it it is NaN.
+    pub has_acceleration: bool,
+}
+
+impl Outputs {
+    /// Outputs with nothing in them yet (NaN, empty), to be filled by
+    /// [`Simulator::outputs_into`].
+    pub fn empty() -> Self {
+        let nan = Vector3::repeat(f64::NAN);
+        Self {
+            payload_m: nan,
+            payload_velocity_m_s: nan,
+            focal_plane_error_m: f64::NAN,
+            out_of_plane_error_m: f64::NAN,
+            winch_tension_n: Vec::new(),
+            tether_length_m: Vec::new(),
+            winch_distance_m: Vec::new(),
+            winch_distance_rate_m_s: Vec::new(),
+            payload_acceleration_m_s2: nan,
+            aerostat_m: nan,
+            leash_tension_n: f64::NAN,
+            tether_min_tension_n: Vec::new(),
+            tether_max_tension_n: Vec::new(),
+            lowest_point_m: f64::NAN,
+            winch_peak_speed_m_s: Vec::new(),
+            winch_peak_power_kw: Vec::new(),
+            has_forces: false,
+            has_acceleration: false,
+        }
+    }
+
+    /// What was computed.
+    pub fn refresh(&self) -> Refresh {
+        match (self.has_forces, self.has_acceleration) {
+            (_, true) => Refresh::Full,
+            (true, false) => Refresh::Tensions,
+            _ => Refresh::Kinematics,
+        }
+    }
+}
+
+/// What an outputs refresh computes beyond the state's kinematics, cheapest first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Refresh {
+    /// Positions, velocities, lengths and distances; tensions and acceleration NaN.
+    Kinematics,
+    /// And the element tensions (no gusts, drag or accelerations: a fraction
+    /// of an evaluation, the same bits).
+    Tensions,
+    /// And the payload acceleration: one whole right-hand-side evaluation.
+    Full,
 }
 
 /// Checks a payout rate for winch `j` (0-based): finite and within what any
@@ -261,6 +359,12 @@ impl Simulator {
             gusts: GustPieces::default(),
             adaptive_step_s: 0.0,
             adaptive_error: 1.0,
+            rate: Vec::new(),
+            rate_wind_active: false,
+            jacobian_y: Vec::new(),
+            jacobian_t_s: 0.0,
+            jacobian_h_s: 0.0,
+            jacobian_age: 0,
             wind_run_m: 0.0,
             payout_m: vec![0.0; params.geometry.tethers],
             payout_rate_m_s: vec![0.0; params.geometry.tethers],
@@ -370,16 +474,27 @@ impl Simulator {
         self.gusts.set_exact(exact);
     }
 
+    /// The instruction-set level its hot loops run at: the CPU's best, capped
+    /// by the environment's `TETHERED_AEROSTAT_SIMD` at construction
+    /// ([`Simd::detect`]) and by [`limit_simd`](Self::limit_simd).
+    pub fn simd(&self) -> Simd {
+        self.simd
+    }
+
     /// Lowers the instruction-set level of the hot loops (for benchmarks and
     /// the tests of the paths' agreement; the best the CPU runs by default).
     pub fn limit_simd(&mut self, level: Simd) {
         self.simd = level.usable();
+        self.state.forget_carried();
     }
 
     /// Drops the scratch and caches and makes them anew (they never change a
     /// result between advances: a test shows it).
     pub fn rebuild_workspace(&mut self) {
         self.ws = Workspace::new(&self.model);
+        // ROS2's factorisation lived in the old workspace: the next advance
+        // makes it again at the point the state keeps (the same W).
+        self.stepper.forget_factorisation();
     }
 
     /// The current state.
@@ -398,6 +513,9 @@ impl Simulator {
     pub fn set_payout(&mut self, j: usize, payout_m: f64) -> Result<(), String> {
         self.check_payout(j, payout_m)?;
         self.fold_payout_ramps();
+        if self.state.payout_m[j] != payout_m {
+            self.state.forget_carried();
+        }
         self.state.payout_m[j] = payout_m;
         Ok(())
     }
@@ -408,6 +526,9 @@ impl Simulator {
     pub fn set_payout_rate(&mut self, j: usize, rate_m_s: f64) -> Result<(), String> {
         check_payout_rate(j, rate_m_s)?;
         self.fold_payout_ramps();
+        if self.state.payout_rate_m_s[j] != rate_m_s {
+            self.state.forget_carried();
+        }
         self.state.payout_rate_m_s[j] = rate_m_s;
         Ok(())
     }
@@ -427,6 +548,10 @@ impl Simulator {
             self.check_payout(j, winch::ramp(u, r, t_ref_s, now))?;
         }
         let s = &mut self.state;
+        // The same ramps (the FMU sets them at every step) keep the rate.
+        if s.payout_m != payout_m || s.payout_rate_m_s != rate_m_s || s.payout_t_s != t_ref_s {
+            s.forget_carried();
+        }
         s.payout_m.copy_from_slice(payout_m);
         s.payout_rate_m_s.copy_from_slice(rate_m_s);
         s.payout_t_s = t_ref_s;
@@ -451,6 +576,7 @@ impl Simulator {
         if wind != self.state.wind {
             // The pieces ahead were sampled for the old wind.
             self.state.gusts.clear();
+            self.state.forget_carried();
         }
         self.state.wind = wind;
         Ok(())
@@ -459,6 +585,9 @@ impl Simulator {
     /// Changes the controller gains or switch (tunable between steps).
     pub fn set_controller(&mut self, c: Controller) -> Result<(), String> {
         c.validate().map_err(|e| e.to_string())?;
+        if c != self.state.controller {
+            self.state.forget_carried();
+        }
         self.state.controller = c;
         Ok(())
     }
@@ -479,10 +608,26 @@ impl Simulator {
         // The scheme starts every call from the state (a fresh factorisation,
         // the step and error the state carries), and the workspace's series
         // afresh, so a rollback re-steps bit for bit.
-        self.stepper.begin(self.state.adaptive_step_s, self.state.adaptive_error);
+        let s = &self.state;
+        let jacobian = (!s.jacobian_y.is_empty()).then(|| FactorPoint { t: s.jacobian_t_s, h: s.jacobian_h_s, age: s.jacobian_age, y: &s.jacobian_y });
+        self.stepper.begin(s.adaptive_step_s, s.adaptive_error, jacobian);
         self.ws.begin();
         self.ws.reset_extremes();
         let result = self.advance_steps(t_end);
+        // The rate at the end, for the next advance (RK4(3) only).
+        match (&result, self.stepper.rate()) {
+            (Ok(()), Some(rate)) => { self.state.rate.clear(); self.state.rate.extend_from_slice(rate) },
+            _ => self.state.rate.clear(),
+        }
+        match (&result, self.stepper.factor_point()) {
+            (Ok(()), Some(p)) => {
+                let s = &mut self.state;
+                s.jacobian_y.clear();
+                s.jacobian_y.extend_from_slice(p.y);
+                (s.jacobian_t_s, s.jacobian_h_s, s.jacobian_age) = (p.t, p.h, p.age);
+            }
+            _ => self.state.jacobian_y.clear(),
+        }
         // After a divergence the schemes' step is under their floor: the
         // state then says "none chosen", so that going on from it (with
         // better gains, say) starts from the largest step.
@@ -505,11 +650,18 @@ impl Simulator {
             // Adaptive steps go up to the onset or the end; their failure (the
             // step fell below its floor) is a divergence, with the state left
             // at the last accepted step.
+            // A rate carried in the state holds if it was evaluated on
+            // this side of the wind onset (the forcing jumps there).
+            let carried = (self.state.rate.len() == self.state.y.len() && self.state.rate_wind_active == clock.active).then_some(&self.state.rate[..]);
+            self.stepper.start_with(carried);
+            self.state.rate_wind_active = clock.active;
             let mut rhs = rhs!(self, clock);
             let (h, failed) = match self.stepper.advance(self.simd, &mut rhs, t, stop, &mut self.state.y) {
                 Reached::Stepped(h) => (h, false),
                 Reached::Failed(h) => (h, true),
             };
+            // Used or not, it no longer belongs to the state.
+            self.state.rate.clear();
             if failed || !self.state_is_sane() {
                 return Err(self.diverged(t, h, failed, clock.active));
             }
@@ -593,6 +745,7 @@ impl Simulator {
     pub fn start_at(&mut self, t0: f64) {
         self.state.t = t0;
         self.state.gusts.clear();
+        self.state.forget_carried();
         self.initial.clone_from(&self.state);
     }
 
@@ -649,6 +802,12 @@ impl Simulator {
         for (j, &r) in s.payout_rate_m_s.iter().enumerate() {
             check_payout_rate(j, r)?;
         }
+        if !(s.rate.is_empty() || (s.rate.len() == s.y.len() && s.rate.iter().all(|v| v.is_finite()))) {
+            return Err("the state's carried rate is malformed".into());
+        }
+        if !(s.jacobian_y.is_empty() || (s.jacobian_y.len() == s.y.len() && s.jacobian_y.iter().all(|v| v.is_finite()) && s.jacobian_t_s.is_finite() && s.jacobian_h_s.is_finite() && s.jacobian_h_s > 0.0)) {
+            return Err("the state's kept factorisation point is malformed".into());
+        }
         if !(s.adaptive_step_s.is_finite() && s.adaptive_step_s >= 0.0 && s.adaptive_error.is_finite() && s.adaptive_error > 0.0) {
             return Err("the state's adaptive step is not a finite positive number".into());
         }
@@ -659,25 +818,34 @@ impl Simulator {
         Ok(())
     }
 
-    /// The outputs at the current state.
+    /// The outputs at the current state, with the forces and acceleration.
     pub fn outputs(&mut self) -> Outputs {
         self.outputs_with(true)
     }
 
-    /// The outputs at the current state; the tensions (which take an
-    /// evaluation of every force, a few per cent of a 10 ms RK4 interval)
-    /// only when `forces`, NaN otherwise.
+    /// The outputs at the current state; the tensions and the payload
+    /// acceleration (which take an evaluation of every force, a few per cent
+    /// of a 10 ms RK4 interval) only when `forces`, NaN otherwise.
     pub fn outputs_with(&mut self, forces: bool) -> Outputs {
+        let mut o = Outputs::empty();
+        self.outputs_into(if forces { Refresh::Full } else { Refresh::Kinematics }, &mut o);
+        o
+    }
+
+    /// The outputs at the current state into `out`, computing what `level`
+    /// asks for; reuses `out`'s buffers (no allocation once they are sized).
+    pub fn outputs_into(&mut self, level: Refresh, out: &mut Outputs) {
         let t = self.state.t;
         let clock = self.wind_clock(t, 1e-12 * t.abs().max(1.0));
         {
             let mut rhs = rhs!(self, clock);
-            if forces {
-                rhs.observe(t, &self.state.y, &mut self.scratch);
-            } else {
-                rhs.set_cable_lengths(t, &self.state.y);
+            match level {
+                Refresh::Full => rhs.observe(t, &self.state.y, &mut self.scratch),
+                Refresh::Tensions => rhs.observe_tensions(t, &self.state.y),
+                Refresh::Kinematics => rhs.set_cable_lengths(t, &self.state.y),
             }
         }
+        let forces = level >= Refresh::Tensions;
         let force = |v: f64| if forces { v } else { f64::NAN };
         let (model, y) = (&self.model, &self.state.y);
         let layout = &model.layout;
@@ -686,25 +854,30 @@ impl Simulator {
         let (fp, oop) = focal_plane_error(&p, &self.p_d, &self.normal);
         let (tensions, lengths, first) = (self.ws.element_tensions_n(), self.ws.cable_lengths_m(), &model.cable_first_element);
         let winches = &model.winches;
-        Outputs {
-            payload_m: p,
-            payload_velocity_m_s: v,
-            focal_plane_error_m: fp,
-            out_of_plane_error_m: oop,
-            winch_tension_n: winches.iter().map(|w| force(tensions[first[w.cable]])).collect(),
-            tether_length_m: winches.iter().map(|w| lengths[w.cable]).collect(),
-            winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
-            winch_distance_rate_m_s: winches.iter().map(|w| crate::control::distance_and_rate(&w.position, &p, &v).1).collect(),
-            payload_acceleration_m_s2: if forces { layout.velocity(&self.scratch, PAYLOAD) } else { Vector3::repeat(f64::NAN) },
-            aerostat_m: layout.position(y, self.aerostat),
-            leash_tension_n: force(tensions[first[self.leash]]),
-            tether_min_tension_n: winches.iter().map(|w| self.step_extremes.cable_min_tension_n[w.cable]).collect(),
-            tether_max_tension_n: winches.iter().map(|w| self.step_extremes.cable_max_tension_n[w.cable]).collect(),
-            lowest_point_m: self.step_extremes.min_clearance_m,
-            winch_peak_speed_m_s: self.step_extremes.winch_peak_speed_m_s.clone(),
-            winch_peak_power_kw: self.step_extremes.winch_peak_power_w.iter().map(|p| 1e-3 * p).collect(),
-            has_forces: forces,
-        }
+        let refill = |buf: &mut Vec<f64>, f: &dyn Fn(&crate::model::Winch) -> f64| {
+            buf.clear();
+            buf.extend(winches.iter().map(f));
+        };
+        let ex = &self.step_extremes;
+        refill(&mut out.winch_tension_n, &|w| force(tensions[first[w.cable]]));
+        refill(&mut out.tether_length_m, &|w| lengths[w.cable]);
+        refill(&mut out.winch_distance_m, &|w| (p - w.position).norm());
+        refill(&mut out.winch_distance_rate_m_s, &|w| crate::control::distance_and_rate(&w.position, &p, &v).1);
+        refill(&mut out.tether_min_tension_n, &|w| ex.cable_min_tension_n[w.cable]);
+        refill(&mut out.tether_max_tension_n, &|w| ex.cable_max_tension_n[w.cable]);
+        out.winch_peak_speed_m_s.clone_from(&ex.winch_peak_speed_m_s);
+        out.winch_peak_power_kw.clear();
+        out.winch_peak_power_kw.extend(ex.winch_peak_power_w.iter().map(|p| 1e-3 * p));
+        out.lowest_point_m = ex.min_clearance_m;
+        out.payload_m = p;
+        out.payload_velocity_m_s = v;
+        out.focal_plane_error_m = fp;
+        out.out_of_plane_error_m = oop;
+        out.payload_acceleration_m_s2 = if level == Refresh::Full { layout.velocity(&self.scratch, PAYLOAD) } else { Vector3::repeat(f64::NAN) };
+        out.aerostat_m = layout.position(y, self.aerostat);
+        out.leash_tension_n = force(tensions[first[self.leash]]);
+        out.has_forces = forces;
+        out.has_acceleration = level == Refresh::Full;
     }
 
     /// The outputs' partial derivatives with respect to each winch's own
@@ -716,7 +889,7 @@ impl Simulator {
     /// Exact, for one evaluation of the forces (a winch limit's offset is a
     /// state: it does not change with the payout).
     pub fn winch_partials(&mut self) -> Vec<[f64; 2]> {
-        self.outputs_with(true);
+        self.outputs_into(Refresh::Tensions, &mut Outputs::empty());
         let (model, ws) = (&self.model, &self.ws);
         let el = ws.elements();
         model
