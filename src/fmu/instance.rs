@@ -4,11 +4,12 @@
 
 use super::variables::{Access, Causality, Variability, Variable, Variant, WinchOutput};
 use super::{CATEGORIES, Category, Logger, Status};
+use crate::fastmath::{SIMD_ENV, Simd};
 use crate::forcing::{Pointing, pointing, winch};
 use crate::params::Params;
 use crate::sim::check_payout_rate;
 use crate::recording::{self, FrameBuffers, Precision, Recorder};
-use crate::sim::{Outputs, SimError, SimState, Simulator};
+use crate::sim::{Outputs, Refresh, SimError, SimState, Simulator};
 use serde::{Deserialize, Serialize};
 
 /// A value reference.
@@ -170,6 +171,8 @@ pub struct Instance {
     pub strings_out: Vec<std::ffi::CString>,
     sim: Option<Simulator>,
     outputs: Option<Outputs>,
+    /// The buffers of outputs made stale, for the next refresh (no allocation per step).
+    spare_outputs: Option<Outputs>,
     start_time: f64,
     stop_time: Option<f64>,
     last_successful_time: f64,
@@ -199,6 +202,7 @@ impl Instance {
             strings_out: Vec::new(),
             sim: None,
             outputs: None,
+            spare_outputs: None,
             start_time: 0.0,
             stop_time: None,
             last_successful_time: 0.0,
@@ -331,7 +335,7 @@ impl Instance {
     /// instance differed in speed by more than the layer costs).
     /// The cached outputs are dropped: the caller may advance it.
     pub fn simulator_mut(&mut self) -> Option<&mut Simulator> {
-        self.outputs = None;
+        self.stale_outputs();
         self.sim.as_mut()
     }
 
@@ -341,8 +345,9 @@ impl Instance {
         if self.sim.as_ref().is_none_or(|s| !s.same_structure(&self.params)) {
             let mut sim = Simulator::new(self.params.clone()).map_err(|e| format!("cannot build the model: {e}"))?;
             sim.start_at(self.start_time);
+            self.log_simd(&sim);
             self.sim = Some(sim);
-            self.outputs = None;
+            self.stale_outputs();
         }
         let sim = self.sim.as_mut().expect("built above");
         sim.set_wind(self.params.wind.clone())?;
@@ -351,6 +356,16 @@ impl Instance {
         let p = &self.pointing;
         sim.set_pointing_ramp([p.zenith_deg, p.azimuth_deg], [p.zenith_rate_deg_s, p.azimuth_rate_deg_s], p.t_s)?;
         Ok(sim)
+    }
+
+    /// Says which SIMD build the model runs (and why a cap in the
+    /// environment was not taken).
+    fn log_simd(&self, sim: &Simulator) {
+        if let Err(e) = Simd::requested() {
+            self.log(Status::Warning, Category::Warning, &e);
+        }
+        let msg = format!("SIMD build: {} (CPU: {}; {}={})", sim.simd().name(), Simd::cpu().name(), SIMD_ENV, std::env::var(SIMD_ENV).unwrap_or_default());
+        self.log(Status::Ok, Category::Events, &msg);
     }
 
     /// fmi2EnterInitializationMode.
@@ -424,7 +439,7 @@ impl Instance {
         self.record_file.clear();
         self.recorder = None;
         self.sim = None;
-        self.outputs = None;
+        self.stale_outputs();
         self.start_time = 0.0;
         self.stop_time = None;
         self.last_successful_time = 0.0;
@@ -441,11 +456,20 @@ impl Instance {
         }
     }
 
-    /// The outputs at the current state, computed once per state; the forces
-    /// only once an output that needs them is read.
-    fn current_outputs(&mut self, forces: bool) -> Result<&Outputs, String> {
-        if self.outputs.as_ref().is_none_or(|o| forces && !o.has_forces) {
-            let o = self.ensure_sim()?.outputs_with(forces);
+    /// The cached outputs no longer hold (their buffers are kept for the next refresh).
+    fn stale_outputs(&mut self) {
+        if let Some(o) = self.outputs.take() {
+            self.spare_outputs = Some(o);
+        }
+    }
+
+    /// The outputs at the current state, computed once per state; the
+    /// tensions only once an output that needs them is read, the whole
+    /// evaluation only for the payload's acceleration.
+    fn current_outputs(&mut self, level: Refresh) -> Result<&Outputs, String> {
+        if self.outputs.as_ref().is_none_or(|o| o.refresh() < level) {
+            let mut o = self.outputs.take().or_else(|| self.spare_outputs.take()).unwrap_or_else(Outputs::empty);
+            self.ensure_sim()?.outputs_into(level, &mut o);
             self.outputs = Some(o);
         }
         Ok(self.outputs.as_ref().expect("computed above"))
@@ -453,27 +477,38 @@ impl Instance {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Status {
-        // Whether this call reads a force output: then the outputs are made
-        // once, with the forces, whatever the order of the references.
+        // The rows borrowed from the static table (no copy per value), and
+        // the outputs made once, with the tensions if one of them is read,
+        // whatever the order of the references.
         let table = self.variant.table();
-        let forces = vrs.iter().any(|&vr| table.get(vr as usize).is_some_and(Variable::needs_forces));
+        let mut level = None;
+        for &vr in vrs {
+            match table.get(vr as usize) {
+                Some(v) if matches!(v.access, Access::Output(..) | Access::Winch(..)) => {
+                    let need = if v.needs_forces() { Refresh::Tensions } else { Refresh::Kinematics };
+                    level = level.max(Some(need));
+                }
+                Some(_) => {}
+                None => return self.error(&format!("fmi2GetReal: unknown value reference {vr}")),
+            }
+        }
+        if let Some(level) = level
+            && let Err(e) = self.current_outputs(level)
+        {
+            return self.error(&format!("fmi2GetReal: {e}"));
+        }
+        let now = self.now();
         for (k, &vr) in vrs.iter().enumerate() {
-            let v = match self.variable("fmi2GetReal", vr) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
+            let v = &table[vr as usize];
             out[k] = match v.access {
                 Access::Real(get, _) => get(&self.params),
-                Access::Payout(j) => winch::ramp(self.payout_m[j], self.payout_rate_m_s[j], self.payout_t_s, self.now()),
-                Access::Pointing(k) => self.pointing.angles_at(self.now())[k],
-                Access::Output(..) | Access::Winch(..) => match self.current_outputs(forces) {
-                    Ok(o) => match v.output_value(o).expect("an output") {
-                        x if x.is_finite() => x,
-                        // Never a non-finite output with OK (the step guard
-                        // should have stopped the run first).
-                        x => return self.error(&format!("fmi2GetReal: {} is {x}: the state is not physical", v.name)),
-                    },
-                    Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
+                Access::Payout(j) => winch::ramp(self.payout_m[j], self.payout_rate_m_s[j], self.payout_t_s, now),
+                Access::Pointing(k) => self.pointing.angles_at(now)[k],
+                Access::Output(..) | Access::Winch(..) => match v.output_value(self.outputs.as_ref().expect("made above")).expect("an output") {
+                    x if x.is_finite() => x,
+                    // Never a non-finite output with OK (the step guard
+                    // should have stopped the run first).
+                    x => return self.error(&format!("fmi2GetReal: {} is {x}: the state is not physical", v.name)),
                 },
                 _ => return self.error(&format!("fmi2GetReal: {} is not a Real", v.name)),
             };
@@ -544,7 +579,7 @@ impl Instance {
             }
             Err(e) => return self.error(&format!("{F}: {e}")),
         };
-        self.outputs = None;
+        self.stale_outputs();
         for (out, v) in dv_unknown.iter_mut().zip(&unknown) {
             let payouts: f64 = known_winch
                 .iter()
@@ -675,7 +710,7 @@ impl Instance {
     /// After a change of parameters or inputs: the outputs are stale, and
     /// while stepping the change goes straight into the simulation.
     fn commit_inputs(&mut self, function: &str) -> Status {
-        self.outputs = None;
+        self.stale_outputs();
         if self.state == State::StepComplete {
             // Tunables and inputs go straight into the running simulation.
             if let Err(e) = self.ensure_sim() {
@@ -731,7 +766,8 @@ impl Instance {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            let value = match self.current_outputs(true) {
+            // The payload position's second derivative is its acceleration: a whole evaluation.
+            let value = match self.current_outputs(Refresh::Full) {
                 Ok(o) => v.output_derivative(o, order),
                 Err(e) => Err(e),
             };
@@ -802,7 +838,7 @@ impl Instance {
             return self.error(&format!("fmi2DoStep: t + h = {} is past the stop time {stop}", t + h));
         }
         let result = sim.advance_to(t + h);
-        self.outputs = None;
+        self.stale_outputs();
         match result {
             Ok(()) => {
                 self.last_successful_time = t + h;
@@ -880,7 +916,7 @@ impl Instance {
         self.payout_rate_m_s.clone_from(&s.payout_rate_m_s);
         self.payout_t_s = s.payout_t_s;
         self.pointing = s.pointing;
-        self.outputs = None;
+        self.stale_outputs();
         if let Some(sim) = &self.sim {
             self.last_successful_time = sim.time();
         }
