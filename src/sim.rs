@@ -4,7 +4,8 @@
 //! computes the outputs. No FFI here.
 
 use crate::fastmath::Simd;
-use crate::forcing::{Forcing, Gusts, WindClock, winch};
+use crate::forcing::{FeedForward, Forcing, Gusts, Pointing, WindClock, pointing, winch};
+use crate::integrate::ros2::FactorPoint;
 use crate::integrate::stepper::Reached;
 use crate::integrate::{Scheme, StepStats, Stepper};
 use crate::lar::{self, PAYLOAD};
@@ -101,6 +102,32 @@ pub struct SimState {
     pub adaptive_step_s: f64,
     /// See `adaptive_step_s`.
     pub adaptive_error: f64,
+    /// RK4(3)'s derivative f(t, y) at this state, from its last step (its
+    /// first stage-last-as-first, carried across communication points: one
+    /// evaluation less per interval); empty when none holds (another
+    /// scheme, the start, or inputs or tunables changed since). Part of
+    /// the state, so that a rollback re-steps bit for bit.
+    #[serde(default)]
+    pub rate: Vec<f64>,
+    /// Whether `rate` was evaluated with the wind blowing (it holds only
+    /// for an advance that starts on the same side of the onset).
+    #[serde(default)]
+    pub rate_wind_active: bool,
+    /// ROS2's factorisation of W, kept across communication points: the
+    /// state it was made at (empty: none; the next step makes one), its
+    /// time, step and age in steps. Part of the state, so that a rollback
+    /// makes the same W again and re-steps bit for bit.
+    #[serde(default)]
+    pub jacobian_y: Vec<f64>,
+    /// See `jacobian_y` [s].
+    #[serde(default)]
+    pub jacobian_t_s: f64,
+    /// See `jacobian_y` [s].
+    #[serde(default)]
+    pub jacobian_h_s: f64,
+    /// See `jacobian_y`.
+    #[serde(default)]
+    pub jacobian_age: u32,
     /// Winch payout inputs [m] at `payout_t_s`.
     pub payout_m: Vec<f64>,
     /// Their rates [m/s] (input derivatives; zero: held over a step).
@@ -111,18 +138,39 @@ pub struct SimState {
     pub wind: Wind,
     /// Tunable controller.
     pub controller: Controller,
+    /// The pointing inputs (desired zenith and azimuth as ramps).
+    pub pointing: Pointing,
+    /// The feed-forward lengths over the last (or current) advance.
+    pub feed_forward: FeedForward,
+}
+
+impl SimState {
+    /// Drops what the schemes carry across communication points (RK4(3)'s
+    /// last stage, ROS2's factorisation point): the forcing changed.
+    pub fn forget_carried(&mut self) {
+        self.rate.clear();
+        self.jacobian_y.clear();
+    }
 }
 
 impl Clone for SimState {
     fn clone(&self) -> Self {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = self;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward } = self;
         Self {
+            pointing: *pointing,
+            feed_forward: feed_forward.clone(),
             t: *t,
             y: y.clone(),
             gusts: gusts.clone(),
             wind_run_m: *wind_run_m,
             adaptive_step_s: *adaptive_step_s,
             adaptive_error: *adaptive_error,
+            rate: rate.clone(),
+            rate_wind_active: *rate_wind_active,
+            jacobian_y: jacobian_y.clone(),
+            jacobian_t_s: *jacobian_t_s,
+            jacobian_h_s: *jacobian_h_s,
+            jacobian_age: *jacobian_age,
             payout_m: payout_m.clone(),
             payout_rate_m_s: payout_rate_m_s.clone(),
             payout_t_s: *payout_t_s,
@@ -134,9 +182,15 @@ impl Clone for SimState {
     /// copy a state at every step in some importers. (The destructuring
     /// makes a new field a compile error here, not a field left behind.)
     fn clone_from(&mut self, s: &Self) {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, payout_m, payout_rate_m_s, payout_t_s, wind, controller } = s;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward } = s;
+        self.pointing = *pointing;
+        self.feed_forward.clone_from(feed_forward);
         (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error, self.payout_t_s) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error, *payout_t_s);
         self.y.clone_from(y);
+        self.rate.clone_from(rate);
+        self.rate_wind_active = *rate_wind_active;
+        self.jacobian_y.clone_from(jacobian_y);
+        (self.jacobian_t_s, self.jacobian_h_s, self.jacobian_age) = (*jacobian_t_s, *jacobian_h_s, *jacobian_age);
         self.gusts.clone_from(gusts);
         self.payout_m.clone_from(payout_m);
         self.payout_rate_m_s.clone_from(payout_rate_m_s);
@@ -160,6 +214,11 @@ pub struct Outputs {
     pub winch_tension_n: Vec<f64>,
     /// Current unstretched length of every tether [m].
     pub tether_length_m: Vec<f64>,
+    /// Feed-forward length of every tether now [m]: the inverse statics at
+    /// p_d (with `controller.feed_forward` off, the initial lengths, which the law then uses).
+    pub feed_forward_length_m: Vec<f64>,
+    /// Desired payload position p_d now [m].
+    pub desired_m: Vector3<f64>,
     /// Payload-to-winch distance of every tether [m].
     pub winch_distance_m: Vec<f64>,
     /// Its rate of change [m/s].
@@ -183,9 +242,63 @@ pub struct Outputs {
     pub winch_peak_speed_m_s: Vec<f64>,
     /// Per winch, its largest power |T l̇| at the drum over the last advance [kW].
     pub winch_peak_power_kw: Vec<f64>,
-    /// Whether the tensions were computed (they take a right-hand-side
-    /// evaluation; see [`Simulator::outputs_with`]). Without them they are NaN.
+    /// Whether the tensions were computed (see [`Refresh`]). Without them
+    /// they are NaN.
     pub has_forces: bool,
+    /// Whether the payload acceleration was (a whole right-hand-side
+    /// evaluation, [`Refresh::Full`]). Without it it is NaN.
+    pub has_acceleration: bool,
+}
+
+impl Outputs {
+    /// Outputs with nothing in them yet (NaN, empty), to be filled by
+    /// [`Simulator::outputs_into`].
+    pub fn empty() -> Self {
+        let nan = Vector3::repeat(f64::NAN);
+        Self {
+            payload_m: nan,
+            payload_velocity_m_s: nan,
+            focal_plane_error_m: f64::NAN,
+            out_of_plane_error_m: f64::NAN,
+            winch_tension_n: Vec::new(),
+            tether_length_m: Vec::new(),
+            feed_forward_length_m: Vec::new(),
+            desired_m: nan,
+            winch_distance_m: Vec::new(),
+            winch_distance_rate_m_s: Vec::new(),
+            payload_acceleration_m_s2: nan,
+            aerostat_m: nan,
+            leash_tension_n: f64::NAN,
+            tether_min_tension_n: Vec::new(),
+            tether_max_tension_n: Vec::new(),
+            lowest_point_m: f64::NAN,
+            winch_peak_speed_m_s: Vec::new(),
+            winch_peak_power_kw: Vec::new(),
+            has_forces: false,
+            has_acceleration: false,
+        }
+    }
+
+    /// What was computed.
+    pub fn refresh(&self) -> Refresh {
+        match (self.has_forces, self.has_acceleration) {
+            (_, true) => Refresh::Full,
+            (true, false) => Refresh::Tensions,
+            _ => Refresh::Kinematics,
+        }
+    }
+}
+
+/// What an outputs refresh computes beyond the state's kinematics, cheapest first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Refresh {
+    /// Positions, velocities, lengths and distances; tensions and acceleration NaN.
+    Kinematics,
+    /// And the element tensions (no gusts, drag or accelerations: a fraction
+    /// of an evaluation, the same bits).
+    Tensions,
+    /// And the payload acceleration: one whole right-hand-side evaluation.
+    Full,
 }
 
 /// Checks a payout rate for winch `j` (0-based): finite and within what any
@@ -220,8 +333,8 @@ pub struct Simulator {
     initial: SimState,
     y_good: Vec<f64>,
     scratch: Vec<f64>,
-    p_d: Vector3<f64>,
-    normal: Vector3<f64>,
+    /// p_d at the pointing's reference time (the forcing's, while it is held).
+    desired_ref: Vector3<f64>,
     simd: Simd,
     // The extremes of the last advance (of the state itself before any).
     step_extremes: Extremes,
@@ -240,6 +353,9 @@ macro_rules! rhs {
                 payout_rate_m_s: &$s.state.payout_rate_m_s,
                 payout_t_s: $s.state.payout_t_s,
                 clock: $clock,
+                pointing: &$s.state.pointing,
+                desired_m: $s.desired_ref,
+                feed_forward: &$s.state.feed_forward,
             },
             gusts: &mut $s.gusts,
             pieces: &mut $s.state.gusts,
@@ -257,25 +373,33 @@ impl Simulator {
     }
 
     /// Builds like [`Simulator::new`], with the winch law's matrix gains
-    /// `gains` (any multivariable law on the winches' distance errors, their
-    /// rates and integrals; none: the paper's PID with the tunable gains) in
-    /// place of `controller.type`'s design.
-    pub fn with_winch_gains(params: Params, gains: Option<crate::control::MatrixGains>) -> Result<Self, String> {
+    /// over zenith `gains` (any multivariable law on the winches' distance
+    /// errors, their rates and integrals; none: the paper's PID with the
+    /// tunable gains) in place of `controller.type`'s design.
+    pub fn with_winch_gains(params: Params, gains: Option<crate::control::GainSchedule>) -> Result<Self, String> {
         if let Some(g) = &gains {
-            if g.n != params.geometry.tethers || !g.is_valid() {
+            if !g.is_valid() || g.winches() != params.geometry.tethers {
                 return Err(format!("winch gains: {} × {} finite values expected", params.geometry.tethers, params.geometry.tethers));
             }
         }
         let mut antenna = lar::build(&params)?;
         antenna.plant.model.winch_gains = gains;
         let dim = antenna.y0.len();
-        let p_d = Vector3::from(params.geometry.desired_payload_position());
+        let plant = antenna.plant;
         let state = SimState {
+            pointing: plant.pointing,
+            feed_forward: plant.feed_forward.clone(),
             t: 0.0,
             y: antenna.y0,
             gusts: GustPieces::default(),
             adaptive_step_s: 0.0,
             adaptive_error: 1.0,
+            rate: Vec::new(),
+            rate_wind_active: false,
+            jacobian_y: Vec::new(),
+            jacobian_t_s: 0.0,
+            jacobian_h_s: 0.0,
+            jacobian_age: 0,
             wind_run_m: 0.0,
             payout_m: vec![0.0; params.geometry.tethers],
             payout_rate_m_s: vec![0.0; params.geometry.tethers],
@@ -288,9 +412,9 @@ impl Simulator {
             Method::Ros2 => Scheme::Ros2 { tolerance: params.solver.tolerance },
             Method::Rk43 => Scheme::Rk43 { tolerance: params.solver.tolerance },
         };
-        let plant = antenna.plant;
         let step_extremes = plant.ws.extremes().clone();
         Ok(Self {
+            desired_ref: plant.pointing.desired_at(plant.pointing.t_s).0,
             stepper: Stepper::new(scheme, dim, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MIN_STEP_S),
             model: plant.model,
             gusts: plant.gusts,
@@ -300,8 +424,6 @@ impl Simulator {
             initial: state.clone(),
             y_good: vec![0.0; dim],
             scratch: vec![0.0; dim],
-            normal: p_d / p_d.norm(),
-            p_d,
             state,
             step_extremes,
             params,
@@ -333,9 +455,91 @@ impl Simulator {
         self.state.t
     }
 
-    /// Desired payload position p_d [m].
+    /// Desired payload position p_d now [m].
     pub fn desired_payload(&self) -> Vector3<f64> {
-        self.p_d
+        self.state.pointing.desired_at(self.state.t).0
+    }
+
+    /// The desired (zenith, azimuth) now [deg].
+    pub fn pointing_now_deg(&self) -> [f64; 2] {
+        self.state.pointing.angles_at(self.state.t)
+    }
+
+    /// Sets the pointing inputs: desired zenith and azimuth [deg] now, and
+    /// their rates [deg/s] from now on (zero: held). Checked first (zenith in
+    /// [0, 90) with the payload inside the winch circle, finite rates within
+    /// ±[`pointing::MAX_RATE_DEG_S`]); nothing changes on an error.
+    pub fn set_pointing(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2]) -> Result<(), String> {
+        self.check_pointing(angles_deg, rates_deg_s)?;
+        let p = &mut self.state.pointing;
+        [p.zenith_deg, p.azimuth_deg] = angles_deg;
+        [p.zenith_rate_deg_s, p.azimuth_rate_deg_s] = rates_deg_s;
+        p.t_s = self.state.t;
+        self.refresh_desired();
+        Ok(())
+    }
+
+    /// Sets the pointing inputs as ramps that hold `angles_deg` at `t_ref_s`
+    /// with `rates_deg_s` (the FMU's inputs as the importer left them),
+    /// checked at the value now; nothing changes on an error.
+    pub fn set_pointing_ramp(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2], t_ref_s: f64) -> Result<(), String> {
+        if !t_ref_s.is_finite() {
+            return Err(format!("the pointing's time must be finite, got {t_ref_s}"));
+        }
+        let radius_m = self.state.pointing.radius_m;
+        let p = Pointing { zenith_deg: angles_deg[0], azimuth_deg: angles_deg[1], zenith_rate_deg_s: rates_deg_s[0], azimuth_rate_deg_s: rates_deg_s[1], t_s: t_ref_s, radius_m };
+        self.check_pointing(p.angles_at(self.state.t), rates_deg_s)?;
+        self.state.pointing = p;
+        self.refresh_desired();
+        Ok(())
+    }
+
+    /// Checks pointing inputs without applying them (see [`set_pointing`](Self::set_pointing)).
+    pub fn check_pointing(&self, [za, az]: [f64; 2], [zr, ar]: [f64; 2]) -> Result<(), String> {
+        let geo = &self.params.geometry;
+        pointing::check_zenith(za, geo.hemisphere_radius_m, geo.winch_radius_m)?;
+        pointing::check_azimuth(az)?;
+        pointing::check_rate("pointing.zenith", zr)?;
+        pointing::check_rate("pointing.azimuth", ar)
+    }
+
+    /// The feed-forward length of winch `j` now [m].
+    pub fn feed_forward_now_m(&self, j: usize) -> f64 {
+        self.state.feed_forward.length_at(j, self.state.t)
+    }
+
+    fn refresh_desired(&mut self) {
+        self.desired_ref = self.state.pointing.desired_at(self.state.pointing.t_s).0;
+    }
+
+    /// Readies the feed-forward lengths for an advance to `t_end`: from their
+    /// value now to the inverse statics at p_d(t_end), solved from the last
+    /// lengths (warm, else cold) unless the pointing there is the one last
+    /// solved. A pointing the statics cannot hold (a tether would go slack)
+    /// keeps the lengths of now.
+    fn prepare_feed_forward(&mut self, t_end: f64) {
+        if !self.state.controller.feed_forward {
+            return;
+        }
+        let now = self.state.t;
+        let target = self.state.pointing.angles_at(t_end);
+        let ff = &mut self.state.feed_forward;
+        for j in 0..ff.from_m.len() {
+            ff.from_m[j] = ff.length_at(j, now);
+        }
+        if target != ff.solved_at_deg {
+            let p = pointing::desired_point(self.state.pointing.radius_m, target[0], target[1]);
+            // Warm from the last lengths; from the chords if that fails (a
+            // jump too far for the damped Newton from the old lengths).
+            let solved = crate::statics::equilibrium_at(&self.params, p, Some(&ff.to_m)).or_else(|_| crate::statics::equilibrium_at(&self.params, p, None));
+            match solved {
+                Ok(eq) => ff.to_m.copy_from_slice(&eq.tether_length_m),
+                Err(_) => ff.to_m.copy_from_slice(&ff.from_m),
+            }
+            ff.solved_at_deg = target;
+        }
+        ff.from_t_s = now;
+        ff.to_t_s = t_end;
     }
 
     /// The model (read-only).
@@ -358,6 +562,12 @@ impl Simulator {
     pub fn element_tensions_n(&self, c: usize) -> &[f64] {
         let e = &self.model.cable_first_element;
         &self.ws.element_tensions_n()[e[c]..e[c + 1]]
+    }
+
+    /// Every node's inertia at the last outputs with forces [kg] (bodies,
+    /// rope and added mass; the rope's share follows the cable lengths).
+    pub fn node_masses_kg(&self) -> &[f64] {
+        self.ws.node_masses_kg()
     }
 
     /// Current unstretched length of every cable at the last outputs [m].
@@ -385,16 +595,27 @@ impl Simulator {
         self.gusts.set_exact(exact);
     }
 
+    /// The instruction-set level its hot loops run at: the CPU's best, capped
+    /// by the environment's `TETHERED_AEROSTAT_SIMD` at construction
+    /// ([`Simd::detect`]) and by [`limit_simd`](Self::limit_simd).
+    pub fn simd(&self) -> Simd {
+        self.simd
+    }
+
     /// Lowers the instruction-set level of the hot loops (for benchmarks and
     /// the tests of the paths' agreement; the best the CPU runs by default).
     pub fn limit_simd(&mut self, level: Simd) {
         self.simd = level.usable();
+        self.state.forget_carried();
     }
 
     /// Drops the scratch and caches and makes them anew (they never change a
     /// result between advances: a test shows it).
     pub fn rebuild_workspace(&mut self) {
         self.ws = Workspace::new(&self.model);
+        // ROS2's factorisation lived in the old workspace: the next advance
+        // makes it again at the point the state keeps (the same W).
+        self.stepper.forget_factorisation();
     }
 
     /// The current state.
@@ -413,6 +634,9 @@ impl Simulator {
     pub fn set_payout(&mut self, j: usize, payout_m: f64) -> Result<(), String> {
         self.check_payout(j, payout_m)?;
         self.fold_payout_ramps();
+        if self.state.payout_m[j] != payout_m {
+            self.state.forget_carried();
+        }
         self.state.payout_m[j] = payout_m;
         Ok(())
     }
@@ -423,6 +647,9 @@ impl Simulator {
     pub fn set_payout_rate(&mut self, j: usize, rate_m_s: f64) -> Result<(), String> {
         check_payout_rate(j, rate_m_s)?;
         self.fold_payout_ramps();
+        if self.state.payout_rate_m_s[j] != rate_m_s {
+            self.state.forget_carried();
+        }
         self.state.payout_rate_m_s[j] = rate_m_s;
         Ok(())
     }
@@ -442,6 +669,10 @@ impl Simulator {
             self.check_payout(j, winch::ramp(u, r, t_ref_s, now))?;
         }
         let s = &mut self.state;
+        // The same ramps (the FMU sets them at every step) keep the rate.
+        if s.payout_m != payout_m || s.payout_rate_m_s != rate_m_s || s.payout_t_s != t_ref_s {
+            s.forget_carried();
+        }
         s.payout_m.copy_from_slice(payout_m);
         s.payout_rate_m_s.copy_from_slice(rate_m_s);
         s.payout_t_s = t_ref_s;
@@ -466,6 +697,7 @@ impl Simulator {
         if wind != self.state.wind {
             // The pieces ahead were sampled for the old wind.
             self.state.gusts.clear();
+            self.state.forget_carried();
         }
         self.state.wind = wind;
         Ok(())
@@ -474,6 +706,9 @@ impl Simulator {
     /// Changes the controller gains or switch (tunable between steps).
     pub fn set_controller(&mut self, c: Controller) -> Result<(), String> {
         c.validate().map_err(|e| e.to_string())?;
+        if c != self.state.controller {
+            self.state.forget_carried();
+        }
         self.state.controller = c;
         Ok(())
     }
@@ -494,10 +729,28 @@ impl Simulator {
         // The scheme starts every call from the state (a fresh factorisation,
         // the step and error the state carries), and the workspace's series
         // afresh, so a rollback re-steps bit for bit.
-        self.stepper.begin(self.state.adaptive_step_s, self.state.adaptive_error);
+        let s = &self.state;
+        let jacobian = (!s.jacobian_y.is_empty()).then(|| FactorPoint { t: s.jacobian_t_s, h: s.jacobian_h_s, age: s.jacobian_age, y: &s.jacobian_y });
+        self.stepper.begin(s.adaptive_step_s, s.adaptive_error, jacobian);
         self.ws.begin();
+        self.refresh_desired();
+        self.prepare_feed_forward(t_end);
         self.ws.reset_extremes();
         let result = self.advance_steps(t_end);
+        // The rate at the end, for the next advance (RK4(3) only).
+        match (&result, self.stepper.rate()) {
+            (Ok(()), Some(rate)) => { self.state.rate.clear(); self.state.rate.extend_from_slice(rate) },
+            _ => self.state.rate.clear(),
+        }
+        match (&result, self.stepper.factor_point()) {
+            (Ok(()), Some(p)) => {
+                let s = &mut self.state;
+                s.jacobian_y.clear();
+                s.jacobian_y.extend_from_slice(p.y);
+                (s.jacobian_t_s, s.jacobian_h_s, s.jacobian_age) = (p.t, p.h, p.age);
+            }
+            _ => self.state.jacobian_y.clear(),
+        }
         // After a divergence the schemes' step is under their floor: the
         // state then says "none chosen", so that going on from it (with
         // better gains, say) starts from the largest step.
@@ -520,11 +773,18 @@ impl Simulator {
             // Adaptive steps go up to the onset or the end; their failure (the
             // step fell below its floor) is a divergence, with the state left
             // at the last accepted step.
+            // A rate carried in the state holds if it was evaluated on
+            // this side of the wind onset (the forcing jumps there).
+            let carried = (self.state.rate.len() == self.state.y.len() && self.state.rate_wind_active == clock.active).then_some(&self.state.rate[..]);
+            self.stepper.start_with(carried);
+            self.state.rate_wind_active = clock.active;
             let mut rhs = rhs!(self, clock);
             let (h, failed) = match self.stepper.advance(self.simd, &mut rhs, t, stop, &mut self.state.y) {
                 Reached::Stepped(h) => (h, false),
                 Reached::Failed(h) => (h, true),
             };
+            // Used or not, it no longer belongs to the state.
+            self.state.rate.clear();
             if failed || !self.state_is_sane() {
                 return Err(self.diverged(t, h, failed, clock.active));
             }
@@ -608,6 +868,7 @@ impl Simulator {
     pub fn start_at(&mut self, t0: f64) {
         self.state.t = t0;
         self.state.gusts.clear();
+        self.state.forget_carried();
         self.initial.clone_from(&self.state);
     }
 
@@ -665,62 +926,99 @@ impl Simulator {
         for (j, &r) in s.payout_rate_m_s.iter().enumerate() {
             check_payout_rate(j, r)?;
         }
+        if !(s.rate.is_empty() || (s.rate.len() == s.y.len() && s.rate.iter().all(|v| v.is_finite()))) {
+            return Err("the state's carried rate is malformed".into());
+        }
+        if !(s.jacobian_y.is_empty() || (s.jacobian_y.len() == s.y.len() && s.jacobian_y.iter().all(|v| v.is_finite()) && s.jacobian_t_s.is_finite() && s.jacobian_h_s.is_finite() && s.jacobian_h_s > 0.0)) {
+            return Err("the state's kept factorisation point is malformed".into());
+        }
         if !(s.adaptive_step_s.is_finite() && s.adaptive_step_s >= 0.0 && s.adaptive_error.is_finite() && s.adaptive_error > 0.0) {
             return Err("the state's adaptive step is not a finite positive number".into());
         }
         s.wind.validate().map_err(|e| e.to_string())?;
         s.controller.validate().map_err(|e| e.to_string())?;
+        let p = &s.pointing;
+        if !(p.t_s.is_finite() && p.radius_m == self.state.pointing.radius_m) {
+            return Err("the state's pointing is malformed".into());
+        }
+        self.check_pointing([p.zenith_deg, p.azimuth_deg], [p.zenith_rate_deg_s, p.azimuth_rate_deg_s])?;
+        let ff = &s.feed_forward;
+        let n = self.tethers();
+        if ff.from_m.len() != n || ff.to_m.len() != n || ff.from_m.iter().chain(&ff.to_m).any(|l| !(l.is_finite() && *l > 0.0)) || !(ff.from_t_s.is_finite() && ff.to_t_s.is_finite()) {
+            return Err("the state's feed-forward lengths are malformed".into());
+        }
         self.state.clone_from(s);
         self.extremes_of_state();
         Ok(())
     }
 
-    /// The outputs at the current state.
+    /// The outputs at the current state, with the forces and acceleration.
     pub fn outputs(&mut self) -> Outputs {
         self.outputs_with(true)
     }
 
-    /// The outputs at the current state; the tensions (which take an
-    /// evaluation of every force, a few per cent of a 10 ms RK4 interval)
-    /// only when `forces`, NaN otherwise.
+    /// The outputs at the current state; the tensions and the payload
+    /// acceleration (which take an evaluation of every force, a few per cent
+    /// of a 10 ms RK4 interval) only when `forces`, NaN otherwise.
     pub fn outputs_with(&mut self, forces: bool) -> Outputs {
+        let mut o = Outputs::empty();
+        self.outputs_into(if forces { Refresh::Full } else { Refresh::Kinematics }, &mut o);
+        o
+    }
+
+    /// The outputs at the current state into `out`, computing what `level`
+    /// asks for; reuses `out`'s buffers (no allocation once they are sized).
+    pub fn outputs_into(&mut self, level: Refresh, out: &mut Outputs) {
         let t = self.state.t;
         let clock = self.wind_clock(t, 1e-12 * t.abs().max(1.0));
+        self.refresh_desired();
         {
             let mut rhs = rhs!(self, clock);
-            if forces {
-                rhs.observe(t, &self.state.y, &mut self.scratch);
-            } else {
-                rhs.set_cable_lengths(t, &self.state.y);
+            match level {
+                Refresh::Full => rhs.observe(t, &self.state.y, &mut self.scratch),
+                Refresh::Tensions => rhs.observe_tensions(t, &self.state.y),
+                Refresh::Kinematics => rhs.set_cable_lengths(t, &self.state.y),
             }
         }
+        let forces = level >= Refresh::Tensions;
         let force = |v: f64| if forces { v } else { f64::NAN };
         let (model, y) = (&self.model, &self.state.y);
         let layout = &model.layout;
         let p = layout.position(y, PAYLOAD);
         let v = layout.velocity(y, PAYLOAD);
-        let (fp, oop) = focal_plane_error(&p, &self.p_d, &self.normal);
+        let p_d = self.state.pointing.desired_at(t).0;
+        let (fp, oop) = focal_plane_error(&p, &p_d, &(p_d / p_d.norm()));
         let (tensions, lengths, first) = (self.ws.element_tensions_n(), self.ws.cable_lengths_m(), &model.cable_first_element);
         let winches = &model.winches;
-        Outputs {
-            payload_m: p,
-            payload_velocity_m_s: v,
-            focal_plane_error_m: fp,
-            out_of_plane_error_m: oop,
-            winch_tension_n: winches.iter().map(|w| force(tensions[first[w.cable]])).collect(),
-            tether_length_m: winches.iter().map(|w| lengths[w.cable]).collect(),
-            winch_distance_m: winches.iter().map(|w| (p - w.position).norm()).collect(),
-            winch_distance_rate_m_s: winches.iter().map(|w| crate::control::distance_and_rate(&w.position, &p, &v).1).collect(),
-            payload_acceleration_m_s2: if forces { layout.velocity(&self.scratch, PAYLOAD) } else { Vector3::repeat(f64::NAN) },
-            aerostat_m: layout.position(y, self.aerostat),
-            leash_tension_n: force(tensions[first[self.leash]]),
-            tether_min_tension_n: winches.iter().map(|w| self.step_extremes.cable_min_tension_n[w.cable]).collect(),
-            tether_max_tension_n: winches.iter().map(|w| self.step_extremes.cable_max_tension_n[w.cable]).collect(),
-            lowest_point_m: self.step_extremes.min_clearance_m,
-            winch_peak_speed_m_s: self.step_extremes.winch_peak_speed_m_s.clone(),
-            winch_peak_power_kw: self.step_extremes.winch_peak_power_w.iter().map(|p| 1e-3 * p).collect(),
-            has_forces: forces,
-        }
+        let refill = |buf: &mut Vec<f64>, f: &dyn Fn(&crate::model::Winch) -> f64| {
+            buf.clear();
+            buf.extend(winches.iter().map(f));
+        };
+        let ex = &self.step_extremes;
+        refill(&mut out.winch_tension_n, &|w| force(tensions[first[w.cable]]));
+        refill(&mut out.tether_length_m, &|w| lengths[w.cable]);
+        let ff = &self.state.feed_forward;
+        let ff_on = self.state.controller.feed_forward;
+        out.feed_forward_length_m.clear();
+        out.feed_forward_length_m.extend(winches.iter().enumerate().map(|(j, w)| if ff_on { ff.length_at(j, t) } else { w.base_length_m }));
+        out.desired_m = p_d;
+        refill(&mut out.winch_distance_m, &|w| (p - w.position).norm());
+        refill(&mut out.winch_distance_rate_m_s, &|w| crate::control::distance_and_rate(&w.position, &p, &v).1);
+        refill(&mut out.tether_min_tension_n, &|w| ex.cable_min_tension_n[w.cable]);
+        refill(&mut out.tether_max_tension_n, &|w| ex.cable_max_tension_n[w.cable]);
+        out.winch_peak_speed_m_s.clone_from(&ex.winch_peak_speed_m_s);
+        out.winch_peak_power_kw.clear();
+        out.winch_peak_power_kw.extend(ex.winch_peak_power_w.iter().map(|p| 1e-3 * p));
+        out.lowest_point_m = ex.min_clearance_m;
+        out.payload_m = p;
+        out.payload_velocity_m_s = v;
+        out.focal_plane_error_m = fp;
+        out.out_of_plane_error_m = oop;
+        out.payload_acceleration_m_s2 = if level == Refresh::Full { layout.velocity(&self.scratch, PAYLOAD) } else { Vector3::repeat(f64::NAN) };
+        out.aerostat_m = layout.position(y, self.aerostat);
+        out.leash_tension_n = force(tensions[first[self.leash]]);
+        out.has_forces = forces;
+        out.has_acceleration = level == Refresh::Full;
     }
 
     /// The outputs' partial derivatives with respect to each winch's own
@@ -732,7 +1030,7 @@ impl Simulator {
     /// Exact, for one evaluation of the forces (a winch limit's offset is a
     /// state: it does not change with the payout).
     pub fn winch_partials(&mut self) -> Vec<[f64; 2]> {
-        self.outputs_with(true);
+        self.outputs_into(Refresh::Tensions, &mut Outputs::empty());
         let (model, ws) = (&self.model, &self.ws);
         let el = ws.elements();
         model
@@ -748,6 +1046,26 @@ impl Simulator {
                 [dl_dp, dt_dp]
             })
             .collect()
+    }
+
+    /// The outputs (with the forces) at the pointing moved by ±h·`seed_deg`
+    /// from now, without a step, and h [-]: for the outputs' directional
+    /// derivatives along a pointing direction, (o₊ − o₋) / 2h (central
+    /// differences; the outputs are smooth in the pointing, and h is 1e-4°
+    /// along the seed, well above rounding). The state is left as it was.
+    pub fn pointing_outputs(&mut self, seed_deg: [f64; 2]) -> (Outputs, Outputs, f64) {
+        let saved = self.state.pointing;
+        let h = 1e-4 / seed_deg[0].hypot(seed_deg[1]).max(f64::MIN_POSITIVE);
+        let [za, az] = saved.angles_at(self.state.t);
+        let at = |sign: f64, sim: &mut Self| {
+            sim.state.pointing = Pointing { zenith_deg: za + sign * h * seed_deg[0], azimuth_deg: az + sign * h * seed_deg[1], t_s: sim.state.t, ..saved };
+            sim.outputs_with(true)
+        };
+        let plus = at(1.0, self);
+        let minus = at(-1.0, self);
+        self.state.pointing = saved;
+        self.refresh_desired();
+        (plus, minus, h)
     }
 
     /// Positions of every node, fixed winch nodes included [m].

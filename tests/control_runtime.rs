@@ -6,7 +6,7 @@
 //! the open-loop model and the gains, independently of the runtime law).
 
 use nalgebra::DMatrix;
-use tethered_aerostat::control::MatrixGains;
+use tethered_aerostat::control::{GainSchedule, MatrixGains};
 use tethered_aerostat::linear::{self, lqr, modes, schedule};
 use tethered_aerostat::params::{ControllerType, Params};
 use tethered_aerostat::{lar, Simulator};
@@ -27,27 +27,33 @@ fn assert_close(a: &MatrixGains, b: &MatrixGains, what: &str) {
     }
 }
 
-/// The simulator's gains at zenith 37.5° are the mean of the designs at
-/// 35° and 40°, made separately here; at a node they are its design.
+/// The simulator's schedule has a node every 5° from 0 to 60°, each the
+/// design made separately here; the gains the law uses at 37.5° and 36° are
+/// the linear interpolation of the 35° and 40° designs, held at the end
+/// node beyond 60°.
 #[test]
 fn scheduled_gains_at_a_zenith_equal_the_interpolated_table() {
     for kind in [ControllerType::Lqr, ControllerType::ScheduledPid] {
-        let base = params(kind, 0.0);
-        let (g35, g40) = (schedule::design_at(&base, kind, 35.0).unwrap(), schedule::design_at(&base, kind, 40.0).unwrap());
+        let base = params(kind, 37.5);
+        let (g35, g40, g60) = (schedule::design_at(&base, kind, 35.0).unwrap(), schedule::design_at(&base, kind, 40.0).unwrap(), schedule::design_at(&base, kind, 60.0).unwrap());
         let mix = |a: &[f64], b: &[f64], s: f64| a.iter().zip(b).map(|(a, b)| a + s * (b - a)).collect::<Vec<_>>();
+        let sim = Simulator::new(base.clone()).unwrap();
+        let table: &GainSchedule = sim.model().winch_gains.as_ref().expect("matrix gains");
+        assert_eq!(table.zenith_deg, (0..=12).map(|k| 5.0 * k as f64).collect::<Vec<_>>());
+        assert_close(&table.gains[7], &g35, &format!("{} node 35°", kind.label()));
+        assert_close(&table.gains[8], &g40, &format!("{} node 40°", kind.label()));
         for (z, s) in [(37.5, 0.5), (36.0, 0.2)] {
-            let sim = Simulator::new(params(kind, z)).unwrap();
             let expected = MatrixGains { n: 3, kp: mix(&g35.kp, &g40.kp, s), ki: mix(&g35.ki, &g40.ki, s), kd: mix(&g35.kd, &g40.kd, s) };
-            assert_close(sim.model().winch_gains.as_ref().expect("matrix gains"), &expected, &format!("{} at {z}°", kind.label()));
+            assert_close(&table.at(z), &expected, &format!("{} at {z}°", kind.label()));
         }
-        let sim = Simulator::new(params(kind, 40.0)).unwrap();
-        assert_close(sim.model().winch_gains.as_ref().unwrap(), &g40, &format!("{} at the node 40°", kind.label()));
-        // Designed on the default mesh whatever the simulated one.
-        let mut fine = params(kind, 40.0);
-        fine.geometry.tether_elements = 20;
-        assert_close(Simulator::new(fine).unwrap().model().winch_gains.as_ref().unwrap(), &g40, &format!("{} on 20 elements", kind.label()));
+        assert_close(&table.at(40.0), &g40, &format!("{} at the node 40°", kind.label()));
+        assert_close(&table.at(70.0), &g60, &format!("{} beyond the table", kind.label()));
         // The design differs between the nodes (a schedule, not a constant).
         assert!(g35.kd.iter().zip(&g40.kd).any(|(a, b)| (a - b).abs() > 1e-3 * b.abs()), "{}: the gains do not change with zenith", kind.label());
+        // Designed on the default mesh whatever the simulated one.
+        let mut fine = base.clone();
+        fine.geometry.tether_elements = 20;
+        assert_close(&schedule::design_at(&fine, kind, 40.0).unwrap(), &g40, &format!("{} on 20 elements", kind.label()));
     }
     // The paper's PID has no matrix gains: its tunable gains act.
     assert!(Simulator::new(params(ControllerType::Pid, 37.5)).unwrap().model().winch_gains.is_none());
@@ -113,7 +119,8 @@ fn the_runtime_lqr_decays_as_the_linear_closed_loop_predicts() {
     let mut p = params(ControllerType::Lqr, 60.0);
     p.turbulence.enabled = false;
     p.wind.onset_s = 0.0;
-    let gains = schedule::winch_gains(&p).unwrap().unwrap();
+    let table = schedule::winch_gains(&p).unwrap().unwrap();
+    let gains = table.at(60.0);
     // The prediction: open loop at the held point, closed with the gains.
     let (_, _, open) = linear::lar_open_loop_at_hold(&p).unwrap();
     let model = lar::build(&p).unwrap().plant.model;
@@ -136,7 +143,7 @@ fn the_runtime_lqr_decays_as_the_linear_closed_loop_predicts() {
     // The simulation: the runtime law's trimmed equilibrium.
     let antenna = lar::build(&p).unwrap();
     let mut plant = antenna.plant;
-    plant.model.winch_gains = Some(gains);
+    plant.model.winch_gains = Some(table);
     let mut y = antenna.y0;
     linear::trim(&mut plant, &mut y, &linear::TrimOptions::default()).unwrap();
     let z0 = model.layout.position(&y, lar::PAYLOAD).z;
@@ -175,7 +182,7 @@ fn diagonal_matrix_gains_are_the_papers_pid_through_the_limits() {
     p.winch.max_power_kw = 20.0;
     let c = p.controller.clone();
     let mut a = Simulator::new(p.clone()).unwrap();
-    let mut b = Simulator::with_winch_gains(p, Some(MatrixGains::diagonal(3, c.kp, c.ki, c.kd))).unwrap();
+    let mut b = Simulator::with_winch_gains(p, Some(GainSchedule::constant(MatrixGains::diagonal(3, c.kp, c.ki, c.kd)))).unwrap();
     let (mut worst, mut peak_power) = (0.0f64, 0.0f64);
     for k in 1..=2000 {
         let t = k as f64 * 0.01;
@@ -188,5 +195,5 @@ fn diagonal_matrix_gains_are_the_papers_pid_through_the_limits() {
     eprintln!("largest payload difference {worst:.3e} m; peak power {peak_power:.2} kW");
     assert!(peak_power >= 0.999 * 20.0, "the power limit should have held a drum (peak {peak_power} kW)");
     assert!(worst < 1e-6, "the diagonal matrix law departs from the PID by {worst:.3e} m");
-    assert!(Simulator::with_winch_gains(params(ControllerType::Pid, 0.0), Some(MatrixGains::diagonal(3, f64::NAN, 1.0, 1.0))).is_err());
+    assert!(Simulator::with_winch_gains(params(ControllerType::Pid, 0.0), Some(GainSchedule::constant(MatrixGains::diagonal(3, f64::NAN, 1.0, 1.0)))).is_err());
 }

@@ -316,7 +316,7 @@ fn hauled_in_catenary_with_friction_matches_the_closed_form_and_converges() {
         let bodies = vec![NodeBody::default(); n + 1];
         let nodes: Vec<usize> = (0..=n).collect();
         let cable = Cable::uniform(nodes, props(), L_F);
-        let winch = tethered_aerostat::model::Winch { cable: 0, position: fairlead, desired_distance_m: 0.0, base_length_m: L_F };
+        let winch = tethered_aerostat::model::Winch { cable: 0, position: fairlead, base_length_m: L_F };
         let mut plant = Plant::new(ModelBuilder::new(n, bodies, &[fairlead], vacuum()).cable(cable).winch(winch).measured_node(0).ground(&g).build());
         plant.payout_rate_m_s[0] = -HAUL_M_S;
         // Start on the closed form's shape (measured from the tail).

@@ -4,11 +4,12 @@
 
 use super::variables::{Access, Causality, Variability, Variable, Variant, WinchOutput};
 use super::{CATEGORIES, Category, Logger, Status};
-use crate::forcing::winch;
+use crate::fastmath::{SIMD_ENV, Simd};
+use crate::forcing::{Pointing, pointing, winch};
 use crate::params::Params;
 use crate::sim::check_payout_rate;
 use crate::recording::{self, FrameBuffers, Precision, Recorder};
-use crate::sim::{Outputs, SimError, SimState, Simulator};
+use crate::sim::{Outputs, Refresh, SimError, SimState, Simulator};
 use serde::{Deserialize, Serialize};
 
 /// A value reference.
@@ -82,8 +83,9 @@ pub mod mask {
 /// Version of the serialised FMU-state format (3: the gust pieces keep the
 /// finest group's previous piece; 4: the free nodes are numbered along the
 /// leash first, and the state holds all x, then all y, ... of the nodes;
-/// 5: the payout inputs' rates and reference time).
-pub const STATE_FORMAT: u32 = 5;
+/// 5: the payout inputs' rates and reference time; 6: the pointing inputs
+/// and the feed-forward lengths).
+pub const STATE_FORMAT: u32 = 6;
 
 /// Where in its life an instance was when its state was saved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -117,6 +119,8 @@ pub struct FmuState {
     pub payout_rate_m_s: Vec<f64>,
     /// Time at which `payout_m` holds.
     pub payout_t_s: f64,
+    /// The pointing inputs (ramps).
+    pub pointing: Pointing,
     /// Life-cycle phase.
     pub phase: Phase,
     /// The simulator's dynamic state, if one was built.
@@ -156,6 +160,9 @@ pub struct Instance {
     payout_m: Vec<f64>,
     payout_rate_m_s: Vec<f64>,
     payout_t_s: f64,
+    /// The pointing inputs as ramps (before initialisation the initial
+    /// pointing parameters payload.zenith/azimuth, which they set).
+    pointing: Pointing,
     record_file: String,
     recorder: Option<Recorder>,
     frame: FrameBuffers,
@@ -164,6 +171,8 @@ pub struct Instance {
     pub strings_out: Vec<std::ffi::CString>,
     sim: Option<Simulator>,
     outputs: Option<Outputs>,
+    /// The buffers of outputs made stale, for the next refresh (no allocation per step).
+    spare_outputs: Option<Outputs>,
     start_time: f64,
     stop_time: Option<f64>,
     last_successful_time: f64,
@@ -186,12 +195,14 @@ impl Instance {
             payout_m: vec![0.0; variant.tethers()],
             payout_rate_m_s: vec![0.0; variant.tethers()],
             payout_t_s: 0.0,
+            pointing: Self::initial_pointing(&Self::default_params(variant)),
             record_file: String::new(),
             recorder: None,
             frame: FrameBuffers::default(),
             strings_out: Vec::new(),
             sim: None,
             outputs: None,
+            spare_outputs: None,
             start_time: 0.0,
             stop_time: None,
             last_successful_time: 0.0,
@@ -235,6 +246,17 @@ impl Instance {
         let mut p = Params::default();
         p.geometry.tethers = variant.tethers();
         p
+    }
+
+    /// The held pointing of `p`'s initial pointing parameters.
+    fn initial_pointing(p: &Params) -> Pointing {
+        Pointing::hold(p.geometry.hemisphere_radius_m, p.geometry.zenith_deg, p.geometry.azimuth_deg)
+    }
+
+    /// Whether the pointing inputs still are the initial pointing (before
+    /// fmi2ExitInitializationMode).
+    fn pointing_is_initial(&self) -> bool {
+        matches!(self.state, State::Instantiated | State::InitializationMode)
     }
 
     /// The FMU this instance is of.
@@ -313,7 +335,7 @@ impl Instance {
     /// instance differed in speed by more than the layer costs).
     /// The cached outputs are dropped: the caller may advance it.
     pub fn simulator_mut(&mut self) -> Option<&mut Simulator> {
-        self.outputs = None;
+        self.stale_outputs();
         self.sim.as_mut()
     }
 
@@ -323,14 +345,27 @@ impl Instance {
         if self.sim.as_ref().is_none_or(|s| !s.same_structure(&self.params)) {
             let mut sim = Simulator::new(self.params.clone()).map_err(|e| format!("cannot build the model: {e}"))?;
             sim.start_at(self.start_time);
+            self.log_simd(&sim);
             self.sim = Some(sim);
-            self.outputs = None;
+            self.stale_outputs();
         }
         let sim = self.sim.as_mut().expect("built above");
         sim.set_wind(self.params.wind.clone())?;
         sim.set_controller(self.params.controller.clone())?;
         sim.set_payouts(&self.payout_m, &self.payout_rate_m_s, self.payout_t_s)?;
+        let p = &self.pointing;
+        sim.set_pointing_ramp([p.zenith_deg, p.azimuth_deg], [p.zenith_rate_deg_s, p.azimuth_rate_deg_s], p.t_s)?;
         Ok(sim)
+    }
+
+    /// Says which SIMD build the model runs (and why a cap in the
+    /// environment was not taken).
+    fn log_simd(&self, sim: &Simulator) {
+        if let Err(e) = Simd::requested() {
+            self.log(Status::Warning, Category::Warning, &e);
+        }
+        let msg = format!("SIMD build: {} (CPU: {}; {}={})", sim.simd().name(), Simd::cpu().name(), SIMD_ENV, std::env::var(SIMD_ENV).unwrap_or_default());
+        self.log(Status::Ok, Category::Events, &msg);
     }
 
     /// fmi2EnterInitializationMode.
@@ -400,10 +435,11 @@ impl Instance {
         self.payout_m.fill(0.0);
         self.payout_rate_m_s.fill(0.0);
         self.payout_t_s = 0.0;
+        self.pointing = Self::initial_pointing(&self.params);
         self.record_file.clear();
         self.recorder = None;
         self.sim = None;
-        self.outputs = None;
+        self.stale_outputs();
         self.start_time = 0.0;
         self.stop_time = None;
         self.last_successful_time = 0.0;
@@ -420,11 +456,20 @@ impl Instance {
         }
     }
 
-    /// The outputs at the current state, computed once per state; the forces
-    /// only once an output that needs them is read.
-    fn current_outputs(&mut self, forces: bool) -> Result<&Outputs, String> {
-        if self.outputs.as_ref().is_none_or(|o| forces && !o.has_forces) {
-            let o = self.ensure_sim()?.outputs_with(forces);
+    /// The cached outputs no longer hold (their buffers are kept for the next refresh).
+    fn stale_outputs(&mut self) {
+        if let Some(o) = self.outputs.take() {
+            self.spare_outputs = Some(o);
+        }
+    }
+
+    /// The outputs at the current state, computed once per state; the
+    /// tensions only once an output that needs them is read, the whole
+    /// evaluation only for the payload's acceleration.
+    fn current_outputs(&mut self, level: Refresh) -> Result<&Outputs, String> {
+        if self.outputs.as_ref().is_none_or(|o| o.refresh() < level) {
+            let mut o = self.outputs.take().or_else(|| self.spare_outputs.take()).unwrap_or_else(Outputs::empty);
+            self.ensure_sim()?.outputs_into(level, &mut o);
             self.outputs = Some(o);
         }
         Ok(self.outputs.as_ref().expect("computed above"))
@@ -432,26 +477,38 @@ impl Instance {
 
     /// fmi2GetReal.
     pub fn get_real(&mut self, vrs: &[ValueReference], out: &mut [f64]) -> Status {
-        // Whether this call reads a force output: then the outputs are made
-        // once, with the forces, whatever the order of the references.
+        // The rows borrowed from the static table (no copy per value), and
+        // the outputs made once, with the tensions if one of them is read,
+        // whatever the order of the references.
         let table = self.variant.table();
-        let forces = vrs.iter().any(|&vr| table.get(vr as usize).is_some_and(Variable::needs_forces));
+        let mut level = None;
+        for &vr in vrs {
+            match table.get(vr as usize) {
+                Some(v) if matches!(v.access, Access::Output(..) | Access::Winch(..)) => {
+                    let need = if v.needs_forces() { Refresh::Tensions } else { Refresh::Kinematics };
+                    level = level.max(Some(need));
+                }
+                Some(_) => {}
+                None => return self.error(&format!("fmi2GetReal: unknown value reference {vr}")),
+            }
+        }
+        if let Some(level) = level
+            && let Err(e) = self.current_outputs(level)
+        {
+            return self.error(&format!("fmi2GetReal: {e}"));
+        }
+        let now = self.now();
         for (k, &vr) in vrs.iter().enumerate() {
-            let v = match self.variable("fmi2GetReal", vr) {
-                Ok(v) => v,
-                Err(s) => return s,
-            };
+            let v = &table[vr as usize];
             out[k] = match v.access {
                 Access::Real(get, _) => get(&self.params),
-                Access::Payout(j) => winch::ramp(self.payout_m[j], self.payout_rate_m_s[j], self.payout_t_s, self.now()),
-                Access::Output(..) | Access::Winch(..) => match self.current_outputs(forces) {
-                    Ok(o) => match v.output_value(o).expect("an output") {
-                        x if x.is_finite() => x,
-                        // Never a non-finite output with OK (the step guard
-                        // should have stopped the run first).
-                        x => return self.error(&format!("fmi2GetReal: {} is {x}: the state is not physical", v.name)),
-                    },
-                    Err(e) => return self.error(&format!("fmi2GetReal: {e}")),
+                Access::Payout(j) => winch::ramp(self.payout_m[j], self.payout_rate_m_s[j], self.payout_t_s, now),
+                Access::Pointing(k) => self.pointing.angles_at(now)[k],
+                Access::Output(..) | Access::Winch(..) => match v.output_value(self.outputs.as_ref().expect("made above")).expect("an output") {
+                    x if x.is_finite() => x,
+                    // Never a non-finite output with OK (the step guard
+                    // should have stopped the run first).
+                    x => return self.error(&format!("fmi2GetReal: {} is {x}: the state is not physical", v.name)),
                 },
                 _ => return self.error(&format!("fmi2GetReal: {} is not a Real", v.name)),
             };
@@ -488,15 +545,18 @@ impl Instance {
     /// fmi2GetDirectionalDerivative: `dv_unknown = J dv_known`, J the partial
     /// derivatives of the outputs `unknowns` with respect to the inputs
     /// `knowns` at the current state (direct feedthrough only: zero but for a
-    /// winch's length and tension with respect to its own payout).
+    /// winch's length and tension with respect to its own payout, exact, and
+    /// the declared dependents of the pointing, by central differences).
     pub fn directional_derivative(&mut self, unknowns: &[ValueReference], knowns: &[ValueReference], dv_known: &[f64], dv_unknown: &mut [f64]) -> Status {
         const F: &str = "fmi2GetDirectionalDerivative";
         let mut known_winch = Vec::with_capacity(knowns.len());
-        for &vr in knowns {
+        let mut pointing_seed = [0.0; 2];
+        for (&vr, &dv) in knowns.iter().zip(dv_known) {
             match self.variable(F, vr) {
                 Ok(v) => match v.access {
-                    Access::Payout(j) => known_winch.push(j),
-                    _ => return self.error(&format!("{F}: {} (value reference {vr}) is not an input: only the payouts are known variables", v.name)),
+                    Access::Payout(j) => known_winch.push((j, dv)),
+                    Access::Pointing(k) => pointing_seed[k] += dv,
+                    _ => return self.error(&format!("{F}: {} (value reference {vr}) is not an input: the payouts and the pointing are the known variables", v.name)),
                 },
                 Err(s) => return s,
             }
@@ -512,21 +572,34 @@ impl Instance {
         if let Some(x) = dv_known.iter().find(|x| !x.is_finite()) {
             return self.error(&format!("{F}: a seed is not finite ({x})"));
         }
-        let partials = match self.ensure_sim() {
-            Ok(sim) => sim.winch_partials(),
+        let (partials, along_pointing) = match self.ensure_sim() {
+            Ok(sim) => {
+                let moved = (pointing_seed != [0.0; 2]).then(|| sim.pointing_outputs(pointing_seed));
+                (sim.winch_partials(), moved)
+            }
             Err(e) => return self.error(&format!("{F}: {e}")),
         };
-        self.outputs = None;
+        self.stale_outputs();
         for (out, v) in dv_unknown.iter_mut().zip(&unknown) {
-            *out = known_winch
+            let payouts: f64 = known_winch
                 .iter()
-                .zip(dv_known)
-                .map(|(&j, &dv)| match v.access {
+                .map(|&(j, dv)| match v.access {
                     Access::Winch(WinchOutput::Length, k) if k == j => partials[j][0] * dv,
                     Access::Winch(WinchOutput::Tension, k) if k == j => partials[j][1] * dv,
                     _ => 0.0,
                 })
                 .sum();
+            // Along the pointing seed: only the declared dependents move.
+            let pointing = match &along_pointing {
+                Some((plus, minus, h)) if !v.direct_inputs().is_empty() => {
+                    (v.output_value(plus).expect("an output") - v.output_value(minus).expect("an output")) / (2.0 * h)
+                }
+                _ => 0.0,
+            };
+            *out = payouts + pointing;
+            if !out.is_finite() {
+                return self.error(&format!("{F}: the derivative of {} is not finite: the state is not physical", v.name));
+            }
         }
         Status::Ok
     }
@@ -580,19 +653,34 @@ impl Instance {
     }
 
     /// Applies a batch of parameter/input changes atomically: all or nothing.
-    fn set_values(&mut self, function: &str, vrs: &[ValueReference], mut apply: impl FnMut(usize, &Variable, &mut Params, &mut [f64]) -> Result<(), String>) -> Status {
+    fn set_values(&mut self, function: &str, vrs: &[ValueReference], mut apply: impl FnMut(usize, &Variable, &mut Params, &mut [f64], &mut Pointing) -> Result<(), String>) -> Status {
         let mut params = self.params.clone();
         // A new value starts from now; the other winches' ramps go on.
         let (mut payout, mut t_ref) = (self.payout_m.clone(), self.payout_t_s);
         winch::fold_ramps(&mut payout, &self.payout_rate_m_s, &mut t_ref, self.now());
+        let mut pointing = self.pointing;
+        pointing.fold(self.now());
+        let mut pointing_set = false;
         for (k, &vr) in vrs.iter().enumerate() {
             let v = match self.variable(function, vr) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            if let Err(e) = self.settable(&v).and_then(|_| apply(k, &v, &mut params, &mut payout)) {
+            pointing_set |= matches!(v.access, Access::Pointing(_));
+            if let Err(e) = self.settable(&v).and_then(|_| apply(k, &v, &mut params, &mut payout, &mut pointing)) {
                 return self.error(&format!("{function}: {e}; nothing was changed"));
             }
+        }
+        let geo = &params.geometry;
+        if let Err(e) = pointing::check_zenith(pointing.zenith_deg, geo.hemisphere_radius_m, geo.winch_radius_m).and_then(|()| pointing::check_azimuth(pointing.azimuth_deg)) {
+            return self.error(&format!("{function}: {e}; nothing was changed"));
+        }
+        if self.pointing_is_initial() {
+            // Before initialisation the pointing inputs are the initial pointing.
+            if pointing_set {
+                (params.geometry.zenith_deg, params.geometry.azimuth_deg) = (pointing.zenith_deg, pointing.azimuth_deg);
+            }
+            pointing = Pointing { t_s: pointing.t_s, ..Self::initial_pointing(&params) };
         }
         if let Err(e) = params.validate() {
             // `e` names the internal field (geometry.leash_length_m); the importer
@@ -610,6 +698,7 @@ impl Instance {
         self.params = params;
         self.payout_m = payout;
         self.payout_t_s = t_ref;
+        self.pointing = pointing;
         self.commit_inputs(function)
     }
 
@@ -621,7 +710,7 @@ impl Instance {
     /// After a change of parameters or inputs: the outputs are stale, and
     /// while stepping the change goes straight into the simulation.
     fn commit_inputs(&mut self, function: &str) -> Status {
-        self.outputs = None;
+        self.stale_outputs();
         if self.state == State::StepComplete {
             // Tunables and inputs go straight into the running simulation.
             if let Err(e) = self.ensure_sim() {
@@ -638,25 +727,33 @@ impl Instance {
     pub fn set_input_derivatives(&mut self, vrs: &[ValueReference], orders: &[i32], values: &[f64]) -> Status {
         const F: &str = "fmi2SetRealInputDerivatives";
         let mut rates = self.payout_rate_m_s.clone();
+        let mut pointing_rates = [self.pointing.zenith_rate_deg_s, self.pointing.azimuth_rate_deg_s];
         for ((&vr, &order), &r) in vrs.iter().zip(orders).zip(values) {
             let v = match self.variable(F, vr) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            let Access::Payout(j) = v.access else {
-                return self.error(&format!("{F}: {} is not a Real input (only the winch payouts are); nothing was changed", v.name));
-            };
-            if order != 1 {
-                return self.error(&format!("{F}: {}: derivative order {order}: the payouts take first derivatives only; nothing was changed", v.name));
+            if !matches!(v.access, Access::Payout(_) | Access::Pointing(_)) {
+                return self.error(&format!("{F}: {} is not a Real input (the winch payouts and the pointing are); nothing was changed", v.name));
             }
-            if let Err(e) = check_payout_rate(j, r) {
+            if order != 1 {
+                return self.error(&format!("{F}: {}: derivative order {order}: the inputs take first derivatives only; nothing was changed", v.name));
+            }
+            let checked = match v.access {
+                Access::Payout(j) => check_payout_rate(j, r).map(|()| rates[j] = r),
+                Access::Pointing(_) if self.pointing_is_initial() && r != 0.0 => Err(format!("{}: a pointing rate can only be set after fmi2ExitInitializationMode (before it the pointing is the initial one)", v.name)),
+                Access::Pointing(k) => pointing::check_rate(v.name, r).map(|()| pointing_rates[k] = r),
+                _ => unreachable!("checked above"),
+            };
+            if let Err(e) = checked {
                 return self.error(&format!("{F}: {e}; nothing was changed"));
             }
-            rates[j] = r;
         }
         let now = self.now();
         winch::fold_ramps(&mut self.payout_m, &self.payout_rate_m_s, &mut self.payout_t_s, now);
         self.payout_rate_m_s = rates;
+        self.pointing.fold(now);
+        [self.pointing.zenith_rate_deg_s, self.pointing.azimuth_rate_deg_s] = pointing_rates;
         self.commit_inputs(F)
     }
 
@@ -669,7 +766,8 @@ impl Instance {
                 Ok(v) => v,
                 Err(s) => return s,
             };
-            let value = match self.current_outputs(true) {
+            // The payload position's second derivative is its acceleration: a whole evaluation.
+            let value = match self.current_outputs(Refresh::Full) {
                 Ok(o) => v.output_derivative(o, order),
                 Err(e) => Err(e),
             };
@@ -684,7 +782,7 @@ impl Instance {
 
     /// fmi2SetReal.
     pub fn set_real(&mut self, vrs: &[ValueReference], values: &[f64]) -> Status {
-        self.set_values("fmi2SetReal", vrs, |k, v, p, payout| {
+        self.set_values("fmi2SetReal", vrs, |k, v, p, payout, pointing| {
             let x = values[k];
             if !x.is_finite() {
                 return Err(format!("{} must be finite, got {x}", v.name));
@@ -692,6 +790,8 @@ impl Instance {
             match v.access {
                 Access::Real(_, set) => set(p, x),
                 Access::Payout(j) => payout[j] = x,
+                Access::Pointing(0) => pointing.zenith_deg = x,
+                Access::Pointing(_) => pointing.azimuth_deg = x,
                 _ => return Err(format!("{} is not a Real", v.name)),
             }
             Ok(())
@@ -700,7 +800,7 @@ impl Instance {
 
     /// fmi2SetInteger.
     pub fn set_integer(&mut self, vrs: &[ValueReference], values: &[i32]) -> Status {
-        self.set_values("fmi2SetInteger", vrs, |k, v, p, _| match v.access {
+        self.set_values("fmi2SetInteger", vrs, |k, v, p, _, _| match v.access {
             Access::Integer(_, set) if values[k] >= 0 => set(p, values[k]).map_err(|e| format!("{}: {e}", v.name)),
             Access::Integer(..) => Err(format!("{} must be >= 0, got {}", v.name, values[k])),
             _ => Err(format!("{} is not an Integer", v.name)),
@@ -709,7 +809,7 @@ impl Instance {
 
     /// fmi2SetBoolean.
     pub fn set_boolean(&mut self, vrs: &[ValueReference], values: &[bool]) -> Status {
-        self.set_values("fmi2SetBoolean", vrs, |k, v, p, _| match v.access {
+        self.set_values("fmi2SetBoolean", vrs, |k, v, p, _, _| match v.access {
             Access::Boolean(_, set) => {
                 set(p, values[k]);
                 Ok(())
@@ -738,7 +838,7 @@ impl Instance {
             return self.error(&format!("fmi2DoStep: t + h = {} is past the stop time {stop}", t + h));
         }
         let result = sim.advance_to(t + h);
-        self.outputs = None;
+        self.stale_outputs();
         match result {
             Ok(()) => {
                 self.last_successful_time = t + h;
@@ -773,6 +873,7 @@ impl Instance {
             payout_m: self.payout_m.clone(),
             payout_rate_m_s: self.payout_rate_m_s.clone(),
             payout_t_s: self.payout_t_s,
+            pointing: self.pointing,
             phase: match self.state {
                 State::Instantiated => Phase::Instantiated,
                 State::InitializationMode => Phase::Initialization,
@@ -792,6 +893,14 @@ impl Instance {
             check_payout_rate(j, r)?;
         }
         s.params.validate().map_err(|e| e.to_string())?;
+        let (p, geo) = (&s.pointing, &s.params.geometry);
+        pointing::check_zenith(p.zenith_deg, geo.hemisphere_radius_m, geo.winch_radius_m)?;
+        pointing::check_azimuth(p.azimuth_deg)?;
+        pointing::check_rate("pointing.zenith", p.zenith_rate_deg_s)?;
+        pointing::check_rate("pointing.azimuth", p.azimuth_rate_deg_s)?;
+        if !p.t_s.is_finite() {
+            return Err("the FMU state's pointing inputs are malformed".into());
+        }
         match (&mut self.sim, &s.sim) {
             // Same structure: restore in place (Simulator::restore checks before it writes).
             (Some(cur), Some(st)) if cur.same_structure(&s.params) => cur.restore(st)?,
@@ -806,7 +915,8 @@ impl Instance {
         self.payout_m.clone_from(&s.payout_m);
         self.payout_rate_m_s.clone_from(&s.payout_rate_m_s);
         self.payout_t_s = s.payout_t_s;
-        self.outputs = None;
+        self.pointing = s.pointing;
+        self.stale_outputs();
         if let Some(sim) = &self.sim {
             self.last_successful_time = sim.time();
         }

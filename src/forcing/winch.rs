@@ -1,13 +1,15 @@
 //! The winches' length law: each winch-driven cable's unstretched length from
 //! its payout input and, when on, the paper's PID on the payload-to-winch
 //! distance with the stabilising sign (notes, "Winch control law"):
-//! l_u = l_u0 + payout + k_p (L_d − L) + k_d (L̇_d − L̇) + k_i ∫ (L_d − L) dt.
+//! l_u = l_ff + payout + k_p (L_d − L) + k_d (L̇_d − L̇) + k_i ∫ (L_d − L) dt,
+//! L_d = |p_d(t) − w| and L̇_d its rate for the moving desired point, l_ff the
+//! feed-forward length (or the initial l_u0 with the feed-forward off).
 //! A payload too far from winch j (L > L_d) shortens tether j.
 //!
 //! With the winch limits on ([`crate::params::WinchDrive`]) each winch has
 //! an offset δ (a state): l = l_law + δ. The law's rate, l̇_law = payout rate
-//! plus k_p ė + k_d ë + k_i e (ë from the payload's acceleration of the same
-//! evaluation) is what the drum must run at; the drum's speed is
+//! plus the feed-forward's plus k_p ė + k_d ë + k_i e (ë from the payload's
+//! acceleration of the same evaluation and the desired point's) is what the drum must run at; the drum's speed is
 //! u = l̇_law − δ/τ_r (making up the offset in τ_r), overridden by a reel-in
 //! at −v_max (T_min − T)/T_min while the winch-end tension T is under T_min,
 //! and clipped to min(v_max, P_max/T); δ̇ = u − l̇_law. Within the limits δ
@@ -19,6 +21,7 @@
 use super::Forcing;
 use crate::control;
 use crate::model::Model;
+use nalgebra::Vector3;
 
 /// A payout input `payout_m` set at `t_ref_s` with rate `rate_m_s`, at time `t` [m].
 #[inline]
@@ -48,16 +51,19 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
     let (p, v) = (layout.position(y, m), layout.velocity(y, m));
     let integrals = &y[layout.integral_run()];
     let gains = forcing.controller;
+    let (p_d, v_d) = forcing.desired_at(t);
     let drives = &y[layout.drive_run()];
     for (j, (w, &integral)) in model.winches.iter().zip(integrals).enumerate() {
         let (l, ldot) = control::distance_and_rate(&w.position, &p, &v);
-        let e = w.desired_distance_m - l;
+        let (l_d, ldot_d) = control::distance_and_rate(&w.position, &p_d, &v_d);
+        let e = l_d - l;
         let min = model.min_length_fraction * w.base_length_m;
-        let mut length = w.base_length_m + forcing.payout_at(j, t);
+        let base = if gains.feed_forward { forcing.feed_forward.length_at(j, t) } else { w.base_length_m };
+        let mut length = base + forcing.payout_at(j, t);
         if gains.enabled {
             length += match &model.winch_gains {
-                None => control::correction_m(gains, e, -ldot, integral),
-                Some(g) => g.correction_m(j, &model.winches, &p, &v, integrals),
+                None => control::correction_m(gains, e, ldot_d - ldot, integral),
+                Some(g) => g.now(forcing.pointing, t).correction_m(j, &model.winches, [&p, &v], [&p_d, &v_d], integrals),
             };
         }
         if model.drive.is_some() {
@@ -78,10 +84,21 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
 /// in the direction the integral pushes. Nothing without the limits.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-pub fn drive_rates(model: &Model, forcing: &Forcing, y: &[f64], length_m: &[f64], winch_tension_n: impl Fn(usize) -> f64, accel: [f64; 3], speed: &mut [f64], offset_rate: &mut [f64], integral_rate: &mut [f64]) {
+pub fn drive_rates(
+    model: &Model,
+    forcing: &Forcing,
+    t: f64,
+    y: &[f64],
+    length_m: &[f64],
+    winch_tension_n: impl Fn(usize) -> f64,
+    accel: [f64; 3],
+    speed: &mut [f64],
+    offset_rate: &mut [f64],
+    integral_rate: &mut [f64],
+) {
     let Some(d) = &model.drive else { return };
     if let (true, Some(g)) = (forcing.controller.enabled, &model.winch_gains) {
-        return matrix_drive_rates(model, forcing, g, d, y, length_m, winch_tension_n, accel, speed, offset_rate, integral_rate);
+        return matrix_drive_rates(model, forcing, g, d, t, y, length_m, winch_tension_n, accel, speed, offset_rate, integral_rate);
     }
     let layout = &model.layout;
     let m = model.measured_node;
@@ -89,19 +106,12 @@ pub fn drive_rates(model: &Model, forcing: &Forcing, y: &[f64], length_m: &[f64]
     let a = nalgebra::Vector3::from(accel);
     let offsets = &y[layout.drive_run()];
     let gains = forcing.controller;
+    let desired = DesiredMotion::at(forcing, t);
     let (inv_tau, v_max, p_max, t_min) = (1.0 / d.recovery_time_s, d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
     for (j, w) in model.winches.iter().enumerate() {
         let min = model.min_length_fraction * w.base_length_m;
         let at_min = length_m[w.cable] <= min;
-        let dist = p - w.position;
-        let l = dist.norm();
-        let ldot = dist.dot(&v) / l;
-        let e = w.desired_distance_m - l;
-        let mut law_rate = forcing.payout_rate_m_s[j];
-        if gains.enabled {
-            let lddot = (dist.dot(&a) + v.norm_squared() - ldot * ldot) / l;
-            law_rate += gains.kp * -ldot + gains.kd * -lddot + gains.ki * e;
-        }
+        let (mut law_rate, e) = law_rate_and_error(forcing, &desired, j, t, &w.position, &p, &v, &a);
         let tension = winch_tension_n(j).max(0.0);
         let limit = if tension * v_max > p_max { p_max / tension } else { v_max };
         let drum = |target: f64| {
@@ -128,44 +138,113 @@ pub fn drive_rates(model: &Model, forcing: &Forcing, y: &[f64], length_m: &[f64]
 }
 
 /// Without the limits: each winch's line speed, the time derivative of the
-/// law (payout rate + k_p ė + k_d ë + k_i e, zero while held at its
+/// law (payout rate + feed-forward rate + k_p ė + k_d ë + k_i e, zero while held at its
 /// minimum length), into `speed`, for state `y` with the measured node's
 /// acceleration `accel` and the cables' lengths `length_m`.
 #[inline]
-pub fn law_rates(model: &Model, forcing: &Forcing, y: &[f64], length_m: &[f64], accel: [f64; 3], speed: &mut [f64]) {
+pub fn law_rates(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: &[f64], accel: [f64; 3], speed: &mut [f64]) {
     let layout = &model.layout;
     let m = model.measured_node;
     let (p, v, a) = (layout.position(y, m), layout.velocity(y, m), nalgebra::Vector3::from(accel));
-    let gains = forcing.controller;
+    let desired = DesiredMotion::at(forcing, t);
+    let matrix = model.winch_gains.as_ref().filter(|_| forcing.controller.enabled).map(|g| g.now(forcing.pointing, t));
+    let integrals = &y[layout.integral_run()];
     for (j, w) in model.winches.iter().enumerate() {
-        let mut u = forcing.payout_rate_m_s[j];
-        if let (true, Some(g)) = (gains.enabled, &model.winch_gains) {
-            u += g.correction_rate_m_s(j, &model.winches, &p, &v, &a, |_| false);
-        } else if gains.enabled {
-            let dist = p - w.position;
-            let l = dist.norm();
-            let ldot = dist.dot(&v) / l;
-            let lddot = (dist.dot(&a) + v.norm_squared() - ldot * ldot) / l;
-            u += gains.kp * -ldot + gains.kd * -lddot + gains.ki * (w.desired_distance_m - l);
-        }
+        let (u, _) = match &matrix {
+            None => law_rate_and_error(forcing, &desired, j, t, &w.position, &p, &v, &a),
+            Some(g) => (open_rate(forcing, j, t) + g.correction_rate_m_s(j, &model.winches, [&p, &v, &a], [&desired.p, &desired.v, &desired.a], integrals, |_| false), 0.0),
+        };
         speed[j] = if length_m[w.cable] <= model.min_length_fraction * w.base_length_m { 0.0 } else { u };
     }
 }
 
-/// [`drive_rates`] for matrix gains `g` (scheduled PID, LQR). Integral k
-/// feeds every winch's law, so the anti-windup is decided over all winches
-/// at once: first every drum with every integral running; then each
-/// integral stops that some held-back winch's law pushes, through its own
-/// gain, in the direction the drum is held back from; and every winch's law
-/// rate loses the stopped integrals' terms before its drum is taken again.
-/// With diagonal gains this is [`drive_rates`]' rule.
+/// The desired point's position, velocity and acceleration at one time.
+struct DesiredMotion {
+    p: Vector3<f64>,
+    v: Vector3<f64>,
+    a: Vector3<f64>,
+}
+
+impl DesiredMotion {
+    #[inline]
+    fn at(forcing: &Forcing, t: f64) -> Self {
+        let (p, v) = forcing.desired_at(t);
+        Self { p, v, a: forcing.pointing.desired_acceleration_at(t) }
+    }
+}
+
+/// The law's rate for winch `j` at `w` and its distance error e = L_d − L:
+/// payout rate + feed-forward rate (when on) + k_p ė + k_d ë + k_i e, with
+/// ė = L̇_d − L̇ and ë = L̈_d − L̈ from the payload's (`p`, `v`, `a`) and the
+/// desired point's motion (zero while the pointing is held).
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn matrix_drive_rates(model: &Model, forcing: &Forcing, g: &control::MatrixGains, d: &crate::params::WinchDrive, y: &[f64], length_m: &[f64], winch_tension_n: impl Fn(usize) -> f64, accel: [f64; 3], speed: &mut [f64], offset_rate: &mut [f64], integral_rate: &mut [f64]) {
+fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f64, w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64) {
+    let gains = forcing.controller;
+    let (l, ldot, lddot) = distance_rates(w, p, v, a);
+    let (l_d, ldot_d, lddot_d) = distance_rates(w, &target.p, &target.v, &target.a);
+    let e = l_d - l;
+    let mut rate = forcing.payout_rate_m_s[j];
+    if gains.feed_forward {
+        rate += forcing.feed_forward.rate_at(j, t);
+    }
+    if gains.enabled {
+        rate += gains.kp * (ldot_d - ldot) + gains.kd * (lddot_d - lddot) + gains.ki * e;
+    }
+    (rate, e)
+}
+
+/// Distance L = |p − w| and its first two time derivatives for a point at
+/// `p` moving at `v` with acceleration `a`.
+#[inline]
+fn distance_rates(w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64, f64) {
+    let d = p - w;
+    let l = d.norm();
+    let ldot = d.dot(v) / l;
+    (l, ldot, (d.dot(a) + v.norm_squared() - ldot * ldot) / l)
+}
+
+/// The payout's and the feed-forward's share of winch `j`'s law rate.
+#[inline]
+fn open_rate(forcing: &Forcing, j: usize, t: f64) -> f64 {
+    let mut rate = forcing.payout_rate_m_s[j];
+    if forcing.controller.feed_forward {
+        rate += forcing.feed_forward.rate_at(j, t);
+    }
+    rate
+}
+
+/// [`drive_rates`] for the matrix gains of `schedule` (scheduled PID, LQR)
+/// at the current zenith. Integral k feeds every winch's law, so the
+/// anti-windup is decided over all winches at once: first every drum with
+/// every integral running; then each integral stops that some held-back
+/// winch's law pushes, through its own gain, in the direction the drum is
+/// held back from; and every winch's law rate loses the stopped integrals'
+/// terms before its drum is taken again. With diagonal gains this is
+/// [`drive_rates`]' rule.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn matrix_drive_rates(
+    model: &Model,
+    forcing: &Forcing,
+    schedule: &control::GainSchedule,
+    d: &crate::params::WinchDrive,
+    t: f64,
+    y: &[f64],
+    length_m: &[f64],
+    winch_tension_n: impl Fn(usize) -> f64,
+    accel: [f64; 3],
+    speed: &mut [f64],
+    offset_rate: &mut [f64],
+    integral_rate: &mut [f64],
+) {
     let layout = &model.layout;
     let m = model.measured_node;
-    let (p, v, a) = (layout.position(y, m), layout.velocity(y, m), nalgebra::Vector3::from(accel));
-    let offsets = &y[layout.drive_run()];
+    let (p, v, a) = (layout.position(y, m), layout.velocity(y, m), Vector3::from(accel));
+    let desired = DesiredMotion::at(forcing, t);
+    let g = schedule.now(forcing.pointing, t);
+    let (now, target) = ([&p, &v, &a], [&desired.p, &desired.v, &desired.a]);
+    let (offsets, integrals) = (&y[layout.drive_run()], &y[layout.integral_run()]);
     let winches = &model.winches;
     let (inv_tau, v_max, p_max, t_min) = (1.0 / d.recovery_time_s, d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
     let drum = |j: usize, target: f64| {
@@ -182,17 +261,17 @@ fn matrix_drive_rates(model: &Model, forcing: &Forcing, g: &control::MatrixGains
     };
     // Pass 1: the law's rates (kept in offset_rate for now) and the drums.
     for j in 0..winches.len() {
-        let law = forcing.payout_rate_m_s[j] + g.correction_rate_m_s(j, winches, &p, &v, &a, |_| false);
+        let law = open_rate(forcing, j, t) + g.correction_rate_m_s(j, winches, now, target, integrals, |_| false);
         offset_rate[j] = law;
         speed[j] = drum(j, law - offsets[j] * inv_tau);
     }
     // Which integrals stop (their rate, the error e_k, set to zero).
     let mut any = false;
     for k in 0..winches.len() {
-        let e_k = control::error_and_rates(&winches[k], &p, &v, &a).0;
+        let e_k = control::error_and_rates(&winches[k].position, now, target).0;
         let pushed = (0..winches.len()).any(|j| {
             let held = (offset_rate[j] - offsets[j] * inv_tau) - speed[j];
-            held != 0.0 && g.ki[j * g.n + k] * e_k * held > 0.0
+            held != 0.0 && g.ki(j, k) * e_k * held > 0.0
         });
         if pushed {
             integral_rate[k] = 0.0;
@@ -202,7 +281,7 @@ fn matrix_drive_rates(model: &Model, forcing: &Forcing, g: &control::MatrixGains
     for j in 0..winches.len() {
         let mut law = offset_rate[j];
         if any {
-            law = forcing.payout_rate_m_s[j] + g.correction_rate_m_s(j, winches, &p, &v, &a, |k| integral_rate[k] == 0.0);
+            law = open_rate(forcing, j, t) + g.correction_rate_m_s(j, winches, now, target, integrals, |k| integral_rate[k] == 0.0);
             speed[j] = drum(j, law - offsets[j] * inv_tau);
         }
         offset_rate[j] = speed[j] - law;

@@ -3,8 +3,8 @@
 //! from the model's own linearisation at the operating point a controller
 //! with integral action holds (payload at p_d in the steady design wind,
 //! [`super::lar_open_loop_at_hold`]), at nodes every [`STEP_DEG`] of
-//! zenith, and interpolated linearly between them ([`GainSchedule::at`], the
-//! one lookup: it can follow a moving zenith).
+//! zenith, and interpolated linearly between them at the current desired
+//! zenith ([`GainSchedule::now`]).
 //!
 //! - **Scheduled PID**: independent loops with the paper's k_p and k_i
 //!   (scenario A's, 5 and 5 1/s) and the derivative gain k_d chosen at each
@@ -17,11 +17,11 @@
 //! - **LQR**: [`super::lqr::design`] with [`LQR_WEIGHTS`], matrix gains on
 //!   every winch's e, ė, ∫e.
 //!
-//! The gains are computed when the simulator is built, at the nodes
-//! around its zenith (two designs, ~40 ms each).
+//! The gains are computed when the simulator is built, at every node from
+//! 0 to 60° (~40 ms each), on the default mesh.
 
 use super::{LinearError, lar_open_loop_at_hold, lqr, modes};
-use crate::control::MatrixGains;
+use crate::control::{GainSchedule, MatrixGains};
 use crate::params::{ControllerType, Params};
 use nalgebra::DMatrix;
 
@@ -42,54 +42,23 @@ pub const LQR_WEIGHTS: lqr::Weights = lqr::Weights { position_m: 0.005, velocity
 /// Largest derivative gain the scheduled PID's design searches [s].
 const MAX_KD_S: f64 = 40.0;
 
-/// Gains at zenith nodes, interpolated linearly between them.
-#[derive(Debug, Clone, PartialEq)]
-pub struct GainSchedule {
-    /// The nodes' zenith angles [deg], increasing.
-    pub zenith_deg: Vec<f64>,
-    /// The gains at each node.
-    pub gains: Vec<MatrixGains>,
+/// Designs `kind`'s gain schedule for `params` at each of `zenith_deg`
+/// (increasing, at least one).
+pub fn design(params: &Params, kind: ControllerType, zenith_deg: &[f64]) -> Result<GainSchedule, LinearError> {
+    if zenith_deg.is_empty() || zenith_deg.iter().any(|z| z.is_nan()) || zenith_deg.windows(2).any(|w| w[0] >= w[1]) {
+        return Err(LinearError("gain schedule: the nodes must be increasing".into()));
+    }
+    let gains = zenith_deg.iter().map(|&z| design_at(params, kind, z)).collect::<Result<_, _>>()?;
+    Ok(GainSchedule { zenith_deg: zenith_deg.to_vec(), gains })
 }
 
-impl GainSchedule {
-    /// Designs `kind`'s gains for `params` at each of `zenith_deg`
-    /// (increasing, at least one).
-    pub fn design(params: &Params, kind: ControllerType, zenith_deg: &[f64]) -> Result<Self, LinearError> {
-        if zenith_deg.is_empty() || zenith_deg.iter().any(|z| z.is_nan()) || zenith_deg.windows(2).any(|w| w[0] >= w[1]) {
-            return Err(LinearError("gain schedule: the nodes must be increasing".into()));
-        }
-        let gains = zenith_deg.iter().map(|&z| design_at(params, kind, z)).collect::<Result<_, _>>()?;
-        Ok(Self { zenith_deg: zenith_deg.to_vec(), gains })
-    }
-
-    /// The gains at `zenith_deg` into `out` (linear between the two nodes
-    /// around it, the end node's outside them): the one lookup.
-    pub fn at_into(&self, zenith_deg: f64, out: &mut MatrixGains) {
-        let z = &self.zenith_deg;
-        let i = z.partition_point(|&n| n <= zenith_deg).clamp(1, z.len().max(2) - 1);
-        let (a, b) = if z.len() == 1 { (0, 0) } else { (i - 1, i) };
-        let s = if a == b { 0.0 } else { ((zenith_deg - z[a]) / (z[b] - z[a])).clamp(0.0, 1.0) };
-        let (ga, gb) = (&self.gains[a], &self.gains[b]);
-        out.n = ga.n;
-        for (o, (x, y)) in [(&mut out.kp, (&ga.kp, &gb.kp)), (&mut out.ki, (&ga.ki, &gb.ki)), (&mut out.kd, (&ga.kd, &gb.kd))] {
-            o.clear();
-            o.extend(x.iter().zip(y).map(|(x, y)| x + s * (y - x)));
-        }
-    }
-
-    /// The gains at `zenith_deg` (see [`GainSchedule::at_into`]).
-    pub fn at(&self, zenith_deg: f64) -> MatrixGains {
-        let mut g = MatrixGains { n: 0, kp: Vec::new(), ki: Vec::new(), kd: Vec::new() };
-        self.at_into(zenith_deg, &mut g);
-        g
-    }
-}
-
-/// The schedule's nodes around `zenith_deg`: the node itself when it lies
-/// on one, else the two either side.
-pub fn nodes_around(zenith_deg: f64) -> Vec<f64> {
-    let lo = (zenith_deg / STEP_DEG).floor() * STEP_DEG;
-    if lo == zenith_deg { vec![lo] } else { vec![lo, lo + STEP_DEG] }
+/// The runtime schedule's nodes: every [`STEP_DEG`] from 0 to 60° (the
+/// issue's range and the sky tracks'), or on to the first node at or past
+/// the initial zenith `zenith_deg` when it lies beyond; outside them the
+/// end node's gains hold.
+pub fn runtime_nodes(zenith_deg: f64) -> Vec<f64> {
+    let top = (zenith_deg / STEP_DEG).ceil().max(60.0 / STEP_DEG) as usize;
+    (0..=top).map(|k| k as f64 * STEP_DEG).collect()
 }
 
 /// The parameters of the design point at `zenith_deg`: `params` with that
@@ -189,19 +158,18 @@ fn scheduled_kd(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>, b: &DMatri
     Ok(hi)
 }
 
-/// The runtime gains of `params`' `controller.type` at its zenith: none for
-/// the paper's PID (its tunable gains act), else the schedule designed at
-/// the nodes around the zenith, looked up there.
-pub fn winch_gains(params: &Params) -> Result<Option<MatrixGains>, String> {
+/// The runtime gain schedule of `params`' `controller.type`: none for the
+/// paper's PID (its tunable gains act), else designed at
+/// [`runtime_nodes`] (13 designs, ~0.5 s); the law looks it up at the
+/// current desired zenith.
+pub fn winch_gains(params: &Params) -> Result<Option<GainSchedule>, String> {
     let kind = params.control.kind;
     if kind == ControllerType::Pid {
         return Ok(None);
     }
-    let z = params.geometry.zenith_deg;
-    let schedule = GainSchedule::design(params, kind, &nodes_around(z)).map_err(|e| format!("controller.type ({}): {}", kind.label(), e.0))?;
-    let g = schedule.at(z);
-    if !g.is_valid() {
+    let schedule = design(params, kind, &runtime_nodes(params.geometry.zenith_deg)).map_err(|e| format!("controller.type ({}): {}", kind.label(), e.0))?;
+    if !schedule.is_valid() {
         return Err(format!("controller.type ({}): the design gave non-finite gains", kind.label()));
     }
-    Ok(Some(g))
+    Ok(Some(schedule))
 }

@@ -32,15 +32,14 @@ pub struct NodeBody {
     pub sphere_diameter_m: f64,
 }
 
-/// One winch: the tether it drives, where it stands and what it aims for.
+/// One winch: the tether it drives and where it stands (what it aims for,
+/// the desired point, is forcing: [`crate::forcing::Pointing`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Winch {
     /// Index of the driven cable in the model.
     pub cable: usize,
     /// Ground position of the winch drum [m].
     pub position: Vector3<f64>,
-    /// Desired payload-to-winch distance L_d = |p_d − w| [m].
-    pub desired_distance_m: f64,
     /// Unstretched tether length of the initial equilibrium l_u0 [m].
     pub base_length_m: f64,
 }
@@ -85,10 +84,10 @@ pub struct Model {
     pub el_share: Vec<f64>,
     /// Per cable its first element (one more entry: the total).
     pub cable_first_element: Vec<usize>,
-    /// Matrix gains of the winch law (`controller.type` scheduled PID or
-    /// LQR; set after the build, from the linear model): none, the paper's
-    /// independent PID with the forcing's gains.
-    pub winch_gains: Option<crate::control::MatrixGains>,
+    /// Matrix gains of the winch law over zenith (`controller.type`
+    /// scheduled PID or LQR; set after the build, from the linear model):
+    /// none, the paper's independent PID with the forcing's gains.
+    pub winch_gains: Option<crate::control::GainSchedule>,
     /// One row of n nodes per cable: the mass per metre of its length it
     /// lumps at every node [kg/m] (dense rows, whose sums vectorise).
     pub cable_mass_per_m: Vec<f64>,
@@ -177,8 +176,7 @@ impl ModelBuilder {
         self
     }
 
-    /// Adds a winch driving cable `cable` from `position`, aiming the measured
-    /// node at `desired_distance_m`, from base length `base_length_m`.
+    /// Adds a winch driving cable `cable` from `position`, from base length `base_length_m`.
     pub fn winch(mut self, w: Winch) -> Self {
         self.winches.push(w);
         self
