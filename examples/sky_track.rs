@@ -5,8 +5,9 @@
 //! cargo run --release --example sky_track -- slew [--to 60] [--minutes 10] [--azimuth 0]
 //! cargo run --release --example sky_track -- ff-cost     (the inverse statics' cost, warm and cold)
 //! cargo run --release --example sky_track -- mesh        (the fixed-proportion mesh at zenith 0 and 60: element lengths, convergence)
-//!   common: [--wind 10] [--no-turbulence] [--seed N] [--no-pid] [--no-ff] [--gains a|b] [--method 0|1|2] [--comm 0.1] [--out out/sky]
-//!   (gains: the paper's scenario A or B; default A for a track, B for a slew)
+//!   common: [--wind 10] [--no-turbulence] [--seed N] [--no-pid] [--no-ff] [--gains a|b] [--type 0|1|2] [--method 0|1|2] [--comm 0.1] [--out out/sky]
+//!   (gains: the paper's scenario A or B; default A for a track, B for a slew; --type: controller.type,
+//!   1 the zenith-scheduled PID, 2 the gain-scheduled LQR, which follow the moving zenith)
 //! ```
 //!
 //! The track is centred on the source's transit and clipped to zenith ≤ 60°
@@ -77,6 +78,9 @@ fn main() {
     };
     if gains_b {
         p.controller = tethered_aerostat::params::Controller::scenario_b();
+    }
+    if let Some(code) = arg("--type") {
+        p.control.kind = tethered_aerostat::fmu::variables::controller_type_from_code(code as i32).expect("--type 0, 1 or 2");
     }
     p.controller.enabled = !flag("--no-pid");
     p.controller.feed_forward = !flag("--no-ff");
