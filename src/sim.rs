@@ -368,7 +368,22 @@ macro_rules! rhs {
 impl Simulator {
     /// Builds the antenna of `params` at rest at its equilibrium, t = 0.
     pub fn new(params: Params) -> Result<Self, String> {
-        let antenna = lar::build(&params)?;
+        let gains = crate::linear::schedule::winch_gains(&params)?;
+        Self::with_winch_gains(params, gains)
+    }
+
+    /// Builds like [`Simulator::new`], with the winch law's matrix gains
+    /// `gains` (any multivariable law on the winches' distance errors, their
+    /// rates and integrals; none: the paper's PID with the tunable gains) in
+    /// place of `controller.type`'s design.
+    pub fn with_winch_gains(params: Params, gains: Option<crate::control::MatrixGains>) -> Result<Self, String> {
+        if let Some(g) = &gains {
+            if g.n != params.geometry.tethers || !g.is_valid() {
+                return Err(format!("winch gains: {} × {} finite values expected", params.geometry.tethers, params.geometry.tethers));
+            }
+        }
+        let mut antenna = lar::build(&params)?;
+        antenna.plant.model.winch_gains = gains;
         let dim = antenna.y0.len();
         let plant = antenna.plant;
         let state = SimState {
@@ -862,7 +877,7 @@ impl Simulator {
     pub fn same_structure(&self, p: &Params) -> bool {
         // Field by field, without a copy (it runs at every fmi2DoStep); the
         // pattern names every field, so a new one must be placed here.
-        let Params { geometry, tether, leash, payload, aerostat, environment, ground, wind: _, turbulence, controller: _, winch, solver } = p;
+        let Params { geometry, tether, leash, payload, aerostat, environment, ground, wind: _, turbulence, controller: _, control, winch, solver } = p;
         let s = &self.params;
         *geometry == s.geometry
             && *tether == s.tether
@@ -872,6 +887,7 @@ impl Simulator {
             && *environment == s.environment
             && *ground == s.ground
             && *winch == s.winch
+            && *control == s.control
             && *turbulence == s.turbulence
             && *solver == s.solver
     }

@@ -13,7 +13,7 @@ fn dd(f: &Fmu, unknowns: &[&str], knowns: &[&str], seed: &[f64]) -> (Fmi2Status,
     let (u, k): (Vec<u32>, Vec<u32>) = (unknowns.iter().map(|n| vr(n)).collect(), knowns.iter().map(|n| vr(n)).collect());
     let mut out = vec![f64::NAN; u.len()];
     // SAFETY: arrays of the stated lengths.
-    let s = unsafe { fmi2GetDirectionalDerivative(f.c, u.as_ptr(), u.len(), k.as_ptr(), k.len(), seed.as_ptr(), out.as_mut_ptr()) };
+    let s = fmi2GetDirectionalDerivative(f.c, u.as_ptr(), u.len(), k.as_ptr(), k.len(), seed.as_ptr(), out.as_mut_ptr());
     (s, out)
 }
 
@@ -65,12 +65,12 @@ fn a_derivative_of_or_by_what_is_no_output_or_no_input_is_an_error_naming_it() {
     h.init();
     let mut out = 0.0;
     // SAFETY: one reference each way.
-    let s = unsafe { fmi2GetDirectionalDerivative(h.c, [vr("winch1.tension")].as_ptr(), 1, [9999].as_ptr(), 1, [1.0].as_ptr(), &mut out) };
+    let s = fmi2GetDirectionalDerivative(h.c, [vr("winch1.tension")].as_ptr(), 1, [9999].as_ptr(), 1, [1.0].as_ptr(), &mut out);
     assert_eq!(s, Fmi2Status::Error);
     h.assert_logged(Fmi2Status::Error, &["9999"]);
     let k = Fmu::new("dd-null");
     k.init();
     // SAFETY: a null seed with one known: the FMU must refuse it, not read it.
-    let s = unsafe { fmi2GetDirectionalDerivative(k.c, [vr("winch1.tension")].as_ptr(), 1, [vr("winch1.payout")].as_ptr(), 1, null(), &mut out) };
+    let s = fmi2GetDirectionalDerivative(k.c, [vr("winch1.tension")].as_ptr(), 1, [vr("winch1.payout")].as_ptr(), 1, null(), &mut out);
     assert_eq!(s, Fmi2Status::Error);
 }

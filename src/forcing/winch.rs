@@ -19,7 +19,7 @@
 //! in the direction it pushes stops (conditional integration: no wind-up).
 
 use super::Forcing;
-use crate::control;
+use crate::control::{self, DesiredMotion};
 use crate::model::Model;
 use nalgebra::Vector3;
 
@@ -61,7 +61,10 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
         let base = if gains.feed_forward { forcing.feed_forward.length_at(j, t) } else { w.base_length_m };
         let mut length = base + forcing.payout_at(j, t);
         if gains.enabled {
-            length += control::correction_m(gains, e, ldot_d - ldot, integral);
+            length += match &model.winch_gains {
+                None => control::correction_m(gains, e, ldot_d - ldot, integral),
+                Some(g) => g.correction_m(j, &model.winches, &p, &v, &p_d, &v_d, integrals),
+            };
         }
         if model.drive.is_some() {
             length += drives[j];
@@ -94,13 +97,16 @@ pub fn drive_rates(
     integral_rate: &mut [f64],
 ) {
     let Some(d) = &model.drive else { return };
+    if let (true, Some(g)) = (forcing.controller.enabled, &model.winch_gains) {
+        return matrix_drive_rates(model, forcing, g, d, t, y, length_m, winch_tension_n, accel, speed, offset_rate, integral_rate);
+    }
     let layout = &model.layout;
     let m = model.measured_node;
     let (p, v) = (layout.position(y, m), layout.velocity(y, m));
     let a = nalgebra::Vector3::from(accel);
     let offsets = &y[layout.drive_run()];
     let gains = forcing.controller;
-    let desired = DesiredMotion::at(forcing, t);
+    let desired = desired_motion(forcing, t);
     let (inv_tau, v_max, p_max, t_min) = (1.0 / d.recovery_time_s, d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
     for (j, w) in model.winches.iter().enumerate() {
         let min = model.min_length_fraction * w.base_length_m;
@@ -140,26 +146,21 @@ pub fn law_rates(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: 
     let layout = &model.layout;
     let m = model.measured_node;
     let (p, v, a) = (layout.position(y, m), layout.velocity(y, m), nalgebra::Vector3::from(accel));
-    let desired = DesiredMotion::at(forcing, t);
+    let desired = desired_motion(forcing, t);
     for (j, w) in model.winches.iter().enumerate() {
-        let (u, _) = law_rate_and_error(forcing, &desired, j, t, &w.position, &p, &v, &a);
+        let u = match (forcing.controller.enabled, &model.winch_gains) {
+            (true, Some(g)) => matrix_law_rate(model, forcing, g, &desired, j, t, &p, &v, &a, |_| false),
+            _ => law_rate_and_error(forcing, &desired, j, t, &w.position, &p, &v, &a).0,
+        };
         speed[j] = if length_m[w.cable] <= model.min_length_fraction * w.base_length_m { 0.0 } else { u };
     }
 }
 
-/// The desired point's position, velocity and acceleration at one time.
-struct DesiredMotion {
-    p: Vector3<f64>,
-    v: Vector3<f64>,
-    a: Vector3<f64>,
-}
-
-impl DesiredMotion {
-    #[inline]
-    fn at(forcing: &Forcing, t: f64) -> Self {
-        let (p, v) = forcing.desired_at(t);
-        Self { p, v, a: forcing.pointing.desired_acceleration_at(t) }
-    }
+/// The desired point's motion at time `t`.
+#[inline]
+fn desired_motion(forcing: &Forcing, t: f64) -> DesiredMotion {
+    let (p, v) = forcing.desired_at(t);
+    DesiredMotion { p, v, a: forcing.pointing.desired_acceleration_at(t) }
 }
 
 /// The law's rate for winch `j` at `w` and its distance error e = L_d − L:
@@ -170,8 +171,8 @@ impl DesiredMotion {
 #[inline]
 fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f64, w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64) {
     let gains = forcing.controller;
-    let (l, ldot, lddot) = distance_rates(w, p, v, a);
-    let (l_d, ldot_d, lddot_d) = distance_rates(w, &target.p, &target.v, &target.a);
+    let (l, ldot, lddot) = control::distance_rates(w, p, v, a);
+    let (l_d, ldot_d, lddot_d) = control::distance_rates(w, &target.p, &target.v, &target.a);
     let e = l_d - l;
     let mut rate = forcing.payout_rate_m_s[j];
     if gains.feed_forward {
@@ -183,12 +184,73 @@ fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f6
     (rate, e)
 }
 
-/// Distance L = |p − w| and its first two time derivatives for a point at
-/// `p` moving at `v` with acceleration `a`.
+/// [`drive_rates`] for matrix gains `g` (scheduled PID, LQR). Integral k
+/// feeds every winch's law, so the anti-windup is decided over all winches
+/// at once: first every drum with every integral running; then each
+/// integral stops that some held-back winch's law pushes, through its own
+/// gain, in the direction the drum is held back from; and every winch's law
+/// rate loses the stopped integrals' terms before its drum is taken again.
+/// With diagonal gains this is [`drive_rates`]' rule.
+#[allow(clippy::too_many_arguments)]
 #[inline]
-fn distance_rates(w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64, f64) {
-    let d = p - w;
-    let l = d.norm();
-    let ldot = d.dot(v) / l;
-    (l, ldot, (d.dot(a) + v.norm_squared() - ldot * ldot) / l)
+fn matrix_drive_rates(model: &Model, forcing: &Forcing, g: &control::MatrixGains, d: &crate::params::WinchDrive, t: f64, y: &[f64], length_m: &[f64], winch_tension_n: impl Fn(usize) -> f64, accel: [f64; 3], speed: &mut [f64], offset_rate: &mut [f64], integral_rate: &mut [f64]) {
+    let layout = &model.layout;
+    let m = model.measured_node;
+    let (p, v, a) = (layout.position(y, m), layout.velocity(y, m), nalgebra::Vector3::from(accel));
+    let offsets = &y[layout.drive_run()];
+    let winches = &model.winches;
+    let desired = desired_motion(forcing, t);
+    let (inv_tau, v_max, p_max, t_min) = (1.0 / d.recovery_time_s, d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
+    let drum = |j: usize, target: f64| {
+        let w = &winches[j];
+        let at_min = length_m[w.cable] <= model.min_length_fraction * w.base_length_m;
+        let tension = winch_tension_n(j).max(0.0);
+        let limit = if tension * v_max > p_max { p_max / tension } else { v_max };
+        let mut u = target;
+        if tension < t_min {
+            u = u.min(-v_max * (t_min - tension) / t_min);
+        }
+        u = u.clamp(-limit, limit);
+        if at_min && u < 0.0 { 0.0 } else { u }
+    };
+    // Pass 1: the law's rates (kept in offset_rate for now) and the drums.
+    for j in 0..winches.len() {
+        let law = matrix_law_rate(model, forcing, g, &desired, j, t, &p, &v, &a, |_| false);
+        offset_rate[j] = law;
+        speed[j] = drum(j, law - offsets[j] * inv_tau);
+    }
+    // Which integrals stop (their rate, the error e_k, set to zero).
+    let mut any = false;
+    for k in 0..winches.len() {
+        let e_k = control::error_and_rates(&winches[k], &p, &v, &a, &desired).0;
+        let pushed = (0..winches.len()).any(|j| {
+            let held = (offset_rate[j] - offsets[j] * inv_tau) - speed[j];
+            held != 0.0 && g.ki[j * g.n + k] * e_k * held > 0.0
+        });
+        if pushed {
+            integral_rate[k] = 0.0;
+            any = true;
+        }
+    }
+    for j in 0..winches.len() {
+        let mut law = offset_rate[j];
+        if any {
+            law = matrix_law_rate(model, forcing, g, &desired, j, t, &p, &v, &a, |k| integral_rate[k] == 0.0);
+            speed[j] = drum(j, law - offsets[j] * inv_tau);
+        }
+        offset_rate[j] = speed[j] - law;
+    }
+}
+
+/// The matrix law's rate for winch `j`: payout rate + feed-forward rate
+/// (when on) + the gains' correction rate on every winch's e, ė, ë (the
+/// integrals `stopped` left out).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn matrix_law_rate(model: &Model, forcing: &Forcing, g: &control::MatrixGains, target: &DesiredMotion, j: usize, t: f64, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>, stopped: impl Fn(usize) -> bool) -> f64 {
+    let mut rate = forcing.payout_rate_m_s[j];
+    if forcing.controller.feed_forward {
+        rate += forcing.feed_forward.rate_at(j, t);
+    }
+    rate + g.correction_rate_m_s(j, &model.winches, p, v, a, target, stopped)
 }
