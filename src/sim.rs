@@ -377,10 +377,10 @@ impl Simulator {
     /// errors, their rates and integrals; none: the paper's PID with the
     /// tunable gains) in place of `controller.type`'s design.
     pub fn with_winch_gains(params: Params, gains: Option<crate::control::GainSchedule>) -> Result<Self, String> {
-        if let Some(g) = &gains {
-            if !g.is_valid() || g.winches() != params.geometry.tethers {
-                return Err(format!("winch gains: {} × {} finite values expected", params.geometry.tethers, params.geometry.tethers));
-            }
+        if let Some(g) = &gains
+            && (!g.is_valid() || g.winches() != params.geometry.tethers)
+        {
+            return Err(format!("winch gains: a well-formed schedule of {} × {} finite gains expected", params.geometry.tethers, params.geometry.tethers));
         }
         let mut antenna = lar::build(&params)?;
         antenna.plant.model.winch_gains = gains;
