@@ -24,7 +24,8 @@
 //! harnesses report as a failure. To bound the CPU time one input can buy, a
 //! positive finite communication step is capped at 50 ms and the structural
 //! cost parameters (element counts, RK4 step, adaptive tolerance, gust sample
-//! interval) are kept in a cheap range when the value would be accepted.
+//! interval, controller.type: the paper's PID) are kept in a cheap range when
+//! the value would be accepted.
 #![allow(dead_code, non_snake_case)]
 
 use std::collections::HashMap;
@@ -483,6 +484,9 @@ impl Driver {
         let x = inp.int(&typical);
         match v.map(|v| v.name.as_str()) {
             Some("tether.elements" | "leash.elements") if (17..=10000).contains(&x) => 16,
+            // The scheduled PID and the LQR design 13 operating points when
+            // the model is built (~0.5 s): the paper's PID instead.
+            Some("controller.type") if (1..=2).contains(&x) => 0,
             _ => x,
         }
     }
