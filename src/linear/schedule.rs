@@ -53,12 +53,32 @@ pub fn design(params: &Params, kind: ControllerType, zenith_deg: &[f64]) -> Resu
 }
 
 /// The runtime schedule's nodes: every [`STEP_DEG`] from 0 to 60° (the
-/// issue's range and the sky tracks'), or on to the first node at or past
-/// the initial zenith `zenith_deg` when it lies beyond; outside them the
-/// end node's gains hold.
+/// issue's range and the sky tracks'), and on to the initial zenith
+/// `zenith_deg` itself when it lies beyond; outside them the end node's
+/// gains hold.
 pub fn runtime_nodes(zenith_deg: f64) -> Vec<f64> {
-    let top = (zenith_deg / STEP_DEG).ceil().max(60.0 / STEP_DEG) as usize;
-    (0..=top).map(|k| k as f64 * STEP_DEG).collect()
+    let mut nodes: Vec<f64> = (0..=12).map(|k| k as f64 * STEP_DEG).collect();
+    while nodes[nodes.len() - 1] + STEP_DEG < zenith_deg {
+        nodes.push(nodes[nodes.len() - 1] + STEP_DEG);
+    }
+    if zenith_deg > nodes[nodes.len() - 1] {
+        nodes.push(zenith_deg);
+    }
+    nodes
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn runtime_nodes_reach_the_initial_zenith() {
+        let grid: Vec<f64> = (0..=12).map(|k| 5.0 * k as f64).collect();
+        assert_eq!(super::runtime_nodes(37.5), grid);
+        assert_eq!(super::runtime_nodes(60.0), grid);
+        let mut beyond = grid.clone();
+        beyond.extend([65.0, 67.5]);
+        assert_eq!(super::runtime_nodes(67.5), beyond);
+        assert_eq!(*super::runtime_nodes(89.99).last().unwrap(), 89.99);
+    }
 }
 
 /// The parameters of the design point at `zenith_deg`: `params` with that
