@@ -168,7 +168,7 @@ fn scheduled_kd(m: &DMatrix<f64>, c: &DMatrix<f64>, k: &DMatrix<f64>, b: &DMatri
         lo = hi;
         hi += 0.25;
         if hi > MAX_KD_S {
-            return Err(LinearError(format!("no derivative gain up to {MAX_KD_S} s gives the reduced closed loop a damping ratio of {zeta}")));
+            return Err(LinearError(format!("no derivative gain up to {MAX_KD_S} s gives the reduced closed loop a damping ratio of {zeta} (lower controller.heave_damping)")));
         }
     }
     while hi - lo > 1e-4 {
