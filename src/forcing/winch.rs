@@ -107,21 +107,12 @@ pub fn drive_rates(
     let offsets = &y[layout.drive_run()];
     let gains = forcing.controller;
     let desired = DesiredMotion::at(forcing, t);
-    let (inv_tau, v_max, p_max, t_min) = (1.0 / d.recovery_time_s, d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
+    let inv_tau = 1.0 / d.recovery_time_s;
     for (j, w) in model.winches.iter().enumerate() {
-        let min = model.min_length_fraction * w.base_length_m;
-        let at_min = length_m[w.cable] <= min;
+        let at_min = length_m[w.cable] <= model.min_length_fraction * w.base_length_m;
         let (mut law_rate, e) = law_rate_and_error(forcing, &desired, j, t, &w.position, &p, &v, &a);
-        let tension = winch_tension_n(j).max(0.0);
-        let limit = if tension * v_max > p_max { p_max / tension } else { v_max };
-        let drum = |target: f64| {
-            let mut u = target;
-            if tension < t_min {
-                u = u.min(-v_max * (t_min - tension) / t_min);
-            }
-            u = u.clamp(-limit, limit);
-            if at_min && u < 0.0 { 0.0 } else { u }
-        };
+        let tension = winch_tension_n(j);
+        let drum = |target: f64| drum_speed(d, target, tension, at_min);
         let target = law_rate - offsets[j] * inv_tau;
         let mut u = drum(target);
         // Held back from where the law moves the drum, in the direction the
@@ -214,6 +205,22 @@ fn open_rate(forcing: &Forcing, j: usize, t: f64) -> f64 {
     rate
 }
 
+/// A drum's line speed [m/s] for the law's `target` rate at winch tension
+/// `tension_n`: reeling in below the minimum tension, within the speed and
+/// power limits, and never reeling in while held at the minimum length.
+#[inline]
+fn drum_speed(d: &crate::params::WinchDrive, target: f64, tension_n: f64, at_min_length: bool) -> f64 {
+    let (v_max, p_max, t_min) = (d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
+    let tension = tension_n.max(0.0);
+    let limit = if tension * v_max > p_max { p_max / tension } else { v_max };
+    let mut u = target;
+    if tension < t_min {
+        u = u.min(-v_max * (t_min - tension) / t_min);
+    }
+    u = u.clamp(-limit, limit);
+    if at_min_length && u < 0.0 { 0.0 } else { u }
+}
+
 /// [`drive_rates`] for the matrix gains of `schedule` (scheduled PID, LQR)
 /// at the current zenith. Integral k feeds every winch's law, so the
 /// anti-windup is decided over all winches at once: first every drum with
@@ -246,18 +253,10 @@ fn matrix_drive_rates(
     let (now, target) = ([&p, &v, &a], [&desired.p, &desired.v, &desired.a]);
     let (offsets, integrals) = (&y[layout.drive_run()], &y[layout.integral_run()]);
     let winches = &model.winches;
-    let (inv_tau, v_max, p_max, t_min) = (1.0 / d.recovery_time_s, d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
+    let inv_tau = 1.0 / d.recovery_time_s;
     let drum = |j: usize, target: f64| {
         let w = &winches[j];
-        let at_min = length_m[w.cable] <= model.min_length_fraction * w.base_length_m;
-        let tension = winch_tension_n(j).max(0.0);
-        let limit = if tension * v_max > p_max { p_max / tension } else { v_max };
-        let mut u = target;
-        if tension < t_min {
-            u = u.min(-v_max * (t_min - tension) / t_min);
-        }
-        u = u.clamp(-limit, limit);
-        if at_min && u < 0.0 { 0.0 } else { u }
+        drum_speed(d, target, winch_tension_n(j), length_m[w.cable] <= model.min_length_fraction * w.base_length_m)
     };
     // Pass 1: the law's rates (kept in offset_rate for now) and the drums.
     for j in 0..winches.len() {
