@@ -150,6 +150,20 @@ pub struct ElementBatch {
     pub fb: [Vec<f64>; 3],
 }
 
+/// An element's unit axis (up for a zero length) and tension, EA (l − l_u)/l_u
+/// + C_v l̇ while stretched and zero otherwise, from its end-node separation
+/// `d` and relative velocity `dv`: one expression for the forces and for the
+/// outputs' tensions, so the two agree bit for bit.
+#[inline(always)]
+fn axis_and_tension(d: [f64; 3], dv: [f64; 3], lu: f64, ea: f64, cv: f64) -> ([f64; 3], f64) {
+    let l = ((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]).sqrt();
+    let inv_l = 1.0 / l;
+    let axis = if l > 0.0 { [d[0] * inv_l, d[1] * inv_l, d[2] * inv_l] } else { [0.0, 0.0, 1.0] };
+    let rate = (dv[0] * axis[0] + dv[1] * axis[1]) + dv[2] * axis[2];
+    let stretched = ea * (l - lu) / lu + cv * rate;
+    (axis, if l <= lu { 0.0 } else { stretched.max(0.0) })
+}
+
 impl ElementBatch {
     /// Room for `n` elements.
     pub fn new(n: usize) -> Self {
@@ -181,12 +195,7 @@ impl ElementBatch {
         let (dx, dy, dz, dvx, dvy, dvz) = (&dx[..n], &dy[..n], &dz[..n], &dvx[..n], &dvy[..n], &dvz[..n]);
         let out_t = &mut self.t[..n];
         for e in 0..n {
-            let l = ((dx[e] * dx[e] + dy[e] * dy[e]) + dz[e] * dz[e]).sqrt();
-            let inv_l = 1.0 / l;
-            let (ax, ay, az) = if l > 0.0 { (dx[e] * inv_l, dy[e] * inv_l, dz[e] * inv_l) } else { (0.0, 0.0, 1.0) };
-            let rate = (dvx[e] * ax + dvy[e] * ay) + dvz[e] * az;
-            let stretched = ea[e] * (l - lu[e]) / lu[e] + cv[e] * rate;
-            out_t[e] = if l <= lu[e] { 0.0 } else { stretched.max(0.0) };
+            out_t[e] = axis_and_tension([dx[e], dy[e], dz[e]], [dvx[e], dvy[e], dvz[e]], lu[e], ea[e], cv[e]).1;
         }
     }
 
@@ -208,12 +217,7 @@ impl ElementBatch {
         let [fbx, fby, fbz] = &mut self.fb;
         let (fax, fay, faz, fbx, fby, fbz) = (&mut fax[..n], &mut fay[..n], &mut faz[..n], &mut fbx[..n], &mut fby[..n], &mut fbz[..n]);
         for e in 0..n {
-            let l = ((dx[e] * dx[e] + dy[e] * dy[e]) + dz[e] * dz[e]).sqrt();
-            let inv_l = 1.0 / l;
-            let (ax, ay, az) = if l > 0.0 { (dx[e] * inv_l, dy[e] * inv_l, dz[e] * inv_l) } else { (0.0, 0.0, 1.0) };
-            let rate = (dvx[e] * ax + dvy[e] * ay) + dvz[e] * az;
-            let stretched = ea[e] * (l - lu[e]) / lu[e] + cv[e] * rate;
-            let t = if l <= lu[e] { 0.0 } else { stretched.max(0.0) };
+            let ([ax, ay, az], t) = axis_and_tension([dx[e], dy[e], dz[e]], [dvx[e], dvy[e], dvz[e]], lu[e], ea[e], cv[e]);
             out_t[e] = t;
             // Drag (see `drag`), written without early returns.
             let (vx, vy, vz) = (rx[e], ry[e], rz[e]);
