@@ -51,6 +51,7 @@ fn parse() -> Result<Args, String> {
             "--max-hz" => max_hz = val()?,
             "--pid" => p.controller.enabled = it.next().as_deref() == Some("on"),
             "--paper-gains" => paper_gains = true,
+            "--remesh" => p.geometry.tether_remesh = true,
             "-o" => out = PathBuf::from(it.next().ok_or("-o needs a directory")?),
             "--sweep" => sweep = true,
             "--lqr" => lqr_study = true,

@@ -40,8 +40,41 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     let eq = statics::equilibrium(params).map_err(|e| e.to_string())?;
     let geo = &params.geometry;
     let (nt, ne, nl) = (geo.tethers, geo.tether_elements, geo.leash_elements);
+    let model = model_for_mesh(params, &eq.tether_length_m, &vec![ne; nt]);
+    let (n_free, aerostat) = (model.n_free(), nl);
+    let mut pos = model.fixed_positions.clone();
+    pos[PAYLOAD] = eq.payload;
+    pos[PAYLOAD + 1..=aerostat].copy_from_slice(&eq.leash_positions[1..=nl]);
+    for (j, c) in model.cables[..nt].iter().enumerate() {
+        for (k, &i) in c.nodes.iter().enumerate().take(ne).skip(1) {
+            pos[i] = eq.tethers[j].positions[k];
+        }
+    }
+    let gusts = Gusts::new(&params.turbulence, params.wind.gradient_height_m, n_free);
+    let mut y0 = model.state_at(&pos[..n_free]);
+    y0[model.layout.mesh_run()].copy_from_slice(&eq.tether_length_m[..model.layout.mesh_run().len()]);
+    check_initial_state(params, &model, &eq, &pos)?;
+    let mut plant = Plant::with_forcing(model, gusts, params.wind.clone(), params.controller.clone());
+    plant.pointing = Pointing::hold(geo.hemisphere_radius_m, geo.zenith_deg, geo.azimuth_deg);
+    plant.feed_forward = FeedForward::hold(eq.tether_length_m.clone(), [geo.zenith_deg, geo.azimuth_deg]);
+    Ok(Antenna { plant, y0, equilibrium: eq, leash: nt, aerostat })
+}
+
+/// Length of a remeshed tether's elements other than the one at its winch
+/// [m]: its initial length over its initial elements.
+pub fn remesh_element_m(params: &Params, base_length_m: f64) -> f64 {
+    base_length_m / params.geometry.tether_elements as f64
+}
+
+/// The model of `params` with tether j of `tether_elements[j]` elements
+/// and initial (base) length `base_length_m[j]` [m]. Node numbering: the
+/// leash from the payload (0) up to the aerostat, each tether's internal
+/// nodes winch side first, the fixed winch nodes last.
+pub fn model_for_mesh(params: &Params, base_length_m: &[f64], tether_elements: &[usize]) -> Model {
+    let geo = &params.geometry;
+    let (nt, nl) = (geo.tethers, geo.leash_elements);
     let rho = params.environment.air_density_kg_m3;
-    let n_free = 2 + nt * (ne - 1) + (nl - 1);
+    let n_free = 2 + tether_elements.iter().map(|ne| ne - 1).sum::<usize>() + (nl - 1);
     let n_nodes = n_free + nt;
     let mut bodies = vec![NodeBody::default(); n_nodes];
     let sphere_body = |s: &crate::params::Sphere| NodeBody {
@@ -53,45 +86,25 @@ pub fn build(params: &Params) -> Result<Antenna, String> {
     let aerostat = nl;
     bodies[PAYLOAD] = sphere_body(&params.payload);
     bodies[aerostat] = sphere_body(&params.aerostat);
-
-    let mut pos = vec![Vector3::zeros(); n_nodes];
-    pos[PAYLOAD] = eq.payload;
-    pos[PAYLOAD + 1..=aerostat].copy_from_slice(&eq.leash_positions[1..=nl]);
+    let winches: Vec<Vector3<f64>> = (0..nt).map(|j| Vector3::from(geo.winch_position(j))).collect();
     let tp = ElementProps::from_rope(&params.tether, rho);
-    let mut cables = Vec::with_capacity(nt + 1);
+    let mut builder = ModelBuilder::new(n_free, bodies, &winches, params.environment.clone()).measured_node(PAYLOAD).ground(&params.ground).winch_drive(&params.winch);
     let mut next = aerostat + 1;
-    for j in 0..nt {
-        let winch_node = n_free + j;
-        let mut nodes = vec![winch_node];
-        for k in 1..ne {
-            nodes.push(next);
-            pos[next] = eq.tethers[j].positions[k];
-            next += 1;
-        }
+    for (j, &ne) in tether_elements.iter().enumerate() {
+        let mut nodes = vec![n_free + j];
+        nodes.extend(next..next + ne - 1);
+        next += ne - 1;
         nodes.push(PAYLOAD);
-        pos[winch_node] = eq.tethers[j].positions[0];
-        cables.push(Cable::uniform(nodes, tp, eq.tether_length_m[j]));
+        let cable = if geo.tether_remesh {
+            let element_m = remesh_element_m(params, base_length_m[j]);
+            Cable::paid_at_first(nodes, tp, element_m, crate::params::REMESH_MIN_FRACTION * element_m)
+        } else {
+            Cable::uniform(nodes, tp, base_length_m[j])
+        };
+        builder = builder.winch(Winch { cable: j, position: winches[j], base_length_m: base_length_m[j] }).cable(cable);
     }
     debug_assert_eq!(next, n_free);
-    let leash = cables.len();
-    cables.push(Cable::uniform((PAYLOAD..=aerostat).collect(), ElementProps::from_rope(&params.leash, rho), geo.leash_length_m));
-
-    let mut builder = ModelBuilder::new(n_free, bodies, &pos[n_free..], params.environment.clone()).measured_node(PAYLOAD).ground(&params.ground).winch_drive(&params.winch);
-    for (j, c) in cables.into_iter().enumerate() {
-        if j < nt {
-            let w = pos[n_free + j];
-            builder = builder.winch(Winch { cable: j, position: w, base_length_m: eq.tether_length_m[j] });
-        }
-        builder = builder.cable(c);
-    }
-    let model: Model = builder.build();
-    let gusts = Gusts::new(&params.turbulence, params.wind.gradient_height_m, n_free);
-    let y0 = model.state_at(&pos[..n_free]);
-    check_initial_state(params, &model, &eq, &pos)?;
-    let mut plant = Plant::with_forcing(model, gusts, params.wind.clone(), params.controller.clone());
-    plant.pointing = Pointing::hold(geo.hemisphere_radius_m, geo.zenith_deg, geo.azimuth_deg);
-    plant.feed_forward = FeedForward::hold(eq.tether_length_m.clone(), [geo.zenith_deg, geo.azimuth_deg]);
-    Ok(Antenna { plant, y0, equilibrium: eq, leash, aerostat })
+    builder.cable(Cable::uniform((PAYLOAD..=aerostat).collect(), ElementProps::from_rope(&params.leash, rho), geo.leash_length_m)).build()
 }
 
 /// Largest static strain a rope may hold at rest: synthetic and steel ropes
@@ -135,7 +148,16 @@ fn check_initial_state(params: &Params, model: &Model, eq: &Equilibrium, pos: &[
         }
     }
     if params.solver.method == crate::params::Method::Rk4 {
-        let (omega_el, node) = stiffest_mode(model);
+        // A remeshed tether's element at the winch gets as short as the band's lower end.
+        let (omega_el, node) = if params.geometry.tether_remesh {
+            let mut shortest = model.clone();
+            for c in &mut shortest.cables[..params.geometry.tethers] {
+                c.length_m -= (1.0 - crate::params::REMESH_BAND.0) * c.offset_m[1..].first().copied().unwrap_or(c.length_m);
+            }
+            stiffest_mode(&shortest)
+        } else {
+            stiffest_mode(model)
+        };
         let h = params.solver.step_s;
         // The ground's spring adds to a node's elements' stiffness (per
         // mass, the same at every node); its dashpot and the friction's
@@ -183,6 +205,9 @@ fn stiffest_mode(model: &Model) -> (f64, usize) {
     for (c, cable) in model.cables.iter().enumerate() {
         for (i, m) in mass.iter_mut().enumerate() {
             *m += model.cable_mass_per_m[c * n + i] * cable.length_m;
+        }
+        for (m, f) in mass.iter_mut().zip(model.cable_fixed_mass_kg.chunks_exact(n).nth(c).unwrap_or(&[])) {
+            *m += f;
         }
         for (e, props) in cable.props.iter().enumerate() {
             let k = props.ea_n / cable.element_length_m(e, cable.length_m);

@@ -253,6 +253,17 @@ impl Sphere {
     }
 }
 
+/// Lengths of a remeshed tether's element at the winch, as fractions of its
+/// other elements' length: an element is added at the winch above the
+/// upper bound and removed below the lower (the gap between 1.6 − 1 and
+/// 0.4 keeps one change from undoing the last).
+pub const REMESH_BAND: (f64, f64) = (0.4, 1.6);
+
+/// Shortest length of a remeshed tether's element at the winch, as a
+/// fraction of its other elements' (a floor for a reel-in faster than the
+/// remeshing's checks follow).
+pub const REMESH_MIN_FRACTION: f64 = 0.05;
+
 /// Layout of the antenna: hemisphere, winches, desired payload position, mesh.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -267,8 +278,13 @@ pub struct Geometry {
     pub zenith_deg: f64,
     /// Desired payload azimuth angle [deg].
     pub azimuth_deg: f64,
-    /// Elements per tether n_t [-].
+    /// Elements per tether n_t [-] (at the start, when remeshed).
     pub tether_elements: usize,
+    /// Remeshing of the tethers: each tether's element at its winch takes
+    /// up the payout, and elements are added and removed there to keep it
+    /// within [`REMESH_BAND`] of the others' length (off: the paper's
+    /// scheme, the payout spread over all elements in fixed proportions).
+    pub tether_remesh: bool,
     /// Elements in the leash n_l [-].
     pub leash_elements: usize,
     /// Unstretched leash length [m]. The paper does not state it; it sets how
@@ -288,6 +304,7 @@ impl Default for Geometry {
             zenith_deg: 0.0,
             azimuth_deg: 0.0,
             tether_elements: 10,
+            tether_remesh: false,
             leash_elements: 2,
             leash_length_m: 100.0,
         }

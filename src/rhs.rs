@@ -47,7 +47,7 @@ impl Rhs<'_> {
     /// Sets each winch-driven cable's length for state `y` at time `t` (for
     /// outputs: an evaluation does it itself).
     pub fn set_cable_lengths(&mut self, t: f64, y: &[f64]) {
-        winch::cable_lengths(self.model, &self.forcing, t, y, &mut self.ws.cable_length_m, None);
+        winch::cable_lengths(self.model, &self.forcing, t, y, &mut self.ws.cable_length_m, &mut self.ws.cable_offset_ratio, None);
     }
 
     /// The wind direction's unit vector, recomputed only when the direction
@@ -104,7 +104,7 @@ impl Rhs<'_> {
                 e += 0.5 * (ws.mass[i] + model.body_added_mass_kg[i]) * v2;
             }
         }
-        e + model.cables.iter().zip(&ws.cable_length_m).map(|(c, &l)| c.elastic_energy_j(&pos, l)).sum::<f64>()
+        e + model.cables.iter().zip(&ws.cable_length_m).zip(&ws.cable_offset_ratio).map(|((c, &l), &r)| c.elastic_energy_j(&pos, l, r)).sum::<f64>()
     }
 }
 
@@ -131,9 +131,31 @@ fn element_props_and_masses(m: &Model, ws: &mut Workspace) {
     let n = m.n_nodes();
     let mass = &mut ws.mass[..n];
     mass.copy_from_slice(&m.body_mass_kg);
-    for ((&l, e), per_m) in ws.cable_length_m.iter().zip(m.cable_first_element.windows(2)).zip(m.cable_mass_per_m.chunks_exact(n)) {
-        scale_into(&mut ws.elements.lu[e[0]..e[1]], &m.el_share[e[0]..e[1]], l);
+    for (&l, per_m) in ws.cable_length_m.iter().zip(m.cable_mass_per_m.chunks_exact(n)) {
         add_scaled(mass, per_m, l);
+    }
+    if !m.cable_fixed_mass_kg.is_empty() {
+        for (&r, fixed) in ws.cable_offset_ratio.iter().zip(m.cable_fixed_mass_kg.chunks_exact(n)) {
+            add_scaled(mass, fixed, r);
+        }
+    }
+    unstretched_lengths(m, &ws.cable_length_m, &ws.cable_offset_ratio, &mut ws.elements.lu);
+}
+
+/// Every element's unstretched length [m] for the cables' lengths
+/// `length_m`: its share of its cable's, plus its offset scaled by its
+/// cable's `ratio` (at least its floor) when the model has offsets.
+#[inline(always)]
+fn unstretched_lengths(m: &Model, length_m: &[f64], ratio: &[f64], lu: &mut [f64]) {
+    for (&l, e) in length_m.iter().zip(m.cable_first_element.windows(2)) {
+        scale_into(&mut lu[e[0]..e[1]], &m.el_share[e[0]..e[1]], l);
+    }
+    if !m.el_offset_m.is_empty() {
+        for (&r, e) in ratio.iter().zip(m.cable_first_element.windows(2)) {
+            for ((lu, &o), &min) in lu[e[0]..e[1]].iter_mut().zip(&m.el_offset_m[e[0]..e[1]]).zip(&m.el_min_m[e[0]..e[1]]) {
+                *lu = (*lu + o * r).max(min);
+            }
+        }
     }
 }
 
@@ -194,7 +216,7 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
             v.copy_from_slice(&y[layout.velocity_run(k)]);
         }
     }
-    winch::cable_lengths(model, forcing, t, y, &mut ws.cable_length_m, Some(&mut dy[layout.integral_run()]));
+    winch::cable_lengths(model, forcing, t, y, &mut ws.cable_length_m, &mut ws.cable_offset_ratio, Some(&mut dy[layout.integral_run()]));
     element_props_and_masses(model, ws);
 
     let g = model.env.gravity_m_s2;
@@ -239,6 +261,10 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
     } else {
         winch::law_rates(model, forcing, t, y, &ws.cable_length_m, accel, &mut ws.winch_speed_m_s);
     }
+    // Remeshed tethers: the mesh lengths follow the lengths.
+    for ((r, &l_m), w) in dy[layout.mesh_run()].iter_mut().zip(&y[layout.mesh_run()]).zip(&model.winches) {
+        *r = (ws.cable_length_m[w.cable] - l_m) / winch::REMESH_FOLLOW_S;
+    }
     let ex = &mut ws.extremes;
     for (j, (w, &u)) in model.winches.iter().zip(&ws.winch_speed_m_s).enumerate() {
         let power = (t_el[first[w.cable]] * u).abs();
@@ -275,11 +301,9 @@ fn tensions_in(model: &Model, forcing: &Forcing, ws: &mut Workspace, t: f64, y: 
         ws.pos[k][..nf].copy_from_slice(&y[layout.position_run(k)]);
         ws.vel[k][..nf].copy_from_slice(&y[layout.velocity_run(k)]);
     }
-    winch::cable_lengths(model, forcing, t, y, &mut ws.cable_length_m, None);
+    winch::cable_lengths(model, forcing, t, y, &mut ws.cable_length_m, &mut ws.cable_offset_ratio, None);
     // The unstretched lengths as `element_props_and_masses` makes them (the masses are not needed).
-    for (&l, e) in ws.cable_length_m.iter().zip(model.cable_first_element.windows(2)) {
-        scale_into(&mut ws.elements.lu[e[0]..e[1]], &model.el_share[e[0]..e[1]], l);
-    }
+    unstretched_lengths(model, &ws.cable_length_m, &ws.cable_offset_ratio, &mut ws.elements.lu);
     let el = &mut ws.elements;
     for k in 0..3 {
         gather_runs(&model.el_runs, &model.el_nodes, [&ws.pos[k], &ws.vel[k], &ws.rel_air[k]], [&mut el.dx[k], &mut el.dv[k], &mut el.rel[k]]);
@@ -319,8 +343,9 @@ impl OdeSystem for Rhs<'_> {
     fn dim(&self) -> usize {
         self.model.dim()
     }
-    /// The winch offsets stay out of the error norm: they are zero within
-    /// the limits, and the positions they move are in it.
+    /// The winch offsets (and the mesh lengths after them) stay out of the
+    /// error norm: they are zero within the limits (slow), and the positions
+    /// they move are in it.
     fn error_len(&self) -> usize {
         self.model.layout.drive_run().start
     }
@@ -375,11 +400,11 @@ impl ShiftedSolve for Rhs<'_> {
         }
         let at = |i: usize| model.node_position(y, i);
         let mut e = 0;
-        for (c, &length) in model.cables.iter().zip(&ws.cable_length_m) {
+        for ((c, &length), &ratio) in model.cables.iter().zip(&ws.cable_length_m).zip(&ws.cable_offset_ratio) {
             for (j, props) in c.props.iter().enumerate() {
                 let (a, b) = model.el_nodes[e];
                 let d = at(b) - at(a);
-                let (l, lu) = (d.norm(), c.element_length_m(j, length));
+                let (l, lu) = (d.norm(), c.element_length_scaled_m(j, length, ratio));
                 let mut k = [0.0; 9];
                 let mut w = [0.0; 9];
                 if l > lu {
@@ -473,6 +498,11 @@ fn solve_shifted(model: &Model, ws: &mut Workspace, b: &mut [f64]) {
         for b in &mut b[model.layout.drive_run()] {
             *b *= shift;
         }
+    }
+    // The mesh lengths' −1/τ likewise.
+    let shift = 1.0 / (1.0 + g / winch::REMESH_FOLLOW_S);
+    for b in &mut b[model.layout.mesh_run()] {
+        *b *= shift;
     }
 }
 

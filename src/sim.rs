@@ -142,6 +142,10 @@ pub struct SimState {
     pub pointing: Pointing,
     /// The feed-forward lengths over the last (or current) advance.
     pub feed_forward: FeedForward,
+    /// Elements of each tether (`tether.remesh` changes them; empty: the
+    /// parameters' count, as in a state written before remeshing).
+    #[serde(default)]
+    pub tether_elements: Vec<usize>,
 }
 
 impl SimState {
@@ -155,8 +159,9 @@ impl SimState {
 
 impl Clone for SimState {
     fn clone(&self) -> Self {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward } = self;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward, tether_elements } = self;
         Self {
+            tether_elements: tether_elements.clone(),
             pointing: *pointing,
             feed_forward: feed_forward.clone(),
             t: *t,
@@ -182,7 +187,8 @@ impl Clone for SimState {
     /// copy a state at every step in some importers. (The destructuring
     /// makes a new field a compile error here, not a field left behind.)
     fn clone_from(&mut self, s: &Self) {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward } = s;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward, tether_elements } = s;
+        self.tether_elements.clone_from(tether_elements);
         self.pointing = *pointing;
         self.feed_forward.clone_from(feed_forward);
         (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error, self.payout_t_s) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error, *payout_t_s);
@@ -338,7 +344,25 @@ pub struct Simulator {
     simd: Simd,
     // The extremes of the last advance (of the state itself before any).
     step_extremes: Extremes,
+    // Remeshing suspended (`hold_mesh`).
+    mesh_held: bool,
 }
+
+/// The stepper of `params`' scheme for a state of `dim`.
+fn stepper_for(params: &Params, dim: usize) -> Stepper {
+    let scheme = match params.solver.method {
+        Method::Rk4 => Scheme::Rk4 { step_s: params.solver.step_s },
+        Method::Ros2 => Scheme::Ros2 { tolerance: params.solver.tolerance },
+        Method::Rk43 => Scheme::Rk43 { tolerance: params.solver.tolerance },
+    };
+    Stepper::new(scheme, dim, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MIN_STEP_S)
+}
+
+/// Interval of simulated time at which a remeshed antenna's winch elements
+/// are checked within an advance [s] (and at every advance's start): at the
+/// winch limits' 2 m/s a tether's length changes by 0.2 m between checks,
+/// against the band's 0.2 of an element (26 m for the default tethers).
+pub const REMESH_CHECK_S: f64 = 0.1;
 
 /// The right-hand side over the simulator's parts with the state's forcing
 /// and `clock` (a macro, so that the borrows stay field by field).
@@ -406,16 +430,13 @@ impl Simulator {
             payout_t_s: 0.0,
             wind: params.wind.clone(),
             controller: params.controller.clone(),
-        };
-        let scheme = match params.solver.method {
-            Method::Rk4 => Scheme::Rk4 { step_s: params.solver.step_s },
-            Method::Ros2 => Scheme::Ros2 { tolerance: params.solver.tolerance },
-            Method::Rk43 => Scheme::Rk43 { tolerance: params.solver.tolerance },
+            tether_elements: vec![params.geometry.tether_elements; params.geometry.tethers],
         };
         let step_extremes = plant.ws.extremes().clone();
         Ok(Self {
             desired_ref: plant.pointing.desired_at(plant.pointing.t_s).0,
-            stepper: Stepper::new(scheme, dim, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MIN_STEP_S),
+            stepper: stepper_for(&params, dim),
+            mesh_held: false,
             model: plant.model,
             gusts: plant.gusts,
             ws: plant.ws,
@@ -562,6 +583,13 @@ impl Simulator {
     pub fn element_tensions_n(&self, c: usize) -> &[f64] {
         let e = &self.model.cable_first_element;
         &self.ws.element_tensions_n()[e[c]..e[c + 1]]
+    }
+
+    /// Unstretched length of every element of cable `c` at the last
+    /// outputs [m], from its A end (a tether's winch).
+    pub fn element_unstretched_lengths_m(&self, c: usize) -> &[f64] {
+        let e = &self.model.cable_first_element;
+        &self.ws.elements().lu[e[c]..e[c + 1]]
     }
 
     /// Every node's inertia at the last outputs with forces [kg] (bodies,
@@ -729,6 +757,8 @@ impl Simulator {
         // The scheme starts every call from the state (a fresh factorisation,
         // the step and error the state carries), and the workspace's series
         // afresh, so a rollback re-steps bit for bit.
+        // A payout set since the last advance may have moved a winch element out of its band.
+        self.remesh_if_due();
         let s = &self.state;
         let jacobian = (!s.jacobian_y.is_empty()).then(|| FactorPoint { t: s.jacobian_t_s, h: s.jacobian_h_s, age: s.jacobian_age, y: &s.jacobian_y });
         self.stepper.begin(s.adaptive_step_s, s.adaptive_error, jacobian);
@@ -768,7 +798,16 @@ impl Simulator {
             // their ends: steps go across them, and the gusts are renewed
             // before the step that would pass the finest one's end.
             let clock = self.wind_clock(t, eps);
-            let stop = if !clock.active && self.state.wind.onset_s < t_end { self.state.wind.onset_s } else { t_end };
+            let mut stop = if !clock.active && self.state.wind.onset_s < t_end { self.state.wind.onset_s } else { t_end };
+            // A remeshed antenna's adaptive steps stop on the checks' grid (RK4's steps are short).
+            let remesh = self.params.geometry.tether_remesh;
+            let check_index = ((t + eps) / REMESH_CHECK_S).floor();
+            if remesh && !matches!(self.stepper, Stepper::Rk4(..)) {
+                let next = (check_index + 1.0) * REMESH_CHECK_S;
+                if next < stop - eps {
+                    stop = next;
+                }
+            }
             self.y_good.copy_from_slice(&self.state.y);
             // Adaptive steps go up to the onset or the end; their failure (the
             // step fell below its floor) is a divergence, with the state left
@@ -800,9 +839,129 @@ impl Simulator {
             if (stop - t).abs() <= eps {
                 t = stop; // land exactly on the event or the communication point
             }
+            if remesh && t_end - t > eps && ((t + eps) / REMESH_CHECK_S).floor() > check_index {
+                self.state.t = t;
+                self.remesh_if_due();
+            }
         }
         self.state.t = t_end;
         Ok(())
+    }
+
+    /// Suspends (or resumes) `tether.remesh`'s changes of the mesh: for
+    /// studies of what a change does (the same run with and without it).
+    pub fn hold_mesh(&mut self, hold: bool) {
+        self.mesh_held = hold;
+    }
+
+    /// Each tether's element count now.
+    pub fn tether_elements(&self) -> Vec<usize> {
+        self.model.cables[..self.tethers()].iter().map(|c| c.elements()).collect()
+    }
+
+    /// With `tether.remesh`, adds or removes elements at the winches whose
+    /// element there left its band ([`crate::params::REMESH_BAND`]) at the
+    /// state's time; true if the mesh changed.
+    pub fn remesh_if_due(&mut self) -> bool {
+        if !self.params.geometry.tether_remesh || self.mesh_held {
+            return false;
+        }
+        let lengths = &self.state.y[self.model.layout.mesh_run()];
+        let (lo, hi) = crate::params::REMESH_BAND;
+        let max = limits::TETHER_ELEMENTS.1;
+        let mut counts = self.state.tether_elements.clone();
+        for (j, n) in counts.iter_mut().enumerate() {
+            let element_m = lar::remesh_element_m(&self.params, self.model.winches[j].base_length_m);
+            let mut first_m = lengths[j] - (*n - 1) as f64 * element_m;
+            while first_m > hi * element_m && *n < max {
+                *n += 1;
+                first_m -= element_m;
+            }
+            while first_m < lo * element_m && *n > 1 {
+                *n -= 1;
+                first_m += element_m;
+            }
+        }
+        let changed = counts != self.state.tether_elements;
+        if changed {
+            let lengths = lengths.to_vec();
+            self.remesh_to(&counts, &lengths);
+        }
+        changed
+    }
+
+    /// Moves the state onto a mesh of `counts` elements per tether, the
+    /// tethers' mesh lengths `length_m` now [m]: elements added at a winch split its
+    /// element there at equal strain (nodes on its chord, their velocities
+    /// in proportion, as along a straight element); elements removed take
+    /// the nodes next to the winch away. Positions elsewhere, the payload's
+    /// among them, do not move.
+    fn remesh_to(&mut self, counts: &[usize], length_m: &[f64]) {
+        let new = lar::model_for_mesh(&self.params, &self.base_lengths_m(), counts);
+        let (nf, of) = (new.n_free(), self.model.n_free());
+        // Per new free node: its old node, or (old node, fraction) along the winch element's chord.
+        let mut source: Vec<(usize, f64, usize)> = (0..nf).map(|i| (i, 1.0, 0)).collect();
+        for (j, (oc, nc)) in self.model.cables.iter().zip(&new.cables).take(counts.len()).enumerate() {
+            let (n_old, n_new) = (oc.elements(), nc.elements());
+            let element_m = lar::remesh_element_m(&self.params, self.model.winches[j].base_length_m);
+            let first_old_m = length_m[j] - (n_old - 1) as f64 * element_m;
+            let first_new_m = length_m[j] - (n_new - 1) as f64 * element_m;
+            for k in 1..n_new {
+                let i = nc.nodes[k];
+                source[i] = if k + n_old > n_new {
+                    (oc.nodes[k + n_old - n_new], 1.0, j)
+                } else {
+                    (oc.nodes[1], (first_new_m + (k - 1) as f64 * element_m) / first_old_m, j)
+                };
+            }
+        }
+        let (ol, nl) = (self.model.layout, new.layout);
+        let mut y = vec![0.0; new.dim()];
+        for (i, &(o, f, j)) in source.iter().enumerate() {
+            let (p, v) = (ol.position(&self.state.y, o), ol.velocity(&self.state.y, o));
+            let (p, v) = if f == 1.0 {
+                (p, v)
+            } else {
+                let w = self.model.winches[j].position;
+                (w + (p - w) * f, v * f)
+            };
+            for k in 0..3 {
+                y[nl.position_run(k)][i] = p[k];
+                y[nl.velocity_run(k)][i] = v[k];
+            }
+        }
+        // The integrals, offsets and mesh lengths.
+        let tail = 6 * of..ol.dim();
+        y[6 * nf..].copy_from_slice(&self.state.y[tail]);
+        self.state.y = y;
+        self.rebuild_for_mesh(new, counts);
+    }
+
+    /// The winches' base lengths [m].
+    fn base_lengths_m(&self) -> Vec<f64> {
+        self.model.winches.iter().map(|w| w.base_length_m).collect()
+    }
+
+    /// Makes `model` (of `counts` elements per tether) the simulator's,
+    /// with everything sized by it; the gust pieces and what the schemes
+    /// carry start afresh, the step and the advance's extremes go on.
+    fn rebuild_for_mesh(&mut self, mut model: Model, counts: &[usize]) {
+        model.winch_gains = self.model.winch_gains.take();
+        let dim = model.dim();
+        self.gusts.resize(model.n_free());
+        let mut ws = Workspace::new(&model);
+        ws.extremes.clone_from(self.ws.extremes());
+        ws.winch_speed_m_s.clone_from(&self.ws.winch_speed_m_s);
+        let (h, error) = self.stepper.memory();
+        self.stepper = stepper_for(&self.params, dim);
+        self.stepper.begin(h, error, None);
+        self.ws = ws;
+        self.model = model;
+        self.y_good = vec![0.0; dim];
+        self.scratch = vec![0.0; dim];
+        self.state.gusts.clear();
+        self.state.forget_carried();
+        self.state.tether_elements = counts.to_vec();
     }
 
     /// Leaves the state at the last good one after a divergence in the
@@ -907,16 +1066,42 @@ impl Simulator {
 
     /// Returns to the post-construction state.
     pub fn reset(&mut self) {
+        self.mesh_for(&self.initial.tether_elements.clone());
         self.state.clone_from(&self.initial);
         self.extremes_of_state();
     }
 
+    /// Rebuilds the model for `counts` elements per tether if it has others.
+    fn mesh_for(&mut self, counts: &[usize]) {
+        if counts != self.tether_elements() {
+            let model = lar::model_for_mesh(&self.params, &self.base_lengths_m(), counts);
+            self.rebuild_for_mesh(model, counts);
+        }
+    }
+
+    /// The state's elements per tether (the parameters' when it names none),
+    /// if the simulator can take them.
+    fn mesh_of(&self, s: &SimState) -> Result<Vec<usize>, String> {
+        let geo = &self.params.geometry;
+        if s.tether_elements.is_empty() {
+            return Ok(vec![geo.tether_elements; geo.tethers]);
+        }
+        let (lo, hi) = limits::TETHER_ELEMENTS;
+        let fixed = !geo.tether_remesh && s.tether_elements.iter().any(|&n| n != geo.tether_elements);
+        if s.tether_elements.len() != geo.tethers || fixed || s.tether_elements.iter().any(|n| !(lo..=hi).contains(n)) {
+            return Err("the state's mesh (elements per tether) is not one of this model's".into());
+        }
+        Ok(s.tether_elements.clone())
+    }
+
     /// Replaces the dynamic state (a rollback); rejects a state of another shape.
     pub fn restore(&mut self, s: &SimState) -> Result<(), String> {
-        if s.y.len() != self.state.y.len() || s.payout_m.len() != self.state.payout_m.len() || s.payout_rate_m_s.len() != s.payout_m.len() {
+        let mesh = self.mesh_of(s)?;
+        let free = 2 + mesh.iter().map(|n| n - 1).sum::<usize>() + (self.params.geometry.leash_elements - 1);
+        if s.y.len() != self.state.y.len() - 6 * self.model.n_free() + 6 * free || s.payout_m.len() != self.state.payout_m.len() || s.payout_rate_m_s.len() != s.payout_m.len() {
             return Err("the state belongs to a model of another size".into());
         }
-        s.gusts.check(self.gusts.groups(), self.model.n_free(), s.t)?;
+        s.gusts.check(self.gusts.groups(), free, s.t)?;
         if !s.t.is_finite() || s.y.iter().any(|v| !v.is_finite()) {
             return Err("the state holds non-finite values".into());
         }
@@ -947,7 +1132,9 @@ impl Simulator {
         if ff.from_m.len() != n || ff.to_m.len() != n || ff.from_m.iter().chain(&ff.to_m).any(|l| !(l.is_finite() && *l > 0.0)) || !(ff.from_t_s.is_finite() && ff.to_t_s.is_finite()) {
             return Err("the state's feed-forward lengths are malformed".into());
         }
+        self.mesh_for(&mesh);
         self.state.clone_from(s);
+        self.state.tether_elements = mesh;
         self.extremes_of_state();
         Ok(())
     }

@@ -25,8 +25,9 @@ pub struct Workspace {
     // load without one, so the solve may add them all).
     pub(crate) load_k: Vec<Vec<M3>>,
     pub(crate) load_c: Vec<Vec<M3>>,
-    // Current unstretched length of every cable [m].
+    // Current unstretched length of every cable [m], and the ratio its offsets scale by.
     pub(crate) cable_length_m: Vec<f64>,
+    pub(crate) cable_offset_ratio: Vec<f64>,
     // Mean-wind series per node: height, its reciprocal and (z₀/h_g)^α at the
     // last exact value, for (h_g, α) of `u_cache_key`.
     pub(crate) u_cache_key: Option<(u64, u64)>,
@@ -125,6 +126,7 @@ impl Workspace {
             load_k: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
             load_c: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
             cable_length_m: model.cables.iter().map(|c| c.length_m).collect(),
+            cable_offset_ratio: vec![1.0; model.cables.len()],
             u_cache_key: None,
             u_z0: vec![0.0; n],
             u_inv_z0: vec![0.0; n],

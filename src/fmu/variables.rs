@@ -582,6 +582,7 @@ fn build_table(tethers: usize) -> Vec<Variable> {
         output!("desired.y", "m", "Desired payload position p_d(t), Y", |o| o.desired_m.y),
         output!("desired.z", "m", "Desired payload position p_d(t), Z", |o| o.desired_m.z),
         bool_param!("controller.feed_forward", Tunable, "Feed-forward tether lengths from the inverse statics at the desired point (off: the initial lengths; the PID corrects the rest either way)", controller.feed_forward),
+        bool_param!("tether.remesh", Fixed, "Remeshing: the element at each winch takes up the payout, and elements are added or removed there (0.4 to 1.6 of the others' length), so rope reeled in leaves at the winch; off: the payout spread over the elements in fixed proportions (the paper's)", geometry.tether_remesh),
     ]);
     v
 }

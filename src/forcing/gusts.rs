@@ -59,6 +59,15 @@ impl Gusts {
         }
     }
 
+    /// Sizes its buffers for `n_free` nodes (a remeshed model; the pieces,
+    /// which are state, must start afresh).
+    pub fn resize(&mut self, n_free: usize) {
+        self.xi = vec![0.0; n_free];
+        self.reference = vec![0.0; 2 * n_free];
+        self.u = vec![0.0; n_free];
+        self.scratch = Scratch::new(n_free);
+    }
+
     /// No gusts over `n_free` nodes.
     pub fn calm(n_free: usize) -> Self {
         Self::new(&Turbulence { enabled: false, ..Turbulence::default() }, 1.0, n_free)

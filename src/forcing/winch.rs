@@ -41,11 +41,25 @@ pub fn fold_ramps(payout_m: &mut [f64], rate_m_s: &[f64], t_ref_s: &mut f64, t: 
     }
 }
 
+/// Time constant [s] with which a remeshed tether's mesh length follows its
+/// length: long against the controller's loop (the 4 s heave) and the
+/// tethers' axial modes (above 1.7 Hz), short against a track's payouts.
+pub const REMESH_FOLLOW_S: f64 = 5.0;
+
 /// Writes every winch-driven cable's length into `length_m` (one per cable)
 /// for state `y` at time `t`, and, when given, the integrals' rates (the distance errors,
-/// or zero with the controller off).
+/// or zero with the controller off). With offsets in the model (remeshed
+/// tethers), `mesh_ratio` gets each one's length over its mesh length L_m,
+/// a state that follows the length with a lag of [`REMESH_FOLLOW_S`]: the
+/// element at the winch takes up the slow changes (the long payouts of a
+/// track), while the fast ones (the controller's corrections) are spread in
+/// fixed proportions, as the paper's law acts (at the winch alone a
+/// payload-rate feedback drives the tethers' axial modes unstable: the
+/// README's "Long payouts").
 #[inline]
-pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: &mut [f64], mut integral_rate: Option<&mut [f64]>) {
+pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: &mut [f64], mesh_ratio: &mut [f64], mut integral_rate: Option<&mut [f64]>) {
+    let offsets = !model.el_offset_m.is_empty();
+    let meshes = &y[model.layout.mesh_run()];
     let layout = &model.layout;
     let m = model.measured_node;
     let (p, v) = (layout.position(y, m), layout.velocity(y, m));
@@ -70,6 +84,9 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
             length += drives[j];
         }
         length_m[w.cable] = length.max(min);
+        if offsets {
+            mesh_ratio[w.cable] = length_m[w.cable] / meshes[j].max(min);
+        }
         if let Some(r) = integral_rate.as_deref_mut() {
             r[j] = if gains.enabled { e } else { 0.0 };
         }

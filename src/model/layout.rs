@@ -1,7 +1,8 @@
 //! Where each quantity lives in the ODE state: the only index arithmetic on it.
 //!
-//! `y = [x | y | z | v_x | v_y | v_z | ∫(L_d − L) dt per winch | δ per winch]`
-//! (the winch offsets only with the winch limits on), each of the
+//! `y = [x | y | z | v_x | v_y | v_z | ∫(L_d − L) dt per winch | δ per winch | L_m per winch]`
+//! (the winch offsets only with the winch limits on, the mesh lengths only
+//! with remeshed tethers), each of the
 //! first six a run over the free nodes (structure of arrays, as the
 //! evaluation's own buffers are, so gathers are copies, not shuffles).
 
@@ -14,18 +15,31 @@ pub struct StateLayout {
     free: usize,
     integrals: usize,
     drives: usize,
+    meshes: usize,
 }
 
 impl StateLayout {
     /// A state of `free` free nodes and `integrals` controller integrals.
     pub const fn new(free: usize, integrals: usize) -> Self {
-        Self { free, integrals, drives: 0 }
+        Self { free, integrals, drives: 0, meshes: 0 }
     }
 
     /// A state of `free` free nodes, `integrals` controller integrals and
     /// `drives` winch offsets (the winch limits' states, after the integrals).
     pub const fn with_drives(free: usize, integrals: usize, drives: usize) -> Self {
-        Self { free, integrals, drives }
+        Self { free, integrals, drives, meshes: 0 }
+    }
+
+    /// This layout with `meshes` mesh lengths after the offsets (remeshed tethers).
+    pub const fn with_meshes(self, meshes: usize) -> Self {
+        Self { meshes, ..self }
+    }
+
+    /// The remeshed tethers' mesh lengths L_m [m] (see [`crate::physics::cable::Cable::paid_at_first`]).
+    #[inline]
+    pub const fn mesh_run(&self) -> Range<usize> {
+        let o = 6 * self.free + self.integrals + self.drives;
+        o..o + self.meshes
     }
 
     /// Number of winch offset states.
@@ -56,7 +70,7 @@ impl StateLayout {
     /// Length of the state vector.
     #[inline]
     pub const fn dim(&self) -> usize {
-        6 * self.free + self.integrals + self.drives
+        6 * self.free + self.integrals + self.drives + self.meshes
     }
 
     /// Component `k` (0 = x, 1 = y, 2 = z) of every free node's position.
@@ -146,12 +160,12 @@ mod tests {
 
     #[test]
     fn runs_tile_the_state_without_overlap() {
-        let l = StateLayout::with_drives(5, 3, 3);
+        let l = StateLayout::with_drives(5, 3, 3).with_meshes(3);
         let mut seen = vec![0; l.dim()];
         for k in 0..3 {
             l.position_run(k).chain(l.velocity_run(k)).for_each(|i| seen[i] += 1);
         }
-        l.integral_run().chain(l.drive_run()).for_each(|i| seen[i] += 1);
+        l.integral_run().chain(l.drive_run()).chain(l.mesh_run()).for_each(|i| seen[i] += 1);
         assert!(seen.iter().all(|&c| c == 1), "{seen:?}");
         let mut y = vec![0.0; l.dim()];
         l.set_position(&mut y, 4, &Vector3::new(1.0, 2.0, 3.0));

@@ -82,6 +82,16 @@ pub struct Model {
     pub el_runs: Vec<(usize, usize, usize)>,
     /// Per element its share of its cable's length.
     pub el_share: Vec<f64>,
+    /// Per element the length it holds beyond its share and its shortest
+    /// length [m] (see [`Cable`]); both empty when no cable has offsets.
+    pub el_offset_m: Vec<f64>,
+    /// See `el_offset_m`.
+    pub el_min_m: Vec<f64>,
+    /// One row of n nodes per cable: the rope mass its offsets lump at
+    /// every node [kg], to be scaled by the cable's offset ratio (empty when
+    /// no cable has offsets); with `cable_mass_per_m`, half of each adjacent
+    /// element's rope.
+    pub cable_fixed_mass_kg: Vec<f64>,
     /// Per cable its first element (one more entry: the total).
     pub cable_first_element: Vec<usize>,
     /// Matrix gains of the winch law over zenith (`controller.type`
@@ -218,14 +228,24 @@ impl ModelBuilder {
         fixed_positions[n_free..].copy_from_slice(&fixed);
         let el_nodes: Vec<(usize, usize)> = cables.iter().flat_map(|c| c.nodes.windows(2).map(|w| (w[0], w[1]))).collect();
         let (mut el_share, mut cable_first_element, mut cable_mass_per_m) = (Vec::new(), Vec::new(), Vec::new());
-        for c in &cables {
+        let offsets = cables.iter().any(|c| !c.offset_m.is_empty());
+        let (mut el_offset_m, mut el_min_m, mut cable_fixed_mass_kg) = (Vec::new(), Vec::new(), if offsets { vec![0.0; n * cables.len()] } else { Vec::new() });
+        for (ci, c) in cables.iter().enumerate() {
             cable_first_element.push(el_share.len());
             let mut per_m = vec![0.0; n];
-            for ((p, &share), w) in c.props.iter().zip(&c.share).zip(c.nodes.windows(2)) {
+            for (e, ((p, &share), w)) in c.props.iter().zip(&c.share).zip(c.nodes.windows(2)).enumerate() {
                 el_share.push(share);
                 let half = 0.5 * p.mass_per_length_kg_m * share;
                 per_m[w[0]] += half;
                 per_m[w[1]] += half;
+                if offsets {
+                    let offset = c.offset_m.get(e).copied().unwrap_or(0.0);
+                    el_offset_m.push(offset);
+                    el_min_m.push(if c.offset_m.is_empty() { 0.0 } else { c.min_element_m });
+                    let half = 0.5 * p.mass_per_length_kg_m * offset;
+                    cable_fixed_mass_kg[ci * n + w[0]] += half;
+                    cable_fixed_mass_kg[ci * n + w[1]] += half;
+                }
             }
             cable_mass_per_m.extend(per_m);
         }
@@ -236,7 +256,10 @@ impl ModelBuilder {
         loads.extend(extra_loads);
         if let Some(g) = ground {
             let mass: Vec<f64> = (0..n_free)
-                .map(|i| bodies[i].mass_kg + bodies[i].added_mass_kg + cables.iter().enumerate().map(|(c, cable)| cable_mass_per_m[c * n + i] * cable.length_m).sum::<f64>())
+                .map(|i| {
+                    let fixed: f64 = (0..cables.len()).map(|c| cable_fixed_mass_kg.get(c * n + i).copied().unwrap_or(0.0)).sum();
+                    bodies[i].mass_kg + bodies[i].added_mass_kg + cables.iter().enumerate().map(|(c, cable)| cable_mass_per_m[c * n + i] * cable.length_m).sum::<f64>() + fixed
+                })
                 .collect();
             let offset = bodies[..n_free].iter().map(|b| 0.5 * b.sphere_diameter_m).collect();
             loads.push(LoadKind::Ground(Ground::new((0..n_free).collect(), offset, &mass, g.stiffness_per_mass_n_m_kg.sqrt(), g.damping_ratio, g.friction_coefficient, g.slip_speed_m_s)));
@@ -244,7 +267,7 @@ impl ModelBuilder {
         let stiff_loads = loads.iter().any(|l| l.load().has_stiffness());
         Model {
             stiff_loads,
-            layout: StateLayout::with_drives(n_free, winches.len(), if drive.is_some() { winches.len() } else { 0 }),
+            layout: StateLayout::with_drives(n_free, winches.len(), if drive.is_some() { winches.len() } else { 0 }).with_meshes(if offsets { winches.len() } else { 0 }),
             drive,
             fixed_positions,
             winches,
@@ -258,6 +281,9 @@ impl ModelBuilder {
             el_runs: chain_runs(&el_nodes),
             el_nodes,
             el_share,
+            el_offset_m,
+            el_min_m,
+            cable_fixed_mass_kg,
             cable_first_element,
             cable_mass_per_m,
             winch_gains: None,

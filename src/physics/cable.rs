@@ -5,9 +5,12 @@
 //! internal damping C_v·l̇ on its rate of stretch, aerodynamic drag from the
 //! loading functions f_p, f_q using the mean of its two end nodes' relative air
 //! velocities, and its weight; half of the drag and the weight go to each end
-//! node. The cable's total unstretched length is set from outside (the winch);
-//! it is spread over the elements in fixed proportions, so a payout of tens of
-//! metres never drives one element to zero length.
+//! node. The cable's total unstretched length is set from outside (the winch).
+//! It is spread over the elements in fixed proportions (the paper's scheme:
+//! a payout of tens of metres never drives one element to zero length), or,
+//! for a remeshed tether ([`Cable::paid_at_first`]), taken up by the element
+//! at the winch alone: the other elements are rope of constant length, and
+//! rope reeled in leaves the model at the winch.
 
 use crate::fastmath::{self, Arith};
 use crate::params::Rope;
@@ -76,7 +79,8 @@ pub fn drag(props: &ElementProps, unstretched_m: f64, axis: &Vector3<f64>, rel: 
 }
 
 /// One cable: its nodes (global indices), element properties and how its total
-/// unstretched length is shared among the elements.
+/// unstretched length is shared among the elements: element e holds
+/// `share[e]·L + offset_m[e]` of a total L (at least `min_element_m`).
 #[derive(Debug, Clone)]
 pub struct Cable {
     /// Global node indices, from end A (`nodes[0]`) to end B; one more than elements.
@@ -85,6 +89,12 @@ pub struct Cable {
     pub props: Vec<ElementProps>,
     /// Share of the total unstretched length held by each element (sums to 1).
     pub share: Vec<f64>,
+    /// Per element a length it holds beyond its share [m] (sums to 0);
+    /// empty: none (fixed proportions).
+    pub offset_m: Vec<f64>,
+    /// Shortest unstretched length of an element with an offset [m] (a
+    /// floor against a winch reeling faster than the remeshing follows).
+    pub min_element_m: f64,
     /// Total unstretched length it is built with [m] (a winch-driven
     /// cable's current length is the forcing's, see `forcing::winch`).
     pub length_m: f64,
@@ -95,7 +105,23 @@ impl Cable {
     pub fn uniform(nodes: Vec<usize>, props: ElementProps, length_m: f64) -> Self {
         let n = nodes.len() - 1;
         assert!(n >= 1, "a cable needs at least one element");
-        Self { nodes, props: vec![props; n], share: vec![1.0 / n as f64; n], length_m }
+        Self { nodes, props: vec![props; n], share: vec![1.0 / n as f64; n], offset_m: Vec::new(), min_element_m: 0.0, length_m }
+    }
+
+    /// A cable through `nodes` whose first element (at `nodes[0]`, the
+    /// winch) takes up every change of its mesh length L_m, the others being
+    /// rope of `element_m` each; a total L other than L_m scales every
+    /// element by L / L_m (the offsets' `ratio`). Built at the total length
+    /// of as many elements of `element_m`, its first element at least
+    /// `min_element_m`.
+    pub fn paid_at_first(nodes: Vec<usize>, props: ElementProps, element_m: f64, min_element_m: f64) -> Self {
+        let n = nodes.len() - 1;
+        assert!(n >= 1, "a cable needs at least one element");
+        let mut share = vec![0.0; n];
+        share[0] = 1.0;
+        let mut offset_m = vec![element_m; n];
+        offset_m[0] = -((n - 1) as f64) * element_m;
+        Self { nodes, props: vec![props; n], share, offset_m, min_element_m, length_m: n as f64 * element_m }
     }
 
     /// Number of elements.
@@ -106,15 +132,22 @@ impl Cable {
     /// Unstretched length of element `e` when the cable is `length_m` long [m].
     #[inline]
     pub fn element_length_m(&self, e: usize, length_m: f64) -> f64 {
-        self.share[e] * length_m
+        self.element_length_scaled_m(e, length_m, 1.0)
+    }
+
+    /// Unstretched length of element `e` when the cable is `length_m` long
+    /// with its offsets scaled by `ratio` (see [`Cable::paid_at_first`]) [m].
+    #[inline]
+    pub fn element_length_scaled_m(&self, e: usize, length_m: f64, ratio: f64) -> f64 {
+        if self.offset_m.is_empty() { self.share[e] * length_m } else { (self.share[e] * length_m + self.offset_m[e] * ratio).max(self.min_element_m) }
     }
 
     /// Elastic energy ½ EA (l − l_u)² / l_u of the stretched elements at a
-    /// total unstretched length `length_m` [J].
-    pub fn elastic_energy_j(&self, pos: &[Vector3<f64>], length_m: f64) -> f64 {
+    /// total unstretched length `length_m`, offsets scaled by `ratio` [J].
+    pub fn elastic_energy_j(&self, pos: &[Vector3<f64>], length_m: f64, ratio: f64) -> f64 {
         (0..self.elements())
             .map(|e| {
-                let lu = self.element_length_m(e, length_m);
+                let lu = self.element_length_scaled_m(e, length_m, ratio);
                 let l = (pos[self.nodes[e + 1]] - pos[self.nodes[e]]).norm();
                 if l > lu { 0.5 * self.props[e].ea_n * (l - lu).powi(2) / lu } else { 0.0 }
             })
