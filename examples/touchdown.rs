@@ -3,8 +3,13 @@
 //! time how many steps the adaptive schemes took (accepted and rejected),
 //! how many nodes lay on the ground and the lowest node.
 //!
-//!   cargo run --release --example touchdown -- [--wind 25] [--t-end 60] [--no-control] [--no-ground] [--tolerance 1e-4] [--calm-at 30]
+//!   cargo run --release --example touchdown -- [--wind 25] [--t-end 60] [--no-control] [--no-ground] [--tolerance 1e-4] [--calm-at 30] [--hash]
+//!
+//! `--hash` also prints, per scheme, a fingerprint of every bit of the state
+//! and of every output (the step's extremes included) at each 0.1 s sample:
+//! a speed change must leave it as it was.
 
+use std::hash::{DefaultHasher, Hash, Hasher};
 use tethered_aerostat::params::Method;
 use tethered_aerostat::{Params, Simulator};
 
@@ -15,7 +20,9 @@ fn main() {
     let t_end: f64 = arg("--t-end").map_or(60.0, |s| s.parse().expect("--t-end s"));
     // The wind falls back to 10 m/s at this whole second (the tethers lift off).
     let calm_at: Option<f64> = arg("--calm-at").map(|s| s.parse().expect("--calm-at s"));
+    let hash = args.iter().any(|a| a == "--hash");
     for method in [Method::Rk4, Method::Rk43, Method::Ros2] {
+        let mut hasher = DefaultHasher::new();
         let mut p = Params::scenario_a();
         p.wind.speed_m_s = wind;
         p.solver.method = method;
@@ -61,6 +68,11 @@ fn main() {
                     failed = true;
                     break;
                 }
+                if hash {
+                    // Debug of an f64 is its shortest round trip: every bit.
+                    let o = sim.outputs();
+                    format!("{:?} {o:?}", sim.state().y).hash(&mut hasher);
+                }
                 let z: Vec<f64> = sim.node_positions().iter().take(sim.model().n_free()).map(|q| q.z).collect();
                 let touching = z.iter().filter(|&&z| z < 0.0).count();
                 if touching > 0 {
@@ -78,5 +90,8 @@ fn main() {
             prev = st;
         }
         println!("  touchdown from {first_touch:?} s to {last_touch:?} s; lowest node {lowest_all:.4} m; {:.1} s wall; total {:?}", wall.elapsed().as_secs_f64(), sim.solver_stats());
+        if hash {
+            println!("  hash of every state and output bit at each sample: {:016x}", hasher.finish());
+        }
     }
 }
