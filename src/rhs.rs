@@ -214,7 +214,7 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
     }
     cable_forces::<A>(model, ws);
     track_extremes(model, ws);
-    for (load, f) in model.loads.iter().zip(&ws.load_force) {
+    for ((load, f), _) in model.loads.iter().zip(&ws.load_force).zip(&ws.load_active).filter(|(_, a)| **a) {
         for (&i, f) in load.nodes().iter().zip(f) {
             for (force, f) in ws.force.iter_mut().zip(f) {
                 force[i] += f;
@@ -304,8 +304,11 @@ fn cable_forces<A: Arith>(model: &Model, ws: &mut Workspace) {
     // of square roots and divisions finish; they are added after the
     // elements, as the sums have always been made.
     let view = NodeView { pos: ws.pos.each_ref().map(|v| &v[..]), vel: ws.vel.each_ref().map(|v| &v[..]), rel_air: ws.rel_air.each_ref().map(|v| &v[..]) };
-    for (load, out) in model.loads.iter().zip(&mut ws.load_force) {
-        load.evaluate(&view, &model.env, out);
+    for ((load, out), active) in model.loads.iter().zip(&mut ws.load_force).zip(&mut ws.load_active) {
+        *active = !load.is_idle(&view);
+        if *active {
+            load.evaluate(&view, &model.env, out);
+        }
     }
     // In element order; along a run an inner node gets its left element's
     // B-end force, then its right element's A-end force, as element by element.

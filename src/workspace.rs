@@ -21,6 +21,9 @@ pub struct Workspace {
     pub(crate) wind_u: Vec<f64>,
     // Forces of each node load, in the model's load order.
     pub(crate) load_force: Vec<Vec<[f64; 3]>>,
+    // Whether each node load had forces at the last evaluation (an idle
+    // one's `load_force` is stale and not added).
+    pub(crate) load_active: Vec<bool>,
     // Stiff parts −∂F/∂x, −∂F/∂v of each node load, per node (zero for a
     // load without one, so the solve may add them all).
     pub(crate) load_k: Vec<Vec<M3>>,
@@ -122,6 +125,7 @@ impl Workspace {
             mass: vec![0.0; n],
             wind_u: vec![0.0; n],
             load_force: model.loads.iter().map(|l| vec![[0.0; 3]; l.load().nodes().len()]).collect(),
+            load_active: vec![true; model.loads.len()],
             load_k: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
             load_c: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
             cable_length_m: model.cables.iter().map(|c| c.length_m).collect(),

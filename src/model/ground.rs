@@ -45,6 +45,9 @@ pub struct Ground {
     damping_n_s_m: Vec<f64>,
     friction: f64,
     slip_speed_m_s: f64,
+    // The first node when the nodes are a contiguous run (the model's: every
+    // free node), for the contact-free test over contiguous slices.
+    run_start: Option<usize>,
 }
 
 impl Ground {
@@ -55,7 +58,9 @@ impl Ground {
     /// `slip_speed_m_s` (> 0).
     pub fn new(nodes: Vec<usize>, offset_m: Vec<f64>, mass_kg: &[f64], omega_rad_s: f64, damping_ratio: f64, friction: f64, slip_speed_m_s: f64) -> Self {
         assert!(nodes.len() == offset_m.len() && nodes.len() == mass_kg.len());
+        let run_start = nodes.first().copied().filter(|&a| nodes.iter().enumerate().all(|(j, &i)| i == a + j));
         Self {
+            run_start,
             stiffness_n_m: mass_kg.iter().map(|m| omega_rad_s * omega_rad_s * m).collect(),
             damping_n_s_m: mass_kg.iter().map(|m| 2.0 * damping_ratio * omega_rad_s * m).collect(),
             nodes,
@@ -68,6 +73,35 @@ impl Ground {
     /// Contact offset of each node [m] (in the order of [`NodeLoad::nodes`]).
     pub fn offsets_m(&self) -> &[f64] {
         &self.offset_m
+    }
+
+    /// Whether no node is pressed into the ground (every depth ≤ 0; a NaN
+    /// height counts as pressed) and, with `finite_v`, every node's velocity
+    /// along the ground is finite. Off the ground [`Self::contact`] gives
+    /// (0, 0), so the forces are then the signed zeros −0·v_t and 0.
+    #[inline(always)]
+    fn clear(&self, pz: &[f64], vx: &[f64], vy: &[f64], finite_v: bool) -> bool {
+        let off = &self.offset_m[..];
+        let mut clear = true;
+        if let Some(a) = self.run_start {
+            let n = off.len();
+            let (z, u, v) = (&pz[a..a + n], &vx[a..a + n], &vy[a..a + n]);
+            for j in 0..n {
+                // `&`, not `&&`: no branch per node, so the loop vectorises.
+                clear &= off[j] - z[j] <= 0.0;
+                if finite_v {
+                    clear &= (u[j] - u[j] == 0.0) & (v[j] - v[j] == 0.0);
+                }
+            }
+        } else {
+            for (&o, &i) in off.iter().zip(&self.nodes) {
+                clear &= o - pz[i] <= 0.0;
+                if finite_v {
+                    clear &= (vx[i] - vx[i] == 0.0) & (vy[i] - vy[i] == 0.0);
+                }
+            }
+        }
+        clear
     }
 
     /// Normal force and the friction's factor μ F_n / √(|v_t|² + v_s²) at
@@ -102,6 +136,15 @@ impl NodeLoad for Ground {
         }
     }
 
+    /// Idle while no node touches the ground: its forces would all be
+    /// signed zeros (finite velocities), which added to a node's force change
+    /// no bit (a sum that starts at +0 is never −0).
+    #[inline(always)]
+    fn is_idle(&self, view: &NodeView) -> bool {
+        let ([_, _, pz], [vx, vy, _]) = (view.pos, view.vel);
+        self.clear(pz, vx, vy, true)
+    }
+
     fn has_stiffness(&self) -> bool {
         true
     }
@@ -113,6 +156,10 @@ impl NodeLoad for Ground {
     /// needs only an approximation of J).
     fn stiffness(&self, view: &NodeView, k: &mut [M3], c: &mut [M3]) -> bool {
         let ([_, _, pz], [vx, vy, vz]) = (view.pos, view.vel);
+        // Off the ground nothing is written (k and c come zeroed).
+        if self.clear(pz, vx, vy, false) {
+            return false;
+        }
         let mut any = false;
         for (j, &i) in self.nodes.iter().enumerate() {
             let (fn_, mu_s) = self.contact(j, pz[i], vx[i], vy[i], vz[i]);

@@ -27,6 +27,12 @@ pub trait NodeLoad {
     fn nodes(&self) -> &[usize];
     /// Its force on each of its nodes [N].
     fn evaluate(&self, view: &NodeView, env: &Environment, out: &mut [[f64; 3]]);
+    /// Whether every force it would give now is a zero (+0 or −0), so that
+    /// the evaluation may skip it and leave its nodes' forces as they are;
+    /// false (the default) when it cannot tell cheaply.
+    fn is_idle(&self, _view: &NodeView) -> bool {
+        false
+    }
     /// Whether it has a stiff part for the linearly implicit scheme (a
     /// property of the kind: the solves skip the loads that have none).
     fn has_stiffness(&self) -> bool {
@@ -66,6 +72,15 @@ impl LoadKind {
         match self {
             LoadKind::Spheres(s) => s.nodes(),
             LoadKind::Ground(g) => g.nodes(),
+        }
+    }
+
+    /// [`NodeLoad::is_idle`], statically dispatched.
+    #[inline(always)]
+    pub fn is_idle(&self, view: &NodeView) -> bool {
+        match self {
+            LoadKind::Spheres(s) => s.is_idle(view),
+            LoadKind::Ground(g) => g.is_idle(view),
         }
     }
 
