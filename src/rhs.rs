@@ -252,18 +252,60 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
 /// NaN propagates into the extremes (f64::min would skip it).
 #[inline(always)]
 fn track_extremes(model: &Model, ws: &mut Workspace) {
-    let (t, z, off, ex) = (&ws.elements.t, &ws.pos[2], &ws.ground_offset_m, &mut ws.extremes);
+    let n = model.n_nodes();
+    let (t, z, off, ex) = (&ws.elements.t[..], &ws.pos[2][..n], &ws.ground_offset_m[..n], &mut ws.extremes);
     let worst_min = |a: f64, b: f64| if b < a || b.is_nan() { b } else { a };
     let worst_max = |a: f64, b: f64| if b > a || b.is_nan() { b } else { a };
     for (c, (cable, e)) in model.cables.iter().zip(model.cable_first_element.windows(2)).enumerate() {
-        let (lo, hi) = t[e[0]..e[1]].iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (worst_min(lo, v), worst_max(hi, v)));
+        let t = &t[e[0]..e[1]];
+        let (lo, hi) = match min_max(t) {
+            Some(m) => m,
+            None => t.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (worst_min(lo, v), worst_max(hi, v))),
+        };
         ex.cable_min_tension_n[c] = worst_min(ex.cable_min_tension_n[c], lo);
         ex.cable_max_tension_n[c] = worst_max(ex.cable_max_tension_n[c], hi);
-        let low = cable.nodes.iter().fold(f64::INFINITY, |m, &i| worst_min(m, z[i] - off[i]));
+        let clearance = |i: usize| z[i] - off[i];
+        let low = match min_of(f64::INFINITY, cable.nodes.iter().map(|&i| clearance(i))) {
+            Some(m) => m,
+            None => cable.nodes.iter().fold(f64::INFINITY, |m, &i| worst_min(m, clearance(i))),
+        };
         ex.cable_min_clearance_m[c] = worst_min(ex.cable_min_clearance_m[c], low);
     }
     let nf = model.n_free();
-    ex.min_clearance_m = z[..nf].iter().zip(&off[..nf]).fold(ex.min_clearance_m, |m, (&z, &o)| worst_min(m, z - o));
+    let (z, off) = (&z[..nf], &off[..nf]);
+    ex.min_clearance_m = match min_of(ex.min_clearance_m, z.iter().zip(off).map(|(&z, &o)| z - o)) {
+        Some(m) => m,
+        None => z.iter().zip(off).fold(ex.min_clearance_m, |m, (&z, &o)| worst_min(m, z - o)),
+    };
+}
+
+// The extremes' folds without a NaN test per value: `if b < a { b } else
+// { a }` (one minsd) is the NaN-propagating fold exactly while no value is
+// NaN, and a running sum of the values, NaN whenever one is (or from
+// +inf - inf), says when it was not: the caller then folds again exactly.
+
+/// Lowest and highest of `v`, None if a value may be NaN.
+#[inline(always)]
+fn min_max(v: &[f64]) -> Option<(f64, f64)> {
+    let (mut lo, mut hi, mut probe) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
+    for &b in v {
+        lo = if b < lo { b } else { lo };
+        hi = if b > hi { b } else { hi };
+        probe += b;
+    }
+    (!probe.is_nan()).then_some((lo, hi))
+}
+
+/// The fold from `start` of `if b < a { b } else { a }` over `v`, None if
+/// a value may be NaN.
+#[inline(always)]
+fn min_of(start: f64, v: impl Iterator<Item = f64>) -> Option<f64> {
+    let (mut lo, mut probe) = (start, 0.0);
+    for b in v {
+        lo = if b < lo { b } else { lo };
+        probe += b;
+    }
+    (!probe.is_nan()).then_some(lo)
 }
 
 /// [`Rhs::observe_tensions`] with its parts as parameters of their own.
