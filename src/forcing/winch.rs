@@ -44,7 +44,7 @@ pub fn fold_ramps(payout_m: &mut [f64], rate_m_s: &[f64], t_ref_s: &mut f64, t: 
 /// Writes every winch-driven cable's length into `length_m` (one per cable)
 /// for state `y` at time `t`, and, when given, the integrals' rates (the distance errors,
 /// or zero with the controller off).
-#[inline]
+#[inline(always)]
 pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: &mut [f64], mut integral_rate: Option<&mut [f64]>) {
     let layout = &model.layout;
     let m = model.measured_node;
@@ -83,7 +83,7 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
 /// integral's rate in `integral_rate` is zeroed while its drum is held back
 /// in the direction the integral pushes. Nothing without the limits.
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 pub fn drive_rates(
     model: &Model,
     forcing: &Forcing,
@@ -157,7 +157,7 @@ struct DesiredMotion {
 }
 
 impl DesiredMotion {
-    #[inline]
+    #[inline(always)]
     fn at(forcing: &Forcing, t: f64) -> Self {
         let (p, v) = forcing.desired_at(t);
         Self { p, v, a: forcing.pointing.desired_acceleration_at(t) }
@@ -169,7 +169,7 @@ impl DesiredMotion {
 /// ė = L̇_d − L̇ and ë = L̈_d − L̈ from the payload's (`p`, `v`, `a`) and the
 /// desired point's motion (zero while the pointing is held).
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f64, w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64) {
     let gains = forcing.controller;
     let (l, ldot, lddot) = distance_rates(w, p, v, a);
@@ -187,7 +187,7 @@ fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f6
 
 /// Distance L = |p − w| and its first two time derivatives for a point at
 /// `p` moving at `v` with acceleration `a`.
-#[inline]
+#[inline(always)]
 fn distance_rates(w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64, f64) {
     let d = p - w;
     let l = d.norm();
@@ -196,7 +196,7 @@ fn distance_rates(w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vect
 }
 
 /// The payout's and the feed-forward's share of winch `j`'s law rate.
-#[inline]
+#[inline(always)]
 fn open_rate(forcing: &Forcing, j: usize, t: f64) -> f64 {
     let mut rate = forcing.payout_rate_m_s[j];
     if forcing.controller.feed_forward {
@@ -208,7 +208,7 @@ fn open_rate(forcing: &Forcing, j: usize, t: f64) -> f64 {
 /// A drum's line speed [m/s] for the law's `target` rate at winch tension
 /// `tension_n`: reeling in below the minimum tension, within the speed and
 /// power limits, and never reeling in while held at the minimum length.
-#[inline]
+#[inline(always)]
 fn drum_speed(d: &crate::params::WinchDrive, target: f64, tension_n: f64, at_min_length: bool) -> f64 {
     let (v_max, p_max, t_min) = (d.max_speed_m_s, 1e3 * d.max_power_kw, d.min_tension_n);
     let tension = tension_n.max(0.0);
