@@ -90,14 +90,14 @@ impl Ground {
                 // `&`, not `&&`: no branch per node, so the loop vectorises.
                 clear &= off[j] - z[j] <= 0.0;
                 if finite_v {
-                    clear &= (u[j] - u[j] == 0.0) & (v[j] - v[j] == 0.0);
+                    clear &= u[j].is_finite() & v[j].is_finite();
                 }
             }
         } else {
             for (&o, &i) in off.iter().zip(&self.nodes) {
                 clear &= o - pz[i] <= 0.0;
                 if finite_v {
-                    clear &= (vx[i] - vx[i] == 0.0) & (vy[i] - vy[i] == 0.0);
+                    clear &= vx[i].is_finite() & vy[i].is_finite();
                 }
             }
         }
