@@ -194,7 +194,13 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
             v.copy_from_slice(&y[layout.velocity_run(k)]);
         }
     }
-    winch::cable_lengths(model, forcing, t, y, &mut ws.cable_length_m, Some(&mut dy[layout.integral_run()]));
+    // The desired point's motion and each winch's reach, made once for the
+    // lengths and the drive rates.
+    let desired = winch::DesiredMotion::at(forcing, t);
+    {
+        let reach = &mut ws.winch_reach;
+        winch::lengths_with(model, forcing, t, y, [&desired.p, &desired.v], &mut ws.cable_length_m, Some(&mut dy[layout.integral_run()]), |j, now, to| reach[j] = (now, to));
+    }
     element_props_and_masses(model, ws);
 
     let g = model.env.gravity_m_s2;
@@ -235,7 +241,8 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
     let (first, t_el) = (&model.cable_first_element, &ws.elements.t);
     if model.drive.is_some() {
         let (head, drive) = dy.split_at_mut(layout.drive_run().start);
-        winch::drive_rates(model, forcing, t, y, &ws.cable_length_m, |j| t_el[first[model.winches[j].cable]], accel, &mut ws.winch_speed_m_s, &mut drive[..layout.drives()], &mut head[layout.integral_run()]);
+        let reach = &ws.winch_reach;
+        winch::drive_rates_with(model, forcing, &desired, |j| reach[j], t, y, &ws.cable_length_m, |j| t_el[first[model.winches[j].cable]], accel, &mut ws.winch_speed_m_s, &mut drive[..layout.drives()], &mut head[layout.integral_run()]);
     } else {
         winch::law_rates(model, forcing, t, y, &ws.cable_length_m, accel, &mut ws.winch_speed_m_s);
     }

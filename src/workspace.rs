@@ -5,6 +5,7 @@
 //! [`Workspace::begin`] starts it afresh, so a rollback re-steps bit for bit.
 
 use crate::blocktree::{BlockTree, M3};
+use crate::forcing::winch::Reach;
 use crate::model::Model;
 use crate::physics::cable::ElementBatch;
 
@@ -55,6 +56,9 @@ pub struct Workspace {
     pub(crate) extremes: Extremes,
     // Each winch's line speed at the last evaluation.
     pub(crate) winch_speed_m_s: Vec<f64>,
+    // Each winch's reach to the payload and to the desired point, made by
+    // the evaluation's lengths for its drive rates.
+    pub(crate) winch_reach: Vec<(Reach, Reach)>,
 }
 
 /// Extremes over every evaluation since [`Workspace::reset_extremes`] (an
@@ -154,6 +158,7 @@ impl Workspace {
             },
             extremes: Extremes::new(model.cables.len(), model.winches.len()),
             winch_speed_m_s: vec![0.0; model.winches.len()],
+            winch_reach: vec![Default::default(); model.winches.len()],
         }
     }
 

@@ -45,17 +45,70 @@ pub fn fold_ramps(payout_m: &mut [f64], rate_m_s: &[f64], t_ref_s: &mut f64, t: 
 /// for state `y` at time `t`, and, when given, the integrals' rates (the distance errors,
 /// or zero with the controller off).
 #[inline(always)]
-pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: &mut [f64], mut integral_rate: Option<&mut [f64]>) {
+pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: &mut [f64], integral_rate: Option<&mut [f64]>) {
+    let (p_d, v_d) = forcing.desired_at(t);
+    lengths_with(model, forcing, t, y, [&p_d, &v_d], length_m, integral_rate, |_, _, _| {});
+}
+
+/// A winch's reach to a point: the difference d = p − w, the distance
+/// L = |d| and d·v / L (L̇, unguarded at L = 0), as both the length law and
+/// its rate take them.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Reach {
+    d: Vector3<f64>,
+    l: f64,
+    rate: f64,
+}
+
+impl Reach {
+    #[inline(always)]
+    fn of(w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>) -> Self {
+        let d = p - w;
+        let l = d.norm();
+        Self { d, l, rate: d.dot(v) / l }
+    }
+
+    /// (L, L̇) as [`control::distance_and_rate`] gives them.
+    #[inline(always)]
+    fn distance_and_rate(&self) -> (f64, f64) {
+        (self.l, if self.l > 0.0 { self.rate } else { 0.0 })
+    }
+
+    /// (L, L̇, L̈) as [`control::distance_rates`] gives them, for the point's
+    /// velocity `v` and acceleration `a`.
+    #[inline(always)]
+    fn rates(&self, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64, f64) {
+        let ldot = self.rate;
+        (self.l, ldot, (self.d.dot(a) + v.norm_squared() - ldot * ldot) / self.l)
+    }
+}
+
+/// [`cable_lengths`] for the desired point's position and velocity
+/// `target`, handing each winch's reach to the payload and to the desired
+/// point to `keep` (for [`drive_rates_with`], which then need not make them
+/// again).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn lengths_with(
+    model: &Model,
+    forcing: &Forcing,
+    t: f64,
+    y: &[f64],
+    [p_d, v_d]: [&Vector3<f64>; 2],
+    length_m: &mut [f64],
+    mut integral_rate: Option<&mut [f64]>,
+    mut keep: impl FnMut(usize, Reach, Reach),
+) {
     let layout = &model.layout;
     let m = model.measured_node;
     let (p, v) = (layout.position(y, m), layout.velocity(y, m));
     let integrals = &y[layout.integral_run()];
     let gains = forcing.controller;
-    let (p_d, v_d) = forcing.desired_at(t);
     let drives = &y[layout.drive_run()];
     for (j, (w, &integral)) in model.winches.iter().zip(integrals).enumerate() {
-        let (l, ldot) = control::distance_and_rate(&w.position, &p, &v);
-        let (l_d, ldot_d) = control::distance_and_rate(&w.position, &p_d, &v_d);
+        let (now, target) = (Reach::of(&w.position, &p, &v), Reach::of(&w.position, p_d, v_d));
+        let (l, ldot) = now.distance_and_rate();
+        let (l_d, ldot_d) = target.distance_and_rate();
         let e = l_d - l;
         let min = model.min_length_fraction * w.base_length_m;
         let base = if gains.feed_forward { forcing.feed_forward.length_at(j, t) } else { w.base_length_m };
@@ -63,7 +116,7 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
         if gains.enabled {
             length += match &model.winch_gains {
                 None => control::correction_m(gains, e, ldot_d - ldot, integral),
-                Some(g) => g.now(forcing.pointing, t).correction_m(j, &model.winches, [&p, &v], [&p_d, &v_d], integrals),
+                Some(g) => g.now(forcing.pointing, t).correction_m(j, &model.winches, [&p, &v], [p_d, v_d], integrals),
             };
         }
         if model.drive.is_some() {
@@ -73,6 +126,7 @@ pub fn cable_lengths(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length
         if let Some(r) = integral_rate.as_deref_mut() {
             r[j] = if gains.enabled { e } else { 0.0 };
         }
+        keep(j, now, target);
     }
 }
 
@@ -96,21 +150,48 @@ pub fn drive_rates(
     offset_rate: &mut [f64],
     integral_rate: &mut [f64],
 ) {
+    let desired = DesiredMotion::at(forcing, t);
+    let (p, v) = (model.layout.position(y, model.measured_node), model.layout.velocity(y, model.measured_node));
+    let reach = |j: usize| {
+        let w = &model.winches[j].position;
+        (Reach::of(w, &p, &v), Reach::of(w, &desired.p, &desired.v))
+    };
+    drive_rates_with(model, forcing, &desired, reach, t, y, length_m, winch_tension_n, accel, speed, offset_rate, integral_rate);
+}
+
+/// [`drive_rates`] for the desired point's motion `desired` at `t`, with
+/// `reach(j)` winch j's reach to the payload and to the desired point (as
+/// [`lengths_with`] made them for the same state).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn drive_rates_with(
+    model: &Model,
+    forcing: &Forcing,
+    desired: &DesiredMotion,
+    reach: impl Fn(usize) -> (Reach, Reach),
+    t: f64,
+    y: &[f64],
+    length_m: &[f64],
+    winch_tension_n: impl Fn(usize) -> f64,
+    accel: [f64; 3],
+    speed: &mut [f64],
+    offset_rate: &mut [f64],
+    integral_rate: &mut [f64],
+) {
     let Some(d) = &model.drive else { return };
     if let (true, Some(g)) = (forcing.controller.enabled, &model.winch_gains) {
         return matrix_drive_rates(model, forcing, g, d, t, y, length_m, winch_tension_n, accel, speed, offset_rate, integral_rate);
     }
     let layout = &model.layout;
-    let m = model.measured_node;
-    let (p, v) = (layout.position(y, m), layout.velocity(y, m));
+    let v = layout.velocity(y, model.measured_node);
     let a = nalgebra::Vector3::from(accel);
     let offsets = &y[layout.drive_run()];
     let gains = forcing.controller;
-    let desired = DesiredMotion::at(forcing, t);
     let inv_tau = 1.0 / d.recovery_time_s;
     for (j, w) in model.winches.iter().enumerate() {
         let at_min = length_m[w.cable] <= model.min_length_fraction * w.base_length_m;
-        let (mut law_rate, e) = law_rate_and_error(forcing, &desired, j, t, &w.position, &p, &v, &a);
+        let (now, target) = reach(j);
+        let (mut law_rate, e) = law_rate_and_error(forcing, desired, j, t, [&now, &target], &v, &a);
         let tension = winch_tension_n(j);
         let drum = |target: f64| drum_speed(d, target, tension, at_min);
         let target = law_rate - offsets[j] * inv_tau;
@@ -142,7 +223,7 @@ pub fn law_rates(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: 
     let integrals = &y[layout.integral_run()];
     for (j, w) in model.winches.iter().enumerate() {
         let (u, _) = match &matrix {
-            None => law_rate_and_error(forcing, &desired, j, t, &w.position, &p, &v, &a),
+            None => law_rate_and_error(forcing, &desired, j, t, [&Reach::of(&w.position, &p, &v), &Reach::of(&w.position, &desired.p, &desired.v)], &v, &a),
             Some(g) => (open_rate(forcing, j, t) + g.correction_rate_m_s(j, &model.winches, [&p, &v, &a], [&desired.p, &desired.v, &desired.a], integrals, |_| false), 0.0),
         };
         speed[j] = if length_m[w.cable] <= model.min_length_fraction * w.base_length_m { 0.0 } else { u };
@@ -150,30 +231,30 @@ pub fn law_rates(model: &Model, forcing: &Forcing, t: f64, y: &[f64], length_m: 
 }
 
 /// The desired point's position, velocity and acceleration at one time.
-struct DesiredMotion {
-    p: Vector3<f64>,
-    v: Vector3<f64>,
+pub(crate) struct DesiredMotion {
+    pub(crate) p: Vector3<f64>,
+    pub(crate) v: Vector3<f64>,
     a: Vector3<f64>,
 }
 
 impl DesiredMotion {
     #[inline(always)]
-    fn at(forcing: &Forcing, t: f64) -> Self {
+    pub(crate) fn at(forcing: &Forcing, t: f64) -> Self {
         let (p, v) = forcing.desired_at(t);
         Self { p, v, a: forcing.pointing.desired_acceleration_at(t) }
     }
 }
 
-/// The law's rate for winch `j` at `w` and its distance error e = L_d − L:
+/// The law's rate for winch `j` and its distance error e = L_d − L:
 /// payout rate + feed-forward rate (when on) + k_p ė + k_d ë + k_i e, with
-/// ė = L̇_d − L̇ and ë = L̈_d − L̈ from the payload's (`p`, `v`, `a`) and the
-/// desired point's motion (zero while the pointing is held).
-#[allow(clippy::too_many_arguments)]
+/// ė = L̇_d − L̇ and ë = L̈_d − L̈ from the winch's reach to the payload
+/// (moving at `v` with acceleration `a`) and to the desired point
+/// (`reach`), and the desired point's motion (zero while the pointing is held).
 #[inline(always)]
-fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f64, w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64) {
+fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f64, [now, to]: [&Reach; 2], v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64) {
     let gains = forcing.controller;
-    let (l, ldot, lddot) = distance_rates(w, p, v, a);
-    let (l_d, ldot_d, lddot_d) = distance_rates(w, &target.p, &target.v, &target.a);
+    let (l, ldot, lddot) = now.rates(v, a);
+    let (l_d, ldot_d, lddot_d) = to.rates(&target.v, &target.a);
     let e = l_d - l;
     let mut rate = forcing.payout_rate_m_s[j];
     if gains.feed_forward {
@@ -183,16 +264,6 @@ fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f6
         rate += gains.kp * (ldot_d - ldot) + gains.kd * (lddot_d - lddot) + gains.ki * e;
     }
     (rate, e)
-}
-
-/// Distance L = |p − w| and its first two time derivatives for a point at
-/// `p` moving at `v` with acceleration `a`.
-#[inline(always)]
-fn distance_rates(w: &Vector3<f64>, p: &Vector3<f64>, v: &Vector3<f64>, a: &Vector3<f64>) -> (f64, f64, f64) {
-    let d = p - w;
-    let l = d.norm();
-    let ldot = d.dot(v) / l;
-    (l, ldot, (d.dot(a) + v.norm_squared() - ldot * ldot) / l)
 }
 
 /// The payout's and the feed-forward's share of winch `j`'s law rate.
