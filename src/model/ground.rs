@@ -183,3 +183,55 @@ impl NodeLoad for Ground {
         any
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn forces(g: &Ground, pos: [&[f64]; 3], vel: [&[f64]; 3]) -> Vec<[f64; 3]> {
+        let zeros = vec![0.0; pos[0].len()];
+        let view = NodeView { pos, vel, rel_air: [&zeros, &zeros, &zeros] };
+        let mut out = vec![[f64::NAN; 3]; g.nodes().len()];
+        g.evaluate(&view, &Environment::default(), &mut out);
+        out
+    }
+
+    fn idle(g: &Ground, pos: [&[f64]; 3], vel: [&[f64]; 3]) -> bool {
+        let zeros = vec![0.0; pos[0].len()];
+        g.is_idle(&NodeView { pos, vel, rel_air: [&zeros, &zeros, &zeros] })
+    }
+
+    /// The evaluation skips an idle ground: idle must mean that every force
+    /// the law gives is a zero, and a node pressed in (or a velocity that is
+    /// not finite, whose friction would be NaN) must not count as idle. Both
+    /// the contiguous nodes' test and the gathered one.
+    #[test]
+    fn the_ground_is_idle_exactly_when_its_forces_are_all_zeros() {
+        let n = 7;
+        let mass = vec![2.0; 5];
+        let offset = vec![0.0, 0.0, 0.3, 0.0, 0.0];
+        for nodes in [vec![1, 2, 3, 4, 5], vec![6, 0, 3, 5, 1]] {
+            let g = Ground::new(nodes.clone(), offset.clone(), &mass, 300.0, 0.5, 0.4, 0.01);
+            let x = vec![1.0; n];
+            let mut z: Vec<f64> = vec![0.5, 2.0, 10.0, 0.31, 1e-9, 0.0, 4.0];
+            let (mut vx, vy, vz): (Vec<f64>, Vec<f64>, Vec<f64>) = ((0..n).map(|i| i as f64 - 3.0).collect(), vec![-0.7; n], vec![-2.0; n]);
+            // Every node at or above its contact height: idle, zeros.
+            for (&i, &o) in nodes.iter().zip(&offset) {
+                z[i] = z[i].max(o);
+            }
+            assert!(idle(&g, [&x, &x, &z], [&vx, &vy, &vz]));
+            assert!(forces(&g, [&x, &x, &z], [&vx, &vy, &vz]).iter().flatten().all(|&f| f == 0.0));
+            // One node pressed 1 µm in (the sphere, below its radius): not idle, a push.
+            let k = nodes[2];
+            let z_touch = { let mut z = z.clone(); z[k] = 0.3 - 1e-6; z };
+            assert!(!idle(&g, [&x, &x, &z_touch], [&vx, &vy, &vz]));
+            assert!(forces(&g, [&x, &x, &z_touch], [&vx, &vy, &vz])[2][2] > 0.0);
+            // A height that is not finite, or a velocity along the ground: not idle.
+            let z_nan = { let mut z = z.clone(); z[nodes[4]] = f64::NAN; z };
+            assert!(!idle(&g, [&x, &x, &z_nan], [&vx, &vy, &vz]));
+            vx[nodes[3]] = f64::INFINITY;
+            assert!(!idle(&g, [&x, &x, &z], [&vx, &vy, &vz]));
+            assert!(forces(&g, [&x, &x, &z], [&vx, &vy, &vz])[3][0].is_nan());
+        }
+    }
+}
