@@ -5,6 +5,7 @@
 //! [`Workspace::begin`] starts it afresh, so a rollback re-steps bit for bit.
 
 use crate::blocktree::{BlockTree, M3};
+use crate::forcing::winch::Reach;
 use crate::model::Model;
 use crate::physics::cable::ElementBatch;
 
@@ -21,6 +22,9 @@ pub struct Workspace {
     pub(crate) wind_u: Vec<f64>,
     // Forces of each node load, in the model's load order.
     pub(crate) load_force: Vec<Vec<[f64; 3]>>,
+    // Whether each node load had forces at the last evaluation (an idle
+    // one's `load_force` is stale and not added).
+    pub(crate) load_active: Vec<bool>,
     // Stiff parts −∂F/∂x, −∂F/∂v of each node load, per node (zero for a
     // load without one, so the solve may add them all).
     pub(crate) load_k: Vec<Vec<M3>>,
@@ -53,6 +57,9 @@ pub struct Workspace {
     pub(crate) extremes: Extremes,
     // Each winch's line speed at the last evaluation.
     pub(crate) winch_speed_m_s: Vec<f64>,
+    // Each winch's reach to the payload and to the desired point, made by
+    // the evaluation's lengths for its drive rates.
+    pub(crate) winch_reach: Vec<(Reach, Reach)>,
 }
 
 /// Extremes over every evaluation since [`Workspace::reset_extremes`] (an
@@ -123,6 +130,7 @@ impl Workspace {
             mass: vec![0.0; n],
             wind_u: vec![0.0; n],
             load_force: model.loads.iter().map(|l| vec![[0.0; 3]; l.load().nodes().len()]).collect(),
+            load_active: vec![true; model.loads.len()],
             load_k: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
             load_c: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
             cable_length_m: model.cables.iter().map(|c| c.length_m).collect(),
@@ -152,6 +160,7 @@ impl Workspace {
             },
             extremes: Extremes::new(model.cables.len(), model.winches.len()),
             winch_speed_m_s: vec![0.0; model.winches.len()],
+            winch_reach: vec![Default::default(); model.winches.len()],
         }
     }
 
