@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! cargo run --release --example linearise -- [--zenith DEG] [--azimuth DEG] [--wind M_S]
-//!     [--direction DEG] [--pid on|off] [--kp K --ki K --kd K | --paper-gains] [--max-hz F] [-o DIR]
+//!     [--direction DEG] [--pid on|off] [--kp K --ki K --kd K | --paper-gains] [--remesh] [--max-hz F] [-o DIR]
 //! cargo run --release --example linearise -- --lqr [--wind M_S] [--w-position M --w-velocity M_S
 //!     --w-integral M_S --w-correction M] [-o DIR]
 //! cargo run --release --example linearise -- --sweep [-o DIR]

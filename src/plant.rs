@@ -41,6 +41,8 @@ pub struct Plant {
     pub feed_forward: FeedForward,
     /// Highest instruction-set level of the hot loops.
     pub simd: Simd,
+    /// The winch law's jumps still to ramp out (none unless set).
+    pub catch_up: crate::forcing::winch::CatchUp,
 }
 
 impl Plant {
@@ -57,7 +59,7 @@ impl Plant {
         let payout_rate_m_s = payout_m.clone();
         let feed_forward = FeedForward::hold(model.winches.iter().map(|w| w.base_length_m).collect(), [0.0, 0.0]);
         let pointing = Pointing::hold(500.0, 0.0, 0.0);
-        Self { model, gusts, pieces: GustPieces::default(), ws, wind, controller, payout_m, payout_rate_m_s, payout_t_s: 0.0, clock: WindClock::default(), pointing, feed_forward, simd: Simd::detect() }
+        Self { model, gusts, pieces: GustPieces::default(), ws, wind, controller, payout_m, payout_rate_m_s, payout_t_s: 0.0, clock: WindClock::default(), pointing, feed_forward, simd: Simd::detect(), catch_up: Default::default() }
     }
 
     /// The right-hand side with the current forcing.
@@ -74,6 +76,7 @@ impl Plant {
                 desired_m: self.pointing.desired_at(self.pointing.t_s).0,
                 pointing: &self.pointing,
                 feed_forward: &self.feed_forward,
+                catch_up: &self.catch_up,
             },
             gusts: &mut self.gusts,
             pieces: &mut self.pieces,

@@ -270,7 +270,7 @@ fn evaluate_in<A: Arith>(model: &Model, forcing: &Forcing, gusts: &mut Gusts, pi
     }
     // Remeshed tethers: the mesh lengths follow the lengths.
     for ((r, &l_m), w) in dy[layout.mesh_run()].iter_mut().zip(&y[layout.mesh_run()]).zip(&model.winches) {
-        *r = (ws.cable_length_m[w.cable] - l_m) / winch::REMESH_FOLLOW_S;
+        *r = (ws.cable_length_m[w.cable] - l_m) / model.mesh_follow_s;
     }
     let ex = &mut ws.extremes;
     for (j, (w, &u)) in model.winches.iter().zip(&ws.winch_speed_m_s).enumerate() {
@@ -552,7 +552,7 @@ fn solve_shifted(model: &Model, ws: &mut Workspace, b: &mut [f64]) {
         }
     }
     // The mesh lengths' −1/τ likewise.
-    let shift = 1.0 / (1.0 + g / winch::REMESH_FOLLOW_S);
+    let shift = 1.0 / (1.0 + g / model.mesh_follow_s);
     for b in &mut b[model.layout.mesh_run()] {
         *b *= shift;
     }

@@ -146,6 +146,10 @@ pub struct SimState {
     /// parameters' count, as in a state written before remeshing).
     #[serde(default)]
     pub tether_elements: Vec<usize>,
+    /// With the winch limits, the law's jumps at input changes still to
+    /// ramp out over the next advance.
+    #[serde(default)]
+    pub catch_up: winch::CatchUp,
 }
 
 impl SimState {
@@ -159,9 +163,10 @@ impl SimState {
 
 impl Clone for SimState {
     fn clone(&self) -> Self {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward, tether_elements } = self;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward, tether_elements, catch_up } = self;
         Self {
             tether_elements: tether_elements.clone(),
+            catch_up: catch_up.clone(),
             pointing: *pointing,
             feed_forward: feed_forward.clone(),
             t: *t,
@@ -187,8 +192,9 @@ impl Clone for SimState {
     /// copy a state at every step in some importers. (The destructuring
     /// makes a new field a compile error here, not a field left behind.)
     fn clone_from(&mut self, s: &Self) {
-        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward, tether_elements } = s;
+        let Self { t, y, gusts, wind_run_m, adaptive_step_s, adaptive_error, rate, rate_wind_active, jacobian_y, jacobian_t_s, jacobian_h_s, jacobian_age, payout_m, payout_rate_m_s, payout_t_s, wind, controller, pointing, feed_forward, tether_elements, catch_up } = s;
         self.tether_elements.clone_from(tether_elements);
+        self.catch_up.clone_from(catch_up);
         self.pointing = *pointing;
         self.feed_forward.clone_from(feed_forward);
         (self.t, self.wind_run_m, self.adaptive_step_s, self.adaptive_error, self.payout_t_s) = (*t, *wind_run_m, *adaptive_step_s, *adaptive_error, *payout_t_s);
@@ -223,6 +229,8 @@ pub struct Outputs {
     /// Feed-forward length of every tether now [m]: the inverse statics at
     /// p_d (with `controller.feed_forward` off, the initial lengths, which the law then uses).
     pub feed_forward_length_m: Vec<f64>,
+    /// Elements in each tether now.
+    pub tether_elements: Vec<usize>,
     /// Desired payload position p_d now [m].
     pub desired_m: Vector3<f64>,
     /// Payload-to-winch distance of every tether [m].
@@ -269,6 +277,7 @@ impl Outputs {
             winch_tension_n: Vec::new(),
             tether_length_m: Vec::new(),
             feed_forward_length_m: Vec::new(),
+            tether_elements: Vec::new(),
             desired_m: nan,
             winch_distance_m: Vec::new(),
             winch_distance_rate_m_s: Vec::new(),
@@ -346,6 +355,8 @@ pub struct Simulator {
     step_extremes: Extremes,
     // Remeshing suspended (`hold_mesh`).
     mesh_held: bool,
+    // The law's lengths before and after an input changes (`keeping_the_drums`).
+    law_scratch: [Vec<f64>; 2],
 }
 
 /// The stepper of `params`' scheme for a state of `dim`.
@@ -380,6 +391,7 @@ macro_rules! rhs {
                 pointing: &$s.state.pointing,
                 desired_m: $s.desired_ref,
                 feed_forward: &$s.state.feed_forward,
+                catch_up: &$s.state.catch_up,
             },
             gusts: &mut $s.gusts,
             pieces: &mut $s.state.gusts,
@@ -431,12 +443,14 @@ impl Simulator {
             wind: params.wind.clone(),
             controller: params.controller.clone(),
             tether_elements: vec![params.geometry.tether_elements; params.geometry.tethers],
+            catch_up: winch::CatchUp::default(),
         };
         let step_extremes = plant.ws.extremes().clone();
         Ok(Self {
             desired_ref: plant.pointing.desired_at(plant.pointing.t_s).0,
             stepper: stepper_for(&params, dim),
             mesh_held: false,
+            law_scratch: [Vec::new(), Vec::new()],
             model: plant.model,
             gusts: plant.gusts,
             ws: plant.ws,
@@ -491,6 +505,10 @@ impl Simulator {
     /// [0, 90) with the payload inside the winch circle, finite rates within
     /// ±[`pointing::MAX_RATE_DEG_S`]); nothing changes on an error.
     pub fn set_pointing(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2]) -> Result<(), String> {
+        self.keeping_the_drums(|s| s.set_pointing_now(angles_deg, rates_deg_s))
+    }
+
+    fn set_pointing_now(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2]) -> Result<(), String> {
         self.check_pointing(angles_deg, rates_deg_s)?;
         let p = &mut self.state.pointing;
         [p.zenith_deg, p.azimuth_deg] = angles_deg;
@@ -504,6 +522,10 @@ impl Simulator {
     /// with `rates_deg_s` (the FMU's inputs as the importer left them),
     /// checked at the value now; nothing changes on an error.
     pub fn set_pointing_ramp(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2], t_ref_s: f64) -> Result<(), String> {
+        self.keeping_the_drums(|s| s.set_pointing_ramp_now(angles_deg, rates_deg_s, t_ref_s))
+    }
+
+    fn set_pointing_ramp_now(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2], t_ref_s: f64) -> Result<(), String> {
         if !t_ref_s.is_finite() {
             return Err(format!("the pointing's time must be finite, got {t_ref_s}"));
         }
@@ -660,6 +682,10 @@ impl Simulator {
     /// the equilibrium, positive lengthens. Rejects NaN and payouts that would
     /// shorten a tether below 5 % of its initial length.
     pub fn set_payout(&mut self, j: usize, payout_m: f64) -> Result<(), String> {
+        self.keeping_the_drums(|s| s.set_payout_now(j, payout_m))
+    }
+
+    fn set_payout_now(&mut self, j: usize, payout_m: f64) -> Result<(), String> {
         self.check_payout(j, payout_m)?;
         self.fold_payout_ramps();
         if self.state.payout_m[j] != payout_m {
@@ -685,6 +711,10 @@ impl Simulator {
     /// Sets every payout, its rate and the time at which the payouts hold at
     /// once (the FMU's inputs as the importer left them); all or nothing.
     pub fn set_payouts(&mut self, payout_m: &[f64], rate_m_s: &[f64], t_ref_s: f64) -> Result<(), String> {
+        self.keeping_the_drums(|s| s.set_payouts_now(payout_m, rate_m_s, t_ref_s))
+    }
+
+    fn set_payouts_now(&mut self, payout_m: &[f64], rate_m_s: &[f64], t_ref_s: f64) -> Result<(), String> {
         let now = self.state.t;
         if payout_m.len() != self.tethers() || rate_m_s.len() != self.tethers() {
             return Err(format!("{} payouts and {} rates for {} winches", payout_m.len(), rate_m_s.len(), self.tethers()));
@@ -731,8 +761,68 @@ impl Simulator {
         Ok(())
     }
 
+    /// The winches' law lengths now, into `out` (one per cable).
+    fn law_lengths_now(&mut self, out: &mut Vec<f64>) {
+        let t = self.state.t;
+        let clock = self.wind_clock(t, 1e-12 * t.abs().max(1.0));
+        let n = self.model.cables.len();
+        out.resize(2 * n, 1.0);
+        let (lengths, ratio) = out.split_at_mut(n);
+        let rhs = rhs!(self, clock);
+        winch::cable_lengths(rhs.model, &rhs.forcing, t, &self.state.y, lengths, ratio, None);
+    }
+
+    /// Makes `change` (of an input or a tunable), keeping the drums where
+    /// they are when the winch limits are on: a jump of the law's length is
+    /// ramped out over the next advance ([`winch::CatchUp`]), within the
+    /// drums' speed and power (before, a pointing stepped at every
+    /// communication point, as importers without input derivatives do,
+    /// kicked the payload past what the drums could take back at each step,
+    /// and their offsets ratcheted away).
+    fn keeping_the_drums<T>(&mut self, change: impl FnOnce(&mut Self) -> Result<T, String>) -> Result<T, String> {
+        let (result, jumped) = self.law_jumps_into_catch_up(change)?;
+        if jumped {
+            self.state.forget_carried();
+        }
+        Ok(result)
+    }
+
+    /// Makes `change` and puts the law's jumps it makes into the catch-up,
+    /// with whether there were any.
+    fn law_jumps_into_catch_up<T>(&mut self, change: impl FnOnce(&mut Self) -> Result<T, String>) -> Result<(T, bool), String> {
+        if self.model.drive.is_none() {
+            return change(self).map(|r| (r, false));
+        }
+        let [mut before, mut after] = std::mem::take(&mut self.law_scratch);
+        self.law_lengths_now(&mut before);
+        let result = change(self);
+        self.law_lengths_now(&mut after);
+        let t = self.state.t;
+        let mut any = false;
+        if result.is_ok() {
+            let c = &mut self.state.catch_up;
+            let n = self.model.winches.len();
+            let pending: [f64; 64] = std::array::from_fn(|j| if j < n { c.at(j, t) } else { 0.0 });
+            c.jump_m.resize(n, 0.0);
+            for (j, w) in self.model.winches.iter().enumerate() {
+                let jump = after[w.cable] - before[w.cable];
+                any |= jump != 0.0;
+                c.jump_m[j] = pending[j] + jump;
+            }
+            if any {
+                (c.from_t_s, c.to_t_s) = (t, t);
+            }
+        }
+        self.law_scratch = [before, after];
+        result.map(|r| (r, any))
+    }
+
     /// Changes the controller gains or switch (tunable between steps).
     pub fn set_controller(&mut self, c: Controller) -> Result<(), String> {
+        self.keeping_the_drums(|s| s.set_controller_now(c))
+    }
+
+    fn set_controller_now(&mut self, c: Controller) -> Result<(), String> {
         c.validate().map_err(|e| e.to_string())?;
         if c != self.state.controller {
             self.state.forget_carried();
@@ -759,6 +849,11 @@ impl Simulator {
         // afresh, so a rollback re-steps bit for bit.
         // A payout set since the last advance may have moved a winch element out of its band.
         self.remesh_if_due();
+        // The law's jumps since the last advance ramp out over this one.
+        let c = &mut self.state.catch_up;
+        if c.is_pending() && c.to_t_s <= c.from_t_s {
+            (c.from_t_s, c.to_t_s) = (self.state.t, t_end);
+        }
         let s = &self.state;
         let jacobian = (!s.jacobian_y.is_empty()).then(|| FactorPoint { t: s.jacobian_t_s, h: s.jacobian_h_s, age: s.jacobian_age, y: &s.jacobian_y });
         self.stepper.begin(s.adaptive_step_s, s.adaptive_error, jacobian);
@@ -780,6 +875,12 @@ impl Simulator {
                 (s.jacobian_t_s, s.jacobian_h_s, s.jacobian_age) = (p.t, p.h, p.age);
             }
             _ => self.state.jacobian_y.clear(),
+        }
+        // A catch-up ramped out is over (its rate no longer in the law).
+        let c = &mut self.state.catch_up;
+        if result.is_ok() && c.is_pending() && c.to_t_s > c.from_t_s && self.state.t >= c.to_t_s {
+            c.jump_m.fill(0.0);
+            self.state.rate.clear();
         }
         // After a divergence the schemes' step is under their floor: the
         // state then says "none chosen", so that going on from it (with
@@ -1132,6 +1233,10 @@ impl Simulator {
         if ff.from_m.len() != n || ff.to_m.len() != n || ff.from_m.iter().chain(&ff.to_m).any(|l| !(l.is_finite() && *l > 0.0)) || !(ff.from_t_s.is_finite() && ff.to_t_s.is_finite()) {
             return Err("the state's feed-forward lengths are malformed".into());
         }
+        let c = &s.catch_up;
+        if !(c.jump_m.is_empty() || c.jump_m.len() == self.tethers()) || !c.jump_m.iter().all(|v| v.is_finite()) || !(c.from_t_s.is_finite() && c.to_t_s.is_finite()) {
+            return Err("the state's catch-up of the winch law is malformed".into());
+        }
         self.mesh_for(&mesh);
         self.state.clone_from(s);
         self.state.tether_elements = mesh;
@@ -1188,6 +1293,8 @@ impl Simulator {
         let ff_on = self.state.controller.feed_forward;
         out.feed_forward_length_m.clear();
         out.feed_forward_length_m.extend(winches.iter().enumerate().map(|(j, w)| if ff_on { ff.length_at(j, t) } else { w.base_length_m }));
+        out.tether_elements.clear();
+        out.tether_elements.extend(winches.iter().map(|w| model.cables[w.cable].elements()));
         out.desired_m = p_d;
         refill(&mut out.winch_distance_m, &|w| (p - w.position).norm());
         refill(&mut out.winch_distance_rate_m_s, &|w| crate::control::distance_and_rate(&w.position, &p, &v).1);
@@ -1214,8 +1321,8 @@ impl Simulator {
     /// for one (zero where it is held at its minimum); the winch-end element's
     /// tension EA (l − l_u)/l_u + C_v l̇ has ∂T/∂l_u = −EA·l/l_u², and its
     /// l_u is its share of the tether's length (zero while it is slack).
-    /// Exact, for one evaluation of the forces (a winch limit's offset is a
-    /// state: it does not change with the payout).
+    /// Exact, for one evaluation of the forces. With the winch limits on
+    /// both are zero: the drum holds the length where it is, and follows.
     pub fn winch_partials(&mut self) -> Vec<[f64; 2]> {
         self.outputs_into(Refresh::Tensions, &mut Outputs::empty());
         let (model, ws) = (&self.model, &self.ws);
@@ -1226,7 +1333,8 @@ impl Simulator {
             .map(|w| {
                 let e = model.cable_first_element[w.cable];
                 let clamped = ws.cable_lengths_m()[w.cable] <= model.min_length_fraction * w.base_length_m;
-                let dl_dp = if clamped { 0.0 } else { 1.0 };
+                // With the winch limits on the drum holds the length at a payout's change.
+                let dl_dp = if clamped || model.drive.is_some() { 0.0 } else { 1.0 };
                 let l = (el.dx[0][e].powi(2) + el.dx[1][e].powi(2) + el.dx[2][e].powi(2)).sqrt();
                 let lu = el.lu[e];
                 let dt_dp = if el.t[e] > 0.0 { -el.ea[e] * l / (lu * lu) * model.el_share[e] * dl_dp } else { 0.0 };
@@ -1244,9 +1352,20 @@ impl Simulator {
         let saved = self.state.pointing;
         let h = 1e-4 / seed_deg[0].hypot(seed_deg[1]).max(f64::MIN_POSITIVE);
         let [za, az] = saved.angles_at(self.state.t);
+        // The drums hold their lengths (the law's change goes into the catch-up, as a set does).
+        let catch_up = self.state.catch_up.clone();
         let at = |sign: f64, sim: &mut Self| {
-            sim.state.pointing = Pointing { zenith_deg: za + sign * h * seed_deg[0], azimuth_deg: az + sign * h * seed_deg[1], t_s: sim.state.t, ..saved };
-            sim.outputs_with(true)
+            let moved = Pointing { zenith_deg: za + sign * h * seed_deg[0], azimuth_deg: az + sign * h * seed_deg[1], t_s: sim.state.t, ..saved };
+            let _ = sim.law_jumps_into_catch_up(|s| {
+                s.state.pointing = moved;
+                s.refresh_desired();
+                Ok(())
+            });
+            let o = sim.outputs_with(true);
+            sim.state.catch_up.clone_from(&catch_up);
+            sim.state.pointing = saved;
+            sim.refresh_desired();
+            o
         };
         let plus = at(1.0, self);
         let minus = at(-1.0, self);

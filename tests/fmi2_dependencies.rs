@@ -1,6 +1,9 @@
 //! The ModelStructure's declared dependencies are the model's: an output
 //! changes at once (without a step) when an input it is declared to depend on
-//! changes, and not otherwise.
+//! changes, and not otherwise. Exactly so with the winch limits off; with
+//! them on (the default) the drums hold the tethers' lengths at an input's
+//! change, so the lengths and tensions then depend on none: the declared
+//! ones are a superset.
 
 mod fmi2_common;
 
@@ -27,6 +30,15 @@ fn declared_outputs() -> Vec<(usize, Vec<usize>)> {
 
 #[test]
 fn each_declared_dependency_is_a_direct_dependency_of_the_model_and_no_other() {
+    check_dependencies(false);
+}
+
+#[test]
+fn with_the_winch_limits_no_output_depends_on_an_undeclared_input() {
+    check_dependencies(true);
+}
+
+fn check_dependencies(limits: bool) {
     let table = Variant::PAPER.table();
     let declared = declared_outputs();
     assert_eq!(declared.len(), table.iter().filter(|v| v.causality == Causality::Output).count());
@@ -34,7 +46,8 @@ fn each_declared_dependency_is_a_direct_dependency_of_the_model_and_no_other() {
     let outs = output_vrs();
     let f = Fmu::new("deps");
     // Tilted, so that the azimuth moves the desired point too.
-    f.init_with(&[("wind.onset", Val::R(0.0)), ("payload.zenith", Val::R(20.0)), ("payload.azimuth", Val::R(10.0))]);
+    f.init_with(&[("wind.onset", Val::R(0.0)), ("payload.zenith", Val::R(20.0)), ("payload.azimuth", Val::R(10.0)), ("winch.limits", Val::B(limits))]);
+    let mut held = 0;
     let mut t = 0.0;
     f.run(&mut t, 0.01, 50); // in wind: every output moving, every tether taut
     let before = f.outputs();
@@ -48,11 +61,19 @@ fn each_declared_dependency_is_a_direct_dependency_of_the_model_and_no_other() {
             assert_eq!(*index, vr as usize + 1);
             let depends = deps.contains(&(input + 1));
             let changed = a != b;
-            assert_eq!(changed, depends, "{} after {name} += 0.5 (m or deg) without a step: {b} -> {a}, declared dependent: {depends}", table[vr as usize].name);
+            let what = table[vr as usize].name;
+            if limits && depends && !changed {
+                assert!(what.ends_with(".length") || what.ends_with(".tension"), "{what} after {name} += 0.5: only the drums' lengths and tensions hold");
+                held += 1;
+                continue;
+            }
+            assert_eq!(changed, depends, "{what} after {name} += 0.5 (m or deg) without a step: {b} -> {a}, declared dependent: {depends}");
         }
         assert_eq!(f.set1(name, Val::R(v0)), Fmi2Status::Ok);
         assert_eq!(f.outputs(), before, "setting {name} back restores every output");
     }
+    // With the limits, each length and tension holds at its payout's and the pointing's changes.
+    assert!(!limits || held >= 6, "{held} held");
     // Not vacuous: some outputs depend on an input, most on none.
     let dependent = declared.iter().filter(|(_, d)| !d.is_empty()).count();
     // The 3 lengths, 3 tensions, 2 errors and 3 desired coordinates.

@@ -19,8 +19,9 @@ fn dd(f: &Fmu, unknowns: &[&str], knowns: &[&str], seed: &[f64]) -> (Fmi2Status,
 
 #[test]
 fn directional_derivatives_match_central_differences_of_set_and_get() {
+    // Without the winch limits, where a payout moves the tether at once.
     let f = Fmu::new("dd");
-    f.init_with(&[("wind.onset", Val::R(0.0))]);
+    f.init_with(&[("wind.onset", Val::R(0.0)), ("winch.limits", Val::B(false))]);
     let mut t = 0.0;
     f.run(&mut t, 0.01, 80); // in wind, controller on: a moving, loaded state
     let outputs: Vec<&str> = vec!["winch1.tension", "winch2.tension", "winch3.tension", "winch1.length", "winch2.length", "winch3.length", "winch1.distance", "payload.x", "leash.tension"];
@@ -47,6 +48,27 @@ fn directional_derivatives_match_central_differences_of_set_and_get() {
     let (_, a) = dd(&f, &["winch1.tension"], &["winch1.payout", "winch2.payout"], &[2.0, 5.0]);
     let (_, b) = dd(&f, &["winch1.tension"], &["winch1.payout"], &[1.0]);
     assert!((a[0] - 2.0 * b[0]).abs() <= 1e-9 * b[0].abs());
+    // With the limits on, the drum holds the length at a payout's change:
+    // both the derivative and Set/Get say so.
+    let g = Fmu::new("dd-limits");
+    g.init_with(&[("wind.onset", Val::R(0.0))]);
+    let mut t = 0.0;
+    g.run(&mut t, 0.01, 80);
+    let (s, got) = dd(&g, &["winch1.length", "winch1.tension"], &["winch1.payout"], &[1.0]);
+    assert_eq!(s, Fmi2Status::Ok);
+    let before = [g.real("winch1.length"), g.real("winch1.tension")];
+    assert_eq!(g.set1("winch1.payout", Val::R(0.5)), Fmi2Status::Ok);
+    assert_eq!([g.real("winch1.length"), g.real("winch1.tension")], before);
+    assert_eq!(got, vec![0.0, 0.0]);
+    // It follows within the drum's speed (2 m/s; the PID then takes some back).
+    let mut last = before[0];
+    for _ in 0..100 {
+        g.run(&mut t, 0.01, 1);
+        let l = g.real("winch1.length");
+        assert!((l - last).abs() <= 2.0 * 0.01 * (1.0 + 1e-9), "{l} after {last} in 10 ms");
+        last = l;
+    }
+    assert!(last > before[0] + 0.05, "the drum paid out {} m", last - before[0]);
 }
 
 #[test]

@@ -97,8 +97,11 @@ fn a_ramped_payout_at_coarse_steps_follows_the_fine_reference_and_a_held_one_doe
 
 #[test]
 fn the_ramp_goes_on_across_steps_and_a_new_value_restarts_it() {
+    // The law itself, without the winch limits (with them a value set
+    // between steps is ramped in over the next, within the drums' 2 m/s:
+    // tests/fmi2_derivatives.rs, tests/tracking.rs).
     let f = Fmu::new("ramp");
-    f.init_with(PLANT);
+    f.init_with(&with(PLANT, &[("winch.limits", Val::B(false))]));
     let l0 = f.real("winch1.length");
     let l2 = f.real("winch2.length");
     assert_eq!(set_rates(&f, &["winch1.payout"], &[1], &[0.25]), Fmi2Status::Ok);
@@ -119,7 +122,7 @@ fn the_ramp_goes_on_across_steps_and_a_new_value_restarts_it() {
     assert!((f.real("winch1.length") - held).abs() < 1e-12);
     assert_eq!(set_rates(&f, &["winch1.payout"], &[1], &[1.0]), Fmi2Status::Ok);
     assert_eq!(fmi2Reset(f.c), Fmi2Status::Ok);
-    f.init_with(PLANT);
+    f.init_with(&with(PLANT, &[("winch.limits", Val::B(false))]));
     let mut t = 0.0;
     f.run(&mut t, 0.1, 1);
     assert_eq!(f.real("winch1.length"), l0);

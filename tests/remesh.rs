@@ -11,6 +11,7 @@ use tethered_aerostat::fmi2::types::*;
 use tethered_aerostat::params::{Controller, Method, Params};
 use tethered_aerostat::sky::{self, Track};
 use tethered_aerostat::Simulator;
+use tethered_aerostat::linear::{self, FdSteps, modes};
 
 const SLEW: Track = Track::Slew { azimuth_deg: 0.0, from_zenith_deg: 0.0, to_zenith_deg: 60.0, duration_s: 600.0 };
 
@@ -179,6 +180,8 @@ fn an_fmu_state_carries_a_changed_mesh() {
     let json: serde_json::Value = serde_json::from_slice(&bytes).expect("JSON");
     let mesh: Vec<u64> = json["sim"]["tether_elements"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
     assert!(mesh[0] < 10 && mesh[1] >= 10, "the mesh changed: {mesh:?}");
+    let outputs: Vec<u64> = (1..=3).map(|j| f.real(&format!("winch{j}.elements")) as u64).collect();
+    assert_eq!(outputs, mesh, "winchN.elements");
     let t_mid = t;
     let after = f.run(&mut t, 0.1, 20);
     // Into a fresh instance of the initial mesh: the run goes on bit for bit.
@@ -228,4 +231,34 @@ fn an_fmu_state_carries_a_changed_mesh() {
     h.free_state(st);
     f.free_state(start);
     g.free_state(st2);
+}
+
+/// Largest real part of the closed loop's eigenvalues [1/s] at zenith 0 in
+/// still air with the scenario-A PID, the mesh lengths' lag `follow_s` (none:
+/// the paper's fixed proportions).
+fn largest_growth_rate(follow_s: Option<f64>) -> f64 {
+    let mut p = Params::scenario_a();
+    p.wind.speed_m_s = 0.0;
+    p.turbulence.enabled = false;
+    p.geometry.tether_remesh = follow_s.is_some();
+    let (mut plant, y, _) = linear::lar_operating_point(&p).unwrap();
+    if let Some(s) = follow_s {
+        plant.model.mesh_follow_s = s;
+    }
+    let steps = FdSteps::for_model(&plant.model);
+    let ss = linear::linearise(&mut plant, &y, &steps).unwrap();
+    modes::eigenvalues(&ss.a).unwrap().iter().map(|l| l.re).fold(f64::NEG_INFINITY, f64::max)
+}
+
+#[test]
+fn the_pid_at_the_drum_alone_drives_the_axial_modes_unstable_and_the_lagged_mesh_length_does_not() {
+    let paper = largest_growth_rate(None);
+    // A 10 ms lag: the winch's element takes nearly every correction.
+    let at_drum = largest_growth_rate(Some(0.01));
+    let lagged = largest_growth_rate(Some(tethered_aerostat::forcing::winch::REMESH_FOLLOW_S));
+    eprintln!("largest growth rate: paper {paper:.4e}, at the drum {at_drum:.4e}, lagged {lagged:.4e} 1/s");
+    // The paper's slow still-air mode (docs/linear.md): 0.019 1/s.
+    assert!(paper > 0.0 && paper < 0.03, "{paper}");
+    assert!(at_drum > 1.0, "the drum-side PID should destabilise the axial modes: {at_drum}");
+    assert!((lagged - paper).abs() < 0.1 * paper, "lagged {lagged} against the paper's {paper}");
 }

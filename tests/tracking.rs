@@ -322,10 +322,11 @@ fn directional_derivatives_with_respect_to_the_pointing_match_set_and_get() {
         let fd = (plus[i] - minus[i]) / (2.0 * h);
         assert!((got[i] - fd).abs() <= 1e-4 * fd.abs().max(1e-6), "{name}: {} vs {fd}", got[i]);
     }
-    // Not vacuous: the errors and the lengths move with the pointing; the
+    // Not vacuous: the errors and the desired point move with the pointing;
+    // the lengths (the drums hold them, with the winch limits on), the
     // payload and the feed-forward (a ramp from now) do not.
-    assert!(got[0].abs() > 1.0 && got[4].abs() > 1.0, "{got:?}");
-    assert_eq!((got[6], got[7]), (0.0, 0.0));
+    assert!(got[2].abs() > 1.0 && got[4].abs() > 1.0, "{got:?}");
+    assert_eq!((got[0], got[6], got[7]), (0.0, 0.0, 0.0));
 }
 
 #[test]
@@ -355,4 +356,38 @@ fn reeling_in_500_m_keeps_the_rope_mass_of_the_unstretched_lengths() {
     })
     .unwrap();
     assert!(reeled > 450.0, "the slew reels in {reeled:.0} m only");
+}
+
+#[test]
+fn a_pointing_stepped_at_every_communication_point_keeps_the_drums_within_their_speed() {
+    // The bug: an importer without input derivatives (fmpy simulate) holds
+    // the pointing over each step, so p_d jumps at every communication
+    // point; each jump of the PID's length went past the winch limits into
+    // the tether at once, the drums' offsets ratcheted, and winch 1 reeled
+    // in at 6.4 m/s with the payload 83 m off p_d after 20 s.
+    let mut p = Params::default();
+    p.wind.speed_m_s = 0.0;
+    p.turbulence.enabled = false;
+    p.solver.method = tethered_aerostat::params::Method::Rk43;
+    let max_speed = p.winch.max_speed_m_s;
+    let mut sim = Simulator::new(p).unwrap();
+    let h = 0.5;
+    let (mut worst_error, mut worst_speed) = (0.0f64, 0.0f64);
+    let mut last = sim.outputs().tether_length_m.clone();
+    for k in 0..60 {
+        let t = k as f64 * h;
+        sim.set_pointing([0.2 * t, 0.0], [0.0, 0.0]).unwrap();
+        sim.advance_to(t + h).unwrap();
+        let o = sim.outputs();
+        for (l, l0) in o.tether_length_m.iter().zip(&last) {
+            worst_speed = worst_speed.max((l - l0).abs() / h);
+        }
+        last = o.tether_length_m.clone();
+        worst_error = worst_error.max(o.focal_plane_error_m.hypot(o.out_of_plane_error_m));
+    }
+    assert!(worst_speed <= max_speed * (1.0 + 1e-9), "a drum moved at {worst_speed:.3} m/s");
+    // The drums follow each 0.87 m step of p_d in about their recovery time
+    // (1 s): the payload lags a staircase by ~2.6 m, where a ramp (the same
+    // track with its rate) is followed within a few cm.
+    assert!(worst_error < 4.0, "the payload is {worst_error:.2} m off p_d");
 }

@@ -94,6 +94,7 @@ pub fn xml(variant: Variant) -> String {
         let variability = match v.variability {
             Variability::Fixed => "fixed",
             Variability::Tunable => "tunable",
+            Variability::Discrete => "discrete",
             Variability::Continuous => "continuous",
         };
         let vr_text = vr.to_string();

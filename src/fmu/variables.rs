@@ -39,6 +39,8 @@ pub enum Variability {
     Fixed,
     /// May change between steps.
     Tunable,
+    /// Changes only at communication points (an output).
+    Discrete,
     /// Changes continuously in time.
     Continuous,
 }
@@ -93,6 +95,8 @@ pub enum WinchOutput {
     PeakPower,
     /// Feed-forward length (inverse statics at the desired point) [m].
     FeedForward,
+    /// Elements in the tether now (`tether.remesh` changes it).
+    Elements,
 }
 
 /// An input of the FMU.
@@ -119,6 +123,7 @@ impl WinchOutput {
             WinchOutput::PeakSpeed => o.winch_peak_speed_m_s[j],
             WinchOutput::PeakPower => o.winch_peak_power_kw[j],
             WinchOutput::FeedForward => o.feed_forward_length_m[j],
+            WinchOutput::Elements => o.tether_elements[j] as f64,
         }
     }
 }
@@ -449,8 +454,10 @@ fn winch_output(kind: WinchOutput, j: usize) -> Variable {
             "m",
             format!("Tether {n} feed-forward length: the still-air equilibrium length at the desired point (inverse statics; the initial length with controller.feed_forward off)"),
         ),
+        WinchOutput::Elements => (format!("{w}.elements"), "", format!("Elements in tether {n} now (tether.remesh adds and removes them at the winch; else tether.elements)")),
     };
-    Variable { name: leak(name), causality: Causality::Output, variability: Variability::Continuous, unit: Some(unit), description: leak(description), access: Access::Winch(kind, j), range: (None, None) }
+    let (variability, unit) = if kind == WinchOutput::Elements { (Variability::Discrete, None) } else { (Variability::Continuous, Some(unit)) };
+    Variable { name: leak(name), causality: Causality::Output, variability, unit, description: leak(description), access: Access::Winch(kind, j), range: (None, None) }
 }
 
 fn build_table(tethers: usize) -> Vec<Variable> {
@@ -584,6 +591,7 @@ fn build_table(tethers: usize) -> Vec<Variable> {
         bool_param!("controller.feed_forward", Tunable, "Feed-forward tether lengths from the inverse statics at the desired point (off: the initial lengths; the PID corrects the rest either way)", controller.feed_forward),
         bool_param!("tether.remesh", Fixed, "Remeshing: the element at each winch takes up the payout, and elements are added or removed there (0.4 to 1.6 of the others' length), so rope reeled in leaves at the winch; off: the payout spread over the elements in fixed proportions (the paper's)", geometry.tether_remesh),
     ]);
+    v.extend((0..tethers).map(|j| winch_output(WinchOutput::Elements, j)));
     v
 }
 

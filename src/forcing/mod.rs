@@ -48,6 +48,8 @@ pub struct Forcing<'a> {
     pub desired_m: Vector3<f64>,
     /// Feed-forward tether lengths (used when `controller.feed_forward`).
     pub feed_forward: &'a FeedForward,
+    /// The law's jumps at input changes, ramped out (with the winch limits).
+    pub catch_up: &'a winch::CatchUp,
 }
 
 impl Forcing<'_> {

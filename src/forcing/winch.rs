@@ -41,6 +41,46 @@ pub fn fold_ramps(payout_m: &mut [f64], rate_m_s: &[f64], t_ref_s: &mut f64, t: 
     }
 }
 
+/// The jumps of the winch law's lengths that an input's change would make
+/// with the winch limits on (a drum cannot jump), ramped out over the next
+/// advance: the law is then its value less ψ_j(t) = Δ_j (t_to − t) / (t_to − t_from),
+/// so the drums see a change stepped at a communication point as a ramp
+/// across the following step, within their speed and power.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CatchUp {
+    /// Per winch the jump Δ still to come [m] (empty or zeros: none).
+    pub jump_m: Vec<f64>,
+    /// The ramp's start [s] (with `to_t_s` not after it: not yet ramping, ψ = Δ).
+    pub from_t_s: f64,
+    /// The ramp's end [s].
+    pub to_t_s: f64,
+}
+
+impl CatchUp {
+    /// ψ_j(t) [m].
+    #[inline(always)]
+    pub fn at(&self, j: usize, t: f64) -> f64 {
+        let d = self.jump_m.get(j).copied().unwrap_or(0.0);
+        if d == 0.0 || self.to_t_s <= self.from_t_s {
+            return d;
+        }
+        d * ((self.to_t_s - t) / (self.to_t_s - self.from_t_s)).clamp(0.0, 1.0)
+    }
+
+    /// −dψ_j/dt [m/s]: what the ramp adds to the law's rate.
+    #[inline(always)]
+    pub fn rate(&self, j: usize, t: f64) -> f64 {
+        let d = self.jump_m.get(j).copied().unwrap_or(0.0);
+        // At the ramp's end too: the last stage of the last step is evaluated there.
+        if d == 0.0 || self.to_t_s <= self.from_t_s || t > self.to_t_s || t < self.from_t_s { 0.0 } else { d / (self.to_t_s - self.from_t_s) }
+    }
+
+    /// Whether a jump is still to come.
+    pub fn is_pending(&self) -> bool {
+        self.jump_m.iter().any(|&d| d != 0.0)
+    }
+}
+
 /// Time constant [s] with which a remeshed tether's mesh length follows its
 /// length: long against the controller's loop (the 4 s heave) and the
 /// tethers' axial modes (above 1.7 Hz), short against a track's payouts.
@@ -135,7 +175,7 @@ pub(crate) fn lengths_with(
             };
         }
         if model.drive.is_some() {
-            length += drives[j];
+            length += drives[j] - forcing.catch_up.at(j, t);
         }
         length_m[w.cable] = length.max(min);
         if offsets {
@@ -274,7 +314,7 @@ fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f6
     let (l, ldot, lddot) = now.rates(v, a);
     let (l_d, ldot_d, lddot_d) = to.rates(&target.v, &target.a);
     let e = l_d - l;
-    let mut rate = forcing.payout_rate_m_s[j];
+    let mut rate = forcing.payout_rate_m_s[j] + forcing.catch_up.rate(j, t);
     if gains.feed_forward {
         rate += forcing.feed_forward.rate_at(j, t);
     }
@@ -287,7 +327,7 @@ fn law_rate_and_error(forcing: &Forcing, target: &DesiredMotion, j: usize, t: f6
 /// The payout's and the feed-forward's share of winch `j`'s law rate.
 #[inline(always)]
 fn open_rate(forcing: &Forcing, j: usize, t: f64) -> f64 {
-    let mut rate = forcing.payout_rate_m_s[j];
+    let mut rate = forcing.payout_rate_m_s[j] + forcing.catch_up.rate(j, t);
     if forcing.controller.feed_forward {
         rate += forcing.feed_forward.rate_at(j, t);
     }

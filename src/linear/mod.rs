@@ -156,13 +156,16 @@ fn rows<S: serde::Serializer>(m: &DMatrix<f64>, s: S) -> Result<S::Ok, S::Error>
 }
 
 /// The indices of the state components the linearisation keeps: every
-/// position and velocity, and the integrals when they act ([`integrals_act`]).
+/// position and velocity, the integrals when they act ([`integrals_act`]),
+/// and the mesh lengths of remeshed tethers.
 pub fn kept_states(plant: &Plant) -> Vec<usize> {
     let layout = plant.model.layout;
     let mut idx: Vec<usize> = (0..6 * layout.free_nodes()).collect();
     if integrals_act(plant) {
         idx.extend(layout.integral_run());
     }
+    // Remeshed tethers' mesh lengths (none otherwise): their lag is in the loop.
+    idx.extend(layout.mesh_run());
     idx
 }
 

@@ -87,6 +87,9 @@ pub struct Model {
     pub el_offset_m: Vec<f64>,
     /// See `el_offset_m`.
     pub el_min_m: Vec<f64>,
+    /// Time constant with which a remeshed tether's mesh length follows its
+    /// length [s] ([`crate::forcing::winch::REMESH_FOLLOW_S`]).
+    pub mesh_follow_s: f64,
     /// One row of n nodes per cable: the rope mass its offsets lump at
     /// every node [kg], to be scaled by the cable's offset ratio (empty when
     /// no cable has offsets); with `cable_mass_per_m`, half of each adjacent
@@ -284,6 +287,7 @@ impl ModelBuilder {
             el_offset_m,
             el_min_m,
             cable_fixed_mass_kg,
+            mesh_follow_s: crate::forcing::winch::REMESH_FOLLOW_S,
             cable_first_element,
             cable_mass_per_m,
             winch_gains: None,

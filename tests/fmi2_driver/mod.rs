@@ -1255,7 +1255,7 @@ pub fn run_state_bytes(data: &[u8]) -> Result<Report, String> {
                 return Err(d.fail(format!("fmi2GetReal returned OK and {} for {}", out[k], reals[k].1)));
             }
             let get = |name: &str| reals.iter().position(|r| r.1 == name).map(|k| out[k]);
-            let ints: Vec<Vr> = d.model.vars.iter().filter(|v| v.name.ends_with(".elements") || v.name == "solver.method").map(|v| v.vr).collect();
+            let ints: Vec<Vr> = d.model.vars.iter().filter(|v| v.ty == Ty::Integer && (v.name.ends_with(".elements") || v.name == "solver.method")).map(|v| v.vr).collect();
             let mut iv = vec![0; ints.len()];
             let si = unsafe { fmi2GetInteger(b, ints.as_ptr(), ints.len(), iv.as_mut_ptr()) };
             let cheap = d.check(Some(1), "fmi2GetInteger", si)? == OK

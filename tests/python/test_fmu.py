@@ -179,10 +179,11 @@ def test_sweep_reusing_one_instance_through_reset_matches_fresh_instances(fmu_pa
 def test_fmpy_reads_directional_derivatives_that_match_set_and_get(fmu_path):
     """providesDirectionalDerivative: fmpy's getDirectionalDerivative gives
     d(tension, length)/d(payout) of winch 1, as a central difference of
-    Set/Get without a step says."""
+    Set/Get without a step says (without the winch limits: with them the
+    drum holds the length at the change, and both are zero)."""
     sim = Aerostat(fmu_path)
     try:
-        sim.start(**{"wind.onset": 0.0})
+        sim.start(**{"wind.onset": 0.0, "winch.limits": False})
         vr = {v.name: v.valueReference for v in sim.md.modelVariables}
         run(sim, [0.01 * k for k in range(51)])
         unknowns = [vr["winch1.tension"], vr["winch1.length"], vr["winch2.tension"]]
@@ -244,3 +245,30 @@ def test_controller_type_selects_the_law_through_fmpy(fmu_path):
     assert peaks[0] > 2 * peaks[2], peaks
     with pytest.raises(Exception):
         simulate_fmu(str(fmu_path), stop_time=0.1, step_size=0.01, start_values={"controller.type": 3})
+
+
+def test_remesh_through_fmpy_follows_a_slew_at_the_winches(fmu_path):
+    """tether.remesh through fmpy simulate: the zenith input ramps 0 -> 20 deg
+    over 100 s (winch 1 reels in ~165 m, the others pay out); winch 1 loses an
+    element (winch1.elements), the others keep theirs, and the payload
+    moves as on the fixed mesh within 1 cm. (fmpy holds the input over each
+    0.5 s step: the drums follow the steps at their own pace, so both lag
+    the pointing by metres; input derivatives would remove that.)"""
+    t = np.linspace(0.0, 120.0, 121)
+    signals = np.array(list(zip(t, np.minimum(t, 100.0) * 0.2)), dtype=[("time", np.float64), ("pointing.zenith", np.float64)])
+    runs = {}
+    for remesh in (False, True):
+        runs[remesh] = simulate_fmu(
+            str(fmu_path), stop_time=120.0, step_size=0.05, output_interval=0.5, input=signals,
+            start_values={"tether.remesh": remesh, "solver.method": 2, "wind.speed": 0.0, "turbulence.enabled": False},
+            output=["error.focal_plane", "error.out_of_plane", "payload.x", "winch1.length", "winch1.elements", "winch2.elements"],
+        )
+    fixed, moving = runs[False], runs[True]
+    assert fixed["winch1.elements"][-1] == 10 and moving["winch1.elements"][0] == 10
+    assert moving["winch1.elements"][-1] == 9, moving["winch1.elements"][-1]
+    assert np.all(moving["winch2.elements"] == 10)
+    assert fixed["winch1.length"][0] - fixed["winch1.length"][-1] > 150.0
+    assert float(np.max(np.abs(moving["payload.x"] - fixed["payload.x"]))) < 0.01
+    for r in runs.values():
+        assert np.all(np.isfinite(r["error.focal_plane"]))
+        assert float(np.max(r["error.focal_plane"])) < 5.0

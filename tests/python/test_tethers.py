@@ -41,10 +41,10 @@ def test_each_fmu_is_its_own_model(tethered, fmu_path):
     assert f"winch{n + 1}.payout" not in names
     # Every output is listed in the ModelStructure.
     outputs = [v for v in md.modelVariables if v.causality == "output"]
-    # 8 payload and error outputs, 8 per winch (tension, length, distance, lowest and
-    # highest tension, peak speed and power, feed-forward), aerostat x/y/z, leash
+    # 8 payload and error outputs, 9 per winch (tension, length, distance, lowest and
+    # highest tension, peak speed and power, feed-forward, elements), aerostat x/y/z, leash
     # tension, lowest point, the desired point's 3.
-    assert len(md.outputs) == len(outputs) == 8 + 8 * n + 5 + 3
+    assert len(md.outputs) == len(outputs) == 8 + 9 * n + 5 + 3
 
 
 def test_scenario_a_with_n_tethers_through_fmpy(tethered):
