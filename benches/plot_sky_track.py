@@ -1,5 +1,6 @@
 """Draws the sky-track runs of examples/sky_track.rs: errors, tensions,
-tether lengths (feed-forward dashed) and winch power along the track.
+tether lengths (feed-forward dashed), winch power and the tethers' element
+counts (they change with --remesh) along the track.
 
     cargo run --release --example sky_track -- track
     cargo run --release --example sky_track -- slew
@@ -20,7 +21,8 @@ import numpy as np  # noqa: E402
 def plot(csv: pathlib.Path) -> pathlib.Path:
     d = np.genfromtxt(csv, delimiter=",", names=True)
     t = d["t"] / 60.0
-    fig, ax = plt.subplots(5, 1, figsize=(9, 13), sharex=True)
+    counts = "n1" in d.dtype.names  # CSVs written before the element counts lack them
+    fig, ax = plt.subplots(6 if counts else 5, 1, figsize=(9, 15 if counts else 13), sharex=True)
     ax[0].plot(t, d["zenith"], label="zenith")
     ax[0].plot(t, d["azimuth"], label="azimuth")
     ax[0].set_ylabel("pointing [deg]")
@@ -32,10 +34,14 @@ def plot(csv: pathlib.Path) -> pathlib.Path:
         line, = ax[3].plot(t, d[f"l{j}"], label=f"tether {j}")
         ax[3].plot(t, d[f"ff{j}"], "--", color=line.get_color(), lw=0.8)
         ax[4].plot(t, d[f"P{j}"] / 1e3, label=f"winch {j}", lw=0.8)
+        if counts:
+            ax[5].step(t, d[f"n{j}"], where="post", label=f"tether {j}")
     ax[2].set_ylabel("tension [kN]")
     ax[3].set_ylabel("length [m] (dashed: feed-forward)")
     ax[4].set_ylabel("winch power [kW] (+: reeling in)")
-    ax[4].set_xlabel("time [min]")
+    if counts:
+        ax[5].set_ylabel("elements per tether")
+    ax[-1].set_xlabel("time [min]")
     for a in ax:
         a.grid(alpha=0.3)
         a.legend(loc="best", fontsize=8)

@@ -5,7 +5,7 @@
 //! cargo run --release --example sky_track -- slew [--to 60] [--minutes 10] [--azimuth 0]
 //! cargo run --release --example sky_track -- ff-cost     (the inverse statics' cost, warm and cold)
 //! cargo run --release --example sky_track -- mesh        (the fixed-proportion mesh at zenith 0 and 60: element lengths, convergence)
-//!   common: [--wind 10] [--no-turbulence] [--seed N] [--no-pid] [--no-ff] [--gains a|b] [--type 0|1|2] [--method 0|1|2] [--comm 0.1] [--out out/sky]
+//!   common: [--wind 10] [--no-turbulence] [--seed N] [--no-pid] [--no-ff] [--gains a|b] [--type 0|1|2] [--method 0|1|2] [--comm 0.1] [--remesh] [--elements 10] [--out out/sky]
 //!   (gains: the paper's scenario A or B; default A for a track, B for a slew; --type: controller.type,
 //!   1 the zenith-scheduled PID, 2 the gain-scheduled LQR, which follow the moving zenith)
 //! ```
@@ -14,8 +14,8 @@
 //! (shorter if the source spends less than the asked time there). Both run
 //! with the mean wind (default 10 m/s toward azimuth 0 from t = 5 s) and
 //! gusts. Writes `<out>/<name>.csv` (t, pointing, errors, tensions,
-//! lengths, feed-forward lengths, winch speeds and powers) and prints the
-//! summary; `benches/plot_sky_track.py` draws the PNGs.
+//! lengths, feed-forward lengths, winch speeds and powers, element counts)
+//! and prints the summary (with the element counts and the mesh changes); `benches/plot_sky_track.py` draws the PNGs.
 
 use std::io::Write as _;
 use std::time::Instant;
@@ -84,6 +84,11 @@ fn main() {
     }
     p.controller.enabled = !flag("--no-pid");
     p.controller.feed_forward = !flag("--no-ff");
+    p.geometry.tether_remesh = flag("--remesh");
+    if let Some(e) = arg("--elements") {
+        p.geometry.tether_elements = e as usize;
+    }
+    let name = if p.geometry.tether_remesh { format!("{name}_remesh") } else { name };
     if let Some(m) = arg("--method") {
         p.solver.method = method_from_code(m as i32).expect("--method 0, 1 or 2");
     }
@@ -92,14 +97,22 @@ fn main() {
     std::fs::create_dir_all(&out_dir).expect("create the output directory");
     let path = format!("{out_dir}/{name}.csv");
     let mut csv = std::io::BufWriter::new(std::fs::File::create(&path).expect("create the CSV"));
-    writeln!(csv, "t,zenith,azimuth,focal_plane,out_of_plane,T1,T2,T3,l1,l2,l3,ff1,ff2,ff3,v1,v2,v3,P1,P2,P3").unwrap();
+    writeln!(csv, "t,zenith,azimuth,focal_plane,out_of_plane,T1,T2,T3,l1,l2,l3,ff1,ff2,ff3,v1,v2,v3,P1,P2,P3,n1,n2,n3").unwrap();
 
     let mut sim = Simulator::new(p).unwrap_or_else(|e| panic!("{e}"));
     let n = sim.tethers();
     let mut last: Option<(f64, Vec<f64>)> = None;
-    let (mut peak_fp, mut peak_oop, mut peak_power, mut peak_speed) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    let (mut peak_fp, mut peak_oop, mut peak_power, mut peak_speed, mut peak_tension) = (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let mut fp_after_onset = Vec::new();
     let (mut min_len, mut max_len) = (vec![f64::INFINITY; n], vec![0.0f64; n]);
+    // Element counts: at the start, their range, and the changes (elements
+    // added or removed, counted between communication points).
+    let start_elements = sim.tether_elements();
+    let (mut last_elements, mut min_el, mut max_el) = (start_elements.clone(), start_elements.clone(), start_elements.clone());
+    let mut mesh_changes = vec![0usize; n];
+    // The adaptive schemes' work: a mesh change starts a fresh stepper (its
+    // counters from zero), so the finished steppers' counts are summed.
+    let (mut work_done, mut work_last) = (tethered_aerostat::integrate::StepStats::default(), sim.solver_stats());
     let wall = Instant::now();
     let result = sky::follow(&mut sim, &track, comm, t_end, |sim| {
         let t = sim.time();
@@ -121,10 +134,22 @@ fn main() {
         for j in 0..n {
             peak_power = peak_power.max(power[j].abs());
             peak_speed = peak_speed.max(speed[j].abs());
+            peak_tension = peak_tension.max(o.winch_tension_n[j]);
             min_len[j] = min_len[j].min(o.tether_length_m[j]);
             max_len[j] = max_len[j].max(o.tether_length_m[j]);
         }
-        let row: Vec<String> = [t, za, az, o.focal_plane_error_m, o.out_of_plane_error_m]
+        let work = sim.solver_stats();
+        if work.steps < work_last.steps {
+            work_done = work_done + work_last;
+        }
+        work_last = work;
+        let elements = sim.tether_elements();
+        for j in 0..n {
+            mesh_changes[j] += elements[j].abs_diff(last_elements[j]);
+            min_el[j] = min_el[j].min(elements[j]);
+            max_el[j] = max_el[j].max(elements[j]);
+        }
+        let mut row: Vec<String> = [t, za, az, o.focal_plane_error_m, o.out_of_plane_error_m]
             .into_iter()
             .chain(o.winch_tension_n.iter().copied())
             .chain(o.tether_length_m.iter().copied())
@@ -133,6 +158,8 @@ fn main() {
             .chain(power.iter().copied())
             .map(|v| format!("{v:.6e}"))
             .collect();
+        row.extend(elements.iter().map(|e| e.to_string()));
+        last_elements = elements;
         writeln!(csv, "{}", row.join(",")).unwrap();
     });
     let secs = wall.elapsed().as_secs_f64();
@@ -144,9 +171,23 @@ fn main() {
         println!("  stopped early: {e}");
     }
     println!("  focal-plane error: peak {:.4} m, median {:.4} m; out-of-plane peak {:.4} m", peak_fp, median, peak_oop);
-    println!("  winch speed peak {:.3} m/s, power peak {:.1} kW", peak_speed, peak_power / 1e3);
+    println!("  winch speed peak {:.3} m/s, power peak {:.1} kW, tension peak {:.1} kN", peak_speed, peak_power / 1e3, peak_tension / 1e3);
     for j in 0..n {
         println!("  tether {}: length {:.1} .. {:.1} m", j + 1, min_len[j], max_len[j]);
+    }
+    let list = |v: &[usize]| v.iter().map(usize::to_string).collect::<Vec<_>>().join("/");
+    println!(
+        "  elements: {} at the start, {} at the end ({} .. {}), {} mesh changes ({})",
+        list(&start_elements),
+        list(&last_elements),
+        list(&min_el),
+        list(&max_el),
+        mesh_changes.iter().sum::<usize>(),
+        list(&mesh_changes)
+    );
+    let work = work_done + work_last;
+    if work.steps > 0 {
+        println!("  solver: {} steps ({} rejected), {} evaluations, {} factorisations", work.steps, work.rejected, work.evaluations, work.factorizations);
     }
     println!("  wrote {path}");
 }
