@@ -66,7 +66,7 @@ pub struct Workspace {
 /// advance resets them: they are over its steps' stages, the rejected
 /// trial stages of the adaptive schemes included, so a bound on the
 /// accepted states' extremes).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Extremes {
     /// Per cable, its lowest element tension [N].
     pub cable_min_tension_n: Vec<f64>,
@@ -80,6 +80,32 @@ pub struct Extremes {
     pub winch_peak_speed_m_s: Vec<f64>,
     /// Per winch, its largest power |T l̇| at the drum [W].
     pub winch_peak_power_w: Vec<f64>,
+}
+
+impl Clone for Extremes {
+    fn clone(&self) -> Self {
+        let Self { cable_min_tension_n, cable_max_tension_n, cable_min_clearance_m, min_clearance_m, winch_peak_speed_m_s, winch_peak_power_w } = self;
+        Self {
+            cable_min_tension_n: cable_min_tension_n.clone(),
+            cable_max_tension_n: cable_max_tension_n.clone(),
+            cable_min_clearance_m: cable_min_clearance_m.clone(),
+            min_clearance_m: *min_clearance_m,
+            winch_peak_speed_m_s: winch_peak_speed_m_s.clone(),
+            winch_peak_power_w: winch_peak_power_w.clone(),
+        }
+    }
+    /// In place: the simulator copies the extremes after every advance, and
+    /// the derived `clone_from` would allocate five vectors each time (the
+    /// destructuring makes a new field a compile error here).
+    fn clone_from(&mut self, src: &Self) {
+        let Self { cable_min_tension_n, cable_max_tension_n, cable_min_clearance_m, min_clearance_m, winch_peak_speed_m_s, winch_peak_power_w } = src;
+        self.cable_min_tension_n.clone_from(cable_min_tension_n);
+        self.cable_max_tension_n.clone_from(cable_max_tension_n);
+        self.cable_min_clearance_m.clone_from(cable_min_clearance_m);
+        self.min_clearance_m = *min_clearance_m;
+        self.winch_peak_speed_m_s.clone_from(winch_peak_speed_m_s);
+        self.winch_peak_power_w.clone_from(winch_peak_power_w);
+    }
 }
 
 impl Extremes {
