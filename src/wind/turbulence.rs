@@ -251,6 +251,42 @@ impl GustField {
     /// ∂g/∂h at fixed s).
     #[inline(always)]
     pub fn sample_with<A: Arith>(&self, chunks: std::ops::Range<usize>, s: f64, h: f64) -> [[f64; 3]; 3] {
+        // The finer groups are 2 chunks each: a fixed count unrolls the loop
+        // over the chunks, which otherwise carries the 9 partial sums as
+        // scalars and shuffles them into vectors at every chunk (the same
+        // operations either way).
+        match chunks.len() {
+            2 => self.sample_fixed::<A, 2>(chunks.start, s, h),
+            _ => self.sample_any::<A>(chunks, s, h),
+        }
+    }
+
+    #[inline(always)]
+    fn sample_fixed<A: Arith, const N: usize>(&self, first: usize, s: f64, h: f64) -> [[f64; 3]; 3] {
+        let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
+        let k = hc as usize;
+        let f = hc - k as f64;
+        fn at<const N: usize>(l: &Lanes, first: usize) -> &[[f64; 12]; N] {
+            l[first..first + N].try_into().expect("N chunks")
+        }
+        let (om, ph, a0, da) = (at::<N>(&self.omega_p, first), at::<N>(&self.phase_p, first), at::<N>(&self.table[k], first), at::<N>(&self.slope[k], first));
+        let (mut val, mut d_s, mut d_a) = ([0.0; 12], [0.0; 12], [0.0; 12]);
+        for j in 0..N {
+            for m in 0..12 {
+                let a = A::fma(f, da[j][m], a0[j][m]);
+                let (cs, sn) = fastmath::sincos::<A>(A::fma(om[j][m], s, ph[j][m]));
+                val[m] = A::fma(a, cs, val[m]);
+                d_s[m] = A::fma(-a * om[j][m], sn, d_s[m]);
+                d_a[m] = A::fma(da[j][m], cs, d_a[m]);
+            }
+        }
+        let sum = |v: &[f64; 12]| std::array::from_fn(|c| (v[4 * c] + v[4 * c + 1]) + (v[4 * c + 2] + v[4 * c + 3]));
+        let per_m = 1.0 / TABLE_DH_M;
+        [sum(&val), sum(&d_s), sum(&d_a).map(|v: f64| v * per_m)]
+    }
+
+    #[inline(always)]
+    fn sample_any<A: Arith>(&self, chunks: std::ops::Range<usize>, s: f64, h: f64) -> [[f64; 3]; 3] {
         let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
         let k = hc as usize;
         let f = hc - k as f64;
