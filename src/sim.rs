@@ -346,6 +346,10 @@ pub struct Simulator {
     step_extremes: Extremes,
     // Remeshing suspended (`hold_mesh`).
     mesh_held: bool,
+    // The workspace holds the evaluation at the state as it is now (RK4(3)'s
+    // last stage of the last advance, nothing changed since): its tensions
+    // and lengths are the outputs' (cleared by any evaluation or change).
+    tensions_fresh: bool,
 }
 
 /// The stepper of `params`' scheme for a state of `dim`.
@@ -367,7 +371,8 @@ pub const REMESH_CHECK_S: f64 = 0.1;
 /// The right-hand side over the simulator's parts with the state's forcing
 /// and `clock` (a macro, so that the borrows stay field by field).
 macro_rules! rhs {
-    ($s:ident, $clock:expr) => {
+    ($s:ident, $clock:expr) => {{
+        $s.tensions_fresh = false;
         Rhs {
             model: &$s.model,
             forcing: Forcing {
@@ -386,7 +391,7 @@ macro_rules! rhs {
             ws: &mut $s.ws,
             simd: $s.simd,
         }
-    };
+    }};
 }
 
 impl Simulator {
@@ -449,6 +454,7 @@ impl Simulator {
             step_extremes,
             params,
             simd: Simd::detect(),
+            tensions_fresh: false,
         })
         .map(|mut s: Self| {
             s.extremes_of_state();
@@ -491,6 +497,7 @@ impl Simulator {
     /// [0, 90) with the payload inside the winch circle, finite rates within
     /// ±[`pointing::MAX_RATE_DEG_S`]); nothing changes on an error.
     pub fn set_pointing(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2]) -> Result<(), String> {
+        self.tensions_fresh = false;
         self.check_pointing(angles_deg, rates_deg_s)?;
         let p = &mut self.state.pointing;
         [p.zenith_deg, p.azimuth_deg] = angles_deg;
@@ -504,6 +511,7 @@ impl Simulator {
     /// with `rates_deg_s` (the FMU's inputs as the importer left them),
     /// checked at the value now; nothing changes on an error.
     pub fn set_pointing_ramp(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2], t_ref_s: f64) -> Result<(), String> {
+        self.tensions_fresh = false;
         if !t_ref_s.is_finite() {
             return Err(format!("the pointing's time must be finite, got {t_ref_s}"));
         }
@@ -620,6 +628,7 @@ impl Simulator {
     /// following the cubic pieces: the continuous field, several times slower;
     /// for studies of the pieces' accuracy, not a model option.
     pub fn set_exact_gusts(&mut self, exact: bool) {
+        self.tensions_fresh = false;
         self.gusts.set_exact(exact);
     }
 
@@ -633,6 +642,7 @@ impl Simulator {
     /// Lowers the instruction-set level of the hot loops (for benchmarks and
     /// the tests of the paths' agreement; the best the CPU runs by default).
     pub fn limit_simd(&mut self, level: Simd) {
+        self.tensions_fresh = false;
         self.simd = level.usable();
         self.state.forget_carried();
     }
@@ -640,6 +650,7 @@ impl Simulator {
     /// Drops the scratch and caches and makes them anew (they never change a
     /// result between advances: a test shows it).
     pub fn rebuild_workspace(&mut self) {
+        self.tensions_fresh = false;
         self.ws = Workspace::new(&self.model);
         // ROS2's factorisation lived in the old workspace: the next advance
         // makes it again at the point the state keeps (the same W).
@@ -660,6 +671,7 @@ impl Simulator {
     /// the equilibrium, positive lengthens. Rejects NaN and payouts that would
     /// shorten a tether below 5 % of its initial length.
     pub fn set_payout(&mut self, j: usize, payout_m: f64) -> Result<(), String> {
+        self.tensions_fresh = false;
         self.check_payout(j, payout_m)?;
         self.fold_payout_ramps();
         if self.state.payout_m[j] != payout_m {
@@ -673,6 +685,7 @@ impl Simulator {
     /// a ramp from its present value, inside the steps too (an input
     /// derivative). Zero holds it again.
     pub fn set_payout_rate(&mut self, j: usize, rate_m_s: f64) -> Result<(), String> {
+        self.tensions_fresh = false;
         check_payout_rate(j, rate_m_s)?;
         self.fold_payout_ramps();
         if self.state.payout_rate_m_s[j] != rate_m_s {
@@ -685,6 +698,7 @@ impl Simulator {
     /// Sets every payout, its rate and the time at which the payouts hold at
     /// once (the FMU's inputs as the importer left them); all or nothing.
     pub fn set_payouts(&mut self, payout_m: &[f64], rate_m_s: &[f64], t_ref_s: f64) -> Result<(), String> {
+        self.tensions_fresh = false;
         let now = self.state.t;
         if payout_m.len() != self.tethers() || rate_m_s.len() != self.tethers() {
             return Err(format!("{} payouts and {} rates for {} winches", payout_m.len(), rate_m_s.len(), self.tethers()));
@@ -721,6 +735,7 @@ impl Simulator {
 
     /// Changes the wind (tunable between steps).
     pub fn set_wind(&mut self, wind: Wind) -> Result<(), String> {
+        self.tensions_fresh = false;
         wind.validate().map_err(|e| e.to_string())?;
         if wind != self.state.wind {
             // The pieces ahead were sampled for the old wind.
@@ -733,6 +748,7 @@ impl Simulator {
 
     /// Changes the controller gains or switch (tunable between steps).
     pub fn set_controller(&mut self, c: Controller) -> Result<(), String> {
+        self.tensions_fresh = false;
         c.validate().map_err(|e| e.to_string())?;
         if c != self.state.controller {
             self.state.forget_carried();
@@ -751,6 +767,7 @@ impl Simulator {
     /// `solver.step_s`, or the adaptive scheme's own; both stop at the wind
     /// onset and land exactly on `t_end`.
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), SimError> {
+        self.tensions_fresh = false;
         if !t_end.is_finite() || t_end < self.state.t {
             return Err(SimError::BadTime(format!("cannot advance from t = {} s to t = {t_end} s", self.state.t)));
         }
@@ -766,7 +783,15 @@ impl Simulator {
         self.refresh_desired();
         self.prepare_feed_forward(t_end);
         self.ws.reset_extremes();
+        let evaluations = self.stepper.stats().evaluations;
         let result = self.advance_steps(t_end);
+        // RK4(3)'s last evaluation was its last stage, f at the end state,
+        // with the forcing as it is now: the workspace holds the outputs'
+        // tensions and lengths (a remeshed antenna always refreshes).
+        self.tensions_fresh = result.is_ok()
+            && !self.params.geometry.tether_remesh
+            && self.stepper.stats().evaluations > evaluations
+            && self.stepper.evaluated_end_s().is_some_and(|t| t.to_bits() == self.state.t.to_bits());
         // The rate at the end, for the next advance (RK4(3) only).
         match (&result, self.stepper.rate()) {
             (Ok(()), Some(rate)) => { self.state.rate.clear(); self.state.rate.extend_from_slice(rate) },
@@ -851,6 +876,7 @@ impl Simulator {
     /// Suspends (or resumes) `tether.remesh`'s changes of the mesh: for
     /// studies of what a change does (the same run with and without it).
     pub fn hold_mesh(&mut self, hold: bool) {
+        self.tensions_fresh = false;
         self.mesh_held = hold;
     }
 
@@ -863,6 +889,7 @@ impl Simulator {
     /// element there left its band ([`crate::params::REMESH_BAND`]) at the
     /// state's time; true if the mesh changed.
     pub fn remesh_if_due(&mut self) -> bool {
+        self.tensions_fresh = false;
         if !self.params.geometry.tether_remesh || self.mesh_held {
             return false;
         }
@@ -946,6 +973,7 @@ impl Simulator {
     /// with everything sized by it; the gust pieces and what the schemes
     /// carry start afresh, the step and the advance's extremes go on.
     fn rebuild_for_mesh(&mut self, mut model: Model, counts: &[usize]) {
+        self.tensions_fresh = false;
         model.winch_gains = self.model.winch_gains.take();
         let dim = model.dim();
         self.gusts.resize(model.n_free());
@@ -1025,6 +1053,7 @@ impl Simulator {
 
     /// Starts the clock at `t0` [s] instead of 0 (before any step).
     pub fn start_at(&mut self, t0: f64) {
+        self.tensions_fresh = false;
         self.state.t = t0;
         self.state.gusts.clear();
         self.state.forget_carried();
@@ -1066,6 +1095,7 @@ impl Simulator {
 
     /// Returns to the post-construction state.
     pub fn reset(&mut self) {
+        self.tensions_fresh = false;
         self.mesh_for(&self.initial.tether_elements.clone());
         self.state.clone_from(&self.initial);
         self.extremes_of_state();
@@ -1096,6 +1126,7 @@ impl Simulator {
 
     /// Replaces the dynamic state (a rollback); rejects a state of another shape.
     pub fn restore(&mut self, s: &SimState) -> Result<(), String> {
+        self.tensions_fresh = false;
         let mesh = self.mesh_of(s)?;
         let free = 2 + mesh.iter().map(|n| n - 1).sum::<usize>() + (self.params.geometry.leash_elements - 1);
         if s.y.len() != self.state.y.len() - 6 * self.model.n_free() + 6 * free || s.payout_m.len() != self.state.payout_m.len() || s.payout_rate_m_s.len() != s.payout_m.len() {
@@ -1159,7 +1190,10 @@ impl Simulator {
         let t = self.state.t;
         let clock = self.wind_clock(t, 1e-12 * t.abs().max(1.0));
         self.refresh_desired();
-        {
+        // Fresh from the advance (same state, same forcing, same clock): the
+        // same bits as a refresh would make.
+        let fresh = level <= Refresh::Tensions && self.tensions_fresh && self.state.rate_wind_active == clock.active;
+        if !fresh {
             let mut rhs = rhs!(self, clock);
             match level {
                 Refresh::Full => rhs.observe(t, &self.state.y, &mut self.scratch),

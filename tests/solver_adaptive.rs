@@ -309,3 +309,40 @@ fn regression_ros2_keeps_its_factorisation_across_coupling_intervals() {
     bad.jacobian_y = vec![f64::NAN; bad.y.len()];
     assert!(sim.restore(&bad).is_err());
 }
+
+/// Regression (issue 19): after an RK4(3) advance the outputs' tensions and
+/// lengths are those its last stage, f at the end state, left in the
+/// workspace (no refresh); they must be the bits a refresh makes, with the
+/// forcing moving (a slew, a winch reeling, the gusts from 10 s), and after
+/// an input changed between the advance and the read (then it refreshes).
+#[test]
+fn regression_rk43_outputs_from_its_last_stage_are_those_of_a_refresh() {
+    use tethered_aerostat::sim::{Outputs, Refresh};
+    let mut p = Params::scenario_a();
+    p.solver.method = Method::Rk43;
+    let mut sim = Simulator::new(p).expect("builds");
+    let read = |sim: &mut Simulator| {
+        let mut o = Outputs::empty();
+        sim.outputs_into(Refresh::Tensions, &mut o);
+        let cables = sim.model().cables.len();
+        let el: Vec<(Vec<f64>, Vec<f64>)> = (0..cables).map(|c| (sim.element_tensions_n(c).to_vec(), sim.element_unstretched_lengths_m(c).to_vec())).collect();
+        format!("{o:?} {el:?} {:?}", sim.winch_partials())
+    };
+    for k in 1..=1200 {
+        let t = k as f64 * 0.01;
+        match k {
+            200 => sim.set_pointing([10.0, 30.0], [0.2, 1.0]).expect("a slew"),
+            300 => sim.set_payout_rate(0, 0.5).expect("a rate"),
+            _ => {}
+        }
+        sim.advance_to(t).expect("runs");
+        match k % 100 {
+            17 => sim.set_payout(1, sim.payout_now_m(1) + 0.01).expect("a payout"),
+            53 => sim.set_pointing(sim.pointing_now_deg(), [0.0, 0.5]).expect("a new rate"),
+            _ => {}
+        }
+        let fresh = read(&mut sim);
+        sim.rebuild_workspace();
+        assert_eq!(fresh, read(&mut sim), "at {t} s");
+    }
+}

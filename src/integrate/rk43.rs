@@ -27,13 +27,15 @@ pub struct Rk43 {
     reuse_k1: bool,
     /// `k[0]` is f at the end of the last call, which succeeded.
     rate_at_end: bool,
+    /// The last call's last evaluation was that f, made at this time.
+    evaluated_end_s: Option<f64>,
 }
 
 impl Rk43 {
     /// Buffers for a state of length `dim`, to `atol`, from `first_step`, at
     /// most `max_step`, diverged under `min_step`.
     pub fn new(dim: usize, atol: f64, first_step: f64, max_step: f64, min_step: f64) -> Self {
-        Self { control: StepControl::new(StepLaw::Pi { k: 4.0 }, atol, first_step, max_step, min_step), k: std::array::from_fn(|_| vec![0.0; dim]), tmp: vec![0.0; dim], reuse_k1: false, rate_at_end: false }
+        Self { control: StepControl::new(StepLaw::Pi { k: 4.0 }, atol, first_step, max_step, min_step), k: std::array::from_fn(|_| vec![0.0; dim]), tmp: vec![0.0; dim], reuse_k1: false, rate_at_end: false, evaluated_end_s: None }
     }
 
     /// Integrates `y` from `t0` to exactly `t1`; on failure (the step fell
@@ -72,6 +74,15 @@ impl Rk43 {
         self.rate_at_end.then_some(&self.k[0][..])
     }
 
+    /// The time of the rate ([`rate`](Self::rate)) if the last call made it
+    /// as its last evaluation (a step's last stage, or the first stage of a
+    /// call without steps): the system's scratch then holds that
+    /// evaluation, at the end state. `None` when the rate was handed over
+    /// and no step taken, or the call failed.
+    pub fn evaluated_end_s(&self) -> Option<f64> {
+        self.evaluated_end_s.filter(|_| self.rate_at_end)
+    }
+
     #[inline(always)]
     fn integrate_inline<S: OdeSystem>(&mut self, sys: &mut S, t0: f64, t1: f64, y: &mut [f64]) -> Result<(), f64> {
         let n = sys.error_len().min(y.len());
@@ -80,15 +91,18 @@ impl Rk43 {
         let floor = c.floor(t0, t1);
         c.begin();
         self.rate_at_end = false;
+        self.evaluated_end_s = None;
         sys.prepare_step(t, t, y);
         if !std::mem::take(&mut self.reuse_k1) {
             sys.rhs(t, y, &mut self.k[0]);
             c.stats.evaluations += 1;
+            self.evaluated_end_s = Some(t);
         }
         while StepControl::before_end(t, t1) {
             let (h_try, h) = c.next_try(t1 - t);
             let h = allowed_step(sys, t, h, y);
             let [k1, k2, k3, k4, k5] = &mut self.k;
+            self.evaluated_end_s = None;
             stage(&mut self.tmp, y, 0.5 * h, k1);
             sys.rhs(t + 0.5 * h, &self.tmp, k2);
             stage(&mut self.tmp, y, 0.5 * h, k2);
@@ -109,6 +123,7 @@ impl Rk43 {
                 y.copy_from_slice(&self.tmp);
                 std::mem::swap(k1, k5);
                 t += h;
+                self.evaluated_end_s = Some(t); // k5 was f(t + h, tmp)
                 if c.accept(h, h_try, err, floor).is_err() {
                     return Err(t);
                 }

@@ -109,6 +109,15 @@ impl Stepper {
         }
     }
 
+    /// RK4(3): the time of the rate at the end of the last advance, if that
+    /// advance made it as its last evaluation (see [`Rk43::evaluated_end_s`]).
+    pub fn evaluated_end_s(&self) -> Option<f64> {
+        match self {
+            Stepper::Rk43(r) => r.evaluated_end_s(),
+            _ => None,
+        }
+    }
+
     /// The step and error to keep after an advance (see [`begin`](Self::begin)).
     pub fn memory(&self) -> (f64, f64) {
         match self {
