@@ -131,12 +131,16 @@ impl StepControl {
     pub fn accept(&mut self, h: f64, h_try: f64, err: f64, floor: f64) -> Result<(), UnderFloor> {
         self.stats.steps += 1;
         let landed = h < h_try;
-        let err_prev = self.err_prev;
+        // The memory's power once for both proposals (the same bits).
+        let prev_power = match self.law {
+            StepLaw::Pi { k } => self.err_prev.powf(0.4 / k),
+            StepLaw::Integral => 1.0,
+        };
         let factor = |err: f64, rejected_last: bool| match self.law {
             StepLaw::Integral => Self::integral_factor(err),
             StepLaw::Pi { k } => {
                 let err = err.max(1e-4);
-                (0.9 * err.powf(-0.7 / k) * err_prev.powf(0.4 / k)).min(if rejected_last { 1.0 } else { 2.0 })
+                (0.9 * err.powf(-0.7 / k) * prev_power).min(if rejected_last { 1.0 } else { 2.0 })
             }
         };
         let next = (h * factor(err, self.rejected_last)).min(2.0 * h_try).max(0.2 * h);
