@@ -15,6 +15,7 @@
 use crate::fastmath::{self, Arith, Plain};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use std::sync::OnceLock;
 
 /// Number of sinusoids per component.
 pub const COMPONENTS: usize = 50;
@@ -28,6 +29,18 @@ const OFFSET: usize = PADDED - COMPONENTS;
 /// Per-band data laid out chunk by chunk: `[chunk][4·component + lane]`, so a
 /// run of bands of all three components is one contiguous, fixed-size map.
 type Lanes = [[f64; 12]; CHUNKS];
+
+/// `value(c, i)` of every band `i` of every component `c`, laid out in [`Lanes`].
+fn laid_out(value: &dyn Fn(usize, usize) -> f64) -> Lanes {
+    let mut l = [[0.0; 12]; CHUNKS];
+    for c in 0..3 {
+        for i in 0..COMPONENTS {
+            let (j, m) = lane(c, i);
+            l[j][m] = value(c, i);
+        }
+    }
+    l
+}
 
 /// Where band `i` of component `c` sits in [`Lanes`].
 #[inline(always)]
@@ -90,10 +103,14 @@ pub struct GustField {
     /// Phases φ_i [rad], per component.
     pub phase: [[f64; COMPONENTS]; 3],
     /// a_i(h) on the height grid at h = k·5 m, laid out in [`Lanes`] (zero in
-    /// the padding, which comes first).
-    table: Vec<Lanes>,
-    /// `table[k + 1] − table[k]`, for the interpolation.
-    slope: Vec<Lanes>,
+    /// the padding, which comes first); each row made when first needed
+    /// (a run visits a quarter of the 401 rows, and a row is 150 powers).
+    table: Vec<OnceLock<Lanes>>,
+    /// `table[k + 1] − table[k]`, for the interpolation, made likewise.
+    slope: Vec<OnceLock<Lanes>>,
+    /// Band widths ΔΩ_i [rad/m] and the gradient height [m], for the rows.
+    width: [f64; COMPONENTS],
+    gradient_height_m: f64,
     /// `omega` and `phase` laid out in [`Lanes`], padding first.
     omega_p: Lanes,
     phase_p: Lanes,
@@ -165,38 +182,39 @@ impl GustField {
         }
         let width = bands.map(|(_, dw)| dw);
         let rows = (TABLE_TOP_M / TABLE_DH_M) as usize + 1;
-        let laid_out = |value: &dyn Fn(usize, usize) -> f64| -> Lanes {
-            let mut l = [[0.0; 12]; CHUNKS];
-            for c in 0..3 {
-                for i in 0..COMPONENTS {
-                    let (j, m) = lane(c, i);
-                    l[j][m] = value(c, i);
-                }
-            }
-            l
-        };
-        let table: Vec<Lanes> = (0..rows)
-            .map(|k| {
-                let h = (k as f64 * TABLE_DH_M).max(MIN_HEIGHT_M);
-                laid_out(&|c, i| (2.0 * spectrum_over_u2(c, omega[c][i], h, gradient_height_m) * width[i]).sqrt())
-            })
-            .collect();
         let omega_p = laid_out(&|c, i| omega[c][i]);
         let phase_p = laid_out(&|c, i| phase[c][i]);
-        let slope = (0..table.len())
-            .map(|k| {
-                let next = table.get(k + 1).unwrap_or(&table[k]);
-                std::array::from_fn(|j| std::array::from_fn(|m| next[j][m] - table[k][j][m]))
-            })
-            .collect();
-        Self { omega, phase, table, slope, omega_p, phase_p, groups: band_groups() }
+        let table = (0..rows).map(|_| OnceLock::new()).collect();
+        let slope = (0..rows).map(|_| OnceLock::new()).collect();
+        Self { omega, phase, table, slope, width, gradient_height_m, omega_p, phase_p, groups: band_groups() }
+    }
+
+    /// Row `k` of the amplitudes: a_i at h = k·5 m (from 1 m at the ground).
+    #[inline]
+    fn amplitudes(&self, k: usize) -> &Lanes {
+        self.table[k].get_or_init(|| {
+            let (omega, width, hg) = (&self.omega, &self.width, self.gradient_height_m);
+            let h = (k as f64 * TABLE_DH_M).max(MIN_HEIGHT_M);
+            laid_out(&|c, i| (2.0 * spectrum_over_u2(c, omega[c][i], h, hg) * width[i]).sqrt())
+        })
+    }
+
+    /// Row `k` of the amplitudes and its slope to the next row (zero at the top).
+    #[inline]
+    fn rows(&self, k: usize) -> (&Lanes, &Lanes) {
+        let row = self.amplitudes(k);
+        let slope = self.slope[k].get_or_init(|| {
+            let next = if k + 1 < self.table.len() { self.amplitudes(k + 1) } else { row };
+            std::array::from_fn(|j| std::array::from_fn(|m| next[j][m] - row[j][m]))
+        });
+        (row, slope)
     }
 
     /// Dimensionless amplitudes a_i of component `c` at height `h`, interpolated.
     #[inline]
     fn amplitude(&self, c: usize, i: usize, k: usize, f: f64) -> f64 {
         let (j, m) = lane(c, i);
-        let (a0, a1) = (self.table[k][j][m], self.table[k + 1][j][m]);
+        let (a0, a1) = (self.amplitudes(k)[j][m], self.amplitudes(k + 1)[j][m]);
         a0 + f * (a1 - a0)
     }
 
@@ -219,7 +237,8 @@ impl GustField {
         // One plain map over all 3 × PADDED terms (vectorised, with many
         // independent chains in flight), then fixed four-lane sums per component.
         let (om, ph) = (self.omega_p.as_flattened(), self.phase_p.as_flattened());
-        let (a0, da) = (self.table[k].as_flattened(), self.slope[k].as_flattened());
+        let (a0, da) = self.rows(k);
+        let (a0, da) = (a0.as_flattened(), da.as_flattened());
         let mut term = [0.0; 3 * PADDED];
         for i in 0..3 * PADDED {
             let a = a0[i] + f * da[i];
@@ -269,7 +288,8 @@ impl GustField {
         fn at<const N: usize>(l: &Lanes, first: usize) -> &[[f64; 12]; N] {
             l[first..first + N].try_into().expect("N chunks")
         }
-        let (om, ph, a0, da) = (at::<N>(&self.omega_p, first), at::<N>(&self.phase_p, first), at::<N>(&self.table[k], first), at::<N>(&self.slope[k], first));
+        let (row, slope) = self.rows(k);
+        let (om, ph, a0, da) = (at::<N>(&self.omega_p, first), at::<N>(&self.phase_p, first), at::<N>(row, first), at::<N>(slope, first));
         let (mut val, mut d_s, mut d_a) = ([0.0; 12], [0.0; 12], [0.0; 12]);
         for j in 0..N {
             for m in 0..12 {
@@ -291,7 +311,8 @@ impl GustField {
         let k = hc as usize;
         let f = hc - k as f64;
         let (om, ph) = (&self.omega_p[chunks.clone()], &self.phase_p[chunks.clone()]);
-        let (a0, da) = (&self.table[k][chunks.clone()], &self.slope[k][chunks]);
+        let (a0, da) = self.rows(k);
+        let (a0, da) = (&a0[chunks.clone()], &da[chunks]);
         // A fixed map of 12 lanes (4 bands × 3 components) per chunk, so it
         // vectorises, into lane-wise partial sums.
         let (mut val, mut d_s, mut d_a) = ([0.0; 12], [0.0; 12], [0.0; 12]);
