@@ -437,11 +437,12 @@ impl ShiftedSolve for Rhs<'_> {
                 ws.vel[k][..nf].copy_from_slice(&y[model.layout.velocity_run(k)]);
             }
             let view = NodeView { pos: ws.pos.each_ref().map(|v| &v[..]), vel: ws.vel.each_ref().map(|v| &v[..]), rel_air: ws.rel_air.each_ref().map(|v| &v[..]) };
-            for ((load, kb), cb) in model.loads.iter().zip(&mut ws.load_k).zip(&mut ws.load_c) {
+            for (((load, kb), cb), stiff) in model.loads.iter().zip(&mut ws.load_k).zip(&mut ws.load_c).zip(&mut ws.load_stiff) {
                 let load = load.load();
                 kb.fill([0.0; 9]);
                 cb.fill([0.0; 9]);
-                if load.has_stiffness() && load.stiffness(&view, kb, cb) {
+                *stiff = load.has_stiffness() && load.stiffness(&view, kb, cb);
+                if *stiff {
                     for ((&i, k), c) in load.nodes().iter().zip(&*kb).zip(&*cb) {
                         if i < nf {
                             tree.add_diag(i, &std::array::from_fn(|r| g * c[r] + g * g * k[r]));
@@ -501,12 +502,13 @@ fn solve_shifted(model: &Model, ws: &mut Workspace, b: &mut [f64]) {
     let g = ws.jac_g;
     // S b_x, element by element (fixed nodes have no displacement), node
     // by node as the tree's blocks are.
-    let sx = &mut ws.jac_sx;
-    sx.fill(0.0);
-    for (e, &(a, bn)) in model.el_nodes.iter().enumerate() {
-        let k = &ws.jac_k[e];
-        let xa = if a < nf { [b[a], b[nf + a], b[2 * nf + a]] } else { [0.0; 3] };
-        let xb = if bn < nf { [b[bn], b[nf + bn], b[2 * nf + bn]] } else { [0.0; 3] };
+    // (Slices of known length, so that a node under nf indexes them unchecked.)
+    ws.jac_sx.fill(0.0);
+    let sx = &mut ws.jac_sx[..np];
+    let (bx, by, bz) = (&b[..nf], &b[nf..2 * nf], &b[2 * nf..np]);
+    for (&(a, bn), k) in model.el_nodes.iter().zip(&ws.jac_k) {
+        let xa = if a < nf { [bx[a], by[a], bz[a]] } else { [0.0; 3] };
+        let xb = if bn < nf { [bx[bn], by[bn], bz[bn]] } else { [0.0; 3] };
         let d = [xa[0] - xb[0], xa[1] - xb[1], xa[2] - xb[2]];
         for r in 0..3 {
             let f = k[3 * r] * d[0] + k[3 * r + 1] * d[1] + k[3 * r + 2] * d[2];
@@ -519,7 +521,10 @@ fn solve_shifted(model: &Model, ws: &mut Workspace, b: &mut [f64]) {
         }
     }
     if model.stiff_loads {
-        for (load, kb) in model.loads.iter().zip(&ws.load_k) {
+        // A load without stiffness in W (the ground while nothing touches
+        // it) has k = 0: its products would add only zeros to sx, which is
+        // never −0 (sums from +0), so it is passed over.
+        for ((load, kb), _) in model.loads.iter().zip(&ws.load_k).zip(&ws.load_stiff).filter(|(_, stiff)| **stiff) {
             for (&i, k) in load.nodes().iter().zip(kb) {
                 if i < nf {
                     let x = [b[i], b[nf + i], b[2 * nf + i]];
@@ -530,17 +535,22 @@ fn solve_shifted(model: &Model, ws: &mut Workspace, b: &mut [f64]) {
             }
         }
     }
-    let bv = &mut ws.jac_bv;
-    for i in 0..nf {
-        for r in 0..3 {
-            bv[3 * i + r] = ws.jac_mass[i] * b[np + r * nf + i] - g * sx[3 * i + r];
+    let bv = &mut ws.jac_bv[..np];
+    let mass = &ws.jac_mass[..nf];
+    {
+        let v = &b[np..2 * np];
+        for i in 0..nf {
+            for r in 0..3 {
+                bv[3 * i + r] = mass[i] * v[r * nf + i] - g * sx[3 * i + r];
+            }
         }
     }
     ws.tree.as_ref().expect("factored").solve(bv);
+    let (x, v) = b[..2 * np].split_at_mut(np);
     for i in 0..nf {
         for r in 0..3 {
-            b[np + r * nf + i] = bv[3 * i + r];
-            b[r * nf + i] += g * bv[3 * i + r];
+            v[r * nf + i] = bv[3 * i + r];
+            x[r * nf + i] += g * bv[3 * i + r];
         }
     }
     // The controller integrals are outside J: their rows of W are the

@@ -29,6 +29,8 @@ pub struct Workspace {
     // load without one, so the solve may add them all).
     pub(crate) load_k: Vec<Vec<M3>>,
     pub(crate) load_c: Vec<Vec<M3>>,
+    /// Per load, whether its stiffness is in the factored W (else its k is zero).
+    pub(crate) load_stiff: Vec<bool>,
     // Current unstretched length of every cable [m], and the ratio its offsets scale by.
     pub(crate) cable_length_m: Vec<f64>,
     pub(crate) cable_offset_ratio: Vec<f64>,
@@ -159,6 +161,7 @@ impl Workspace {
             load_active: vec![true; model.loads.len()],
             load_k: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
             load_c: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
+            load_stiff: vec![false; model.loads.len()],
             cable_length_m: model.cables.iter().map(|c| c.length_m).collect(),
             cable_offset_ratio: vec![1.0; model.cables.len()],
             u_cache_key: None,
