@@ -29,6 +29,8 @@ pub struct Workspace {
     // load without one, so the solve may add them all).
     pub(crate) load_k: Vec<Vec<M3>>,
     pub(crate) load_c: Vec<Vec<M3>>,
+    /// Per load, whether its stiffness is in the factored W (else its k is zero).
+    pub(crate) load_stiff: Vec<bool>,
     // Current unstretched length of every cable [m], and the ratio its offsets scale by.
     pub(crate) cable_length_m: Vec<f64>,
     pub(crate) cable_offset_ratio: Vec<f64>,
@@ -66,7 +68,7 @@ pub struct Workspace {
 /// advance resets them: they are over its steps' stages, the rejected
 /// trial stages of the adaptive schemes included, so a bound on the
 /// accepted states' extremes).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, PartialEq)]
 pub struct Extremes {
     /// Per cable, its lowest element tension [N].
     pub cable_min_tension_n: Vec<f64>,
@@ -80,6 +82,32 @@ pub struct Extremes {
     pub winch_peak_speed_m_s: Vec<f64>,
     /// Per winch, its largest power |T l̇| at the drum [W].
     pub winch_peak_power_w: Vec<f64>,
+}
+
+impl Clone for Extremes {
+    fn clone(&self) -> Self {
+        let Self { cable_min_tension_n, cable_max_tension_n, cable_min_clearance_m, min_clearance_m, winch_peak_speed_m_s, winch_peak_power_w } = self;
+        Self {
+            cable_min_tension_n: cable_min_tension_n.clone(),
+            cable_max_tension_n: cable_max_tension_n.clone(),
+            cable_min_clearance_m: cable_min_clearance_m.clone(),
+            min_clearance_m: *min_clearance_m,
+            winch_peak_speed_m_s: winch_peak_speed_m_s.clone(),
+            winch_peak_power_w: winch_peak_power_w.clone(),
+        }
+    }
+    /// In place: the simulator copies the extremes after every advance, and
+    /// the derived `clone_from` would allocate five vectors each time (the
+    /// destructuring makes a new field a compile error here).
+    fn clone_from(&mut self, src: &Self) {
+        let Self { cable_min_tension_n, cable_max_tension_n, cable_min_clearance_m, min_clearance_m, winch_peak_speed_m_s, winch_peak_power_w } = src;
+        self.cable_min_tension_n.clone_from(cable_min_tension_n);
+        self.cable_max_tension_n.clone_from(cable_max_tension_n);
+        self.cable_min_clearance_m.clone_from(cable_min_clearance_m);
+        self.min_clearance_m = *min_clearance_m;
+        self.winch_peak_speed_m_s.clone_from(winch_peak_speed_m_s);
+        self.winch_peak_power_w.clone_from(winch_peak_power_w);
+    }
 }
 
 impl Extremes {
@@ -133,6 +161,7 @@ impl Workspace {
             load_active: vec![true; model.loads.len()],
             load_k: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
             load_c: model.loads.iter().map(|l| vec![[0.0; 9]; l.load().nodes().len()]).collect(),
+            load_stiff: vec![false; model.loads.len()],
             cable_length_m: model.cables.iter().map(|c| c.length_m).collect(),
             cable_offset_ratio: vec![1.0; model.cables.len()],
             u_cache_key: None,
