@@ -517,10 +517,15 @@ impl Simulator {
 
     fn set_pointing_now(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2]) -> Result<(), String> {
         self.check_pointing(angles_deg, rates_deg_s)?;
+        let before = self.state.pointing;
         let p = &mut self.state.pointing;
         [p.zenith_deg, p.azimuth_deg] = angles_deg;
         [p.zenith_rate_deg_s, p.azimuth_rate_deg_s] = rates_deg_s;
         p.t_s = self.state.t;
+        // The forcing changed: what the schemes carry was made for the old one.
+        if self.state.pointing.angles_at(self.state.t) != before.angles_at(self.state.t) || rates_deg_s != [before.zenith_rate_deg_s, before.azimuth_rate_deg_s] {
+            self.state.forget_carried();
+        }
         self.refresh_desired();
         Ok(())
     }
@@ -540,6 +545,10 @@ impl Simulator {
         let radius_m = self.state.pointing.radius_m;
         let p = Pointing { zenith_deg: angles_deg[0], azimuth_deg: angles_deg[1], zenith_rate_deg_s: rates_deg_s[0], azimuth_rate_deg_s: rates_deg_s[1], t_s: t_ref_s, radius_m };
         self.check_pointing(p.angles_at(self.state.t), rates_deg_s)?;
+        // The same ramps (the FMU sets them at every step) keep what the schemes carry.
+        if p != self.state.pointing {
+            self.state.forget_carried();
+        }
         self.state.pointing = p;
         self.refresh_desired();
         Ok(())

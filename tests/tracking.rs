@@ -391,3 +391,31 @@ fn a_pointing_stepped_at_every_communication_point_keeps_the_drums_within_their_
     // track with its rate) is followed within a few cm.
     assert!(worst_error < 4.0, "the payload is {worst_error:.2} m off p_d");
 }
+
+#[test]
+fn regression_a_pointing_change_drops_rk43s_carried_stage() {
+    // The bug: set_pointing kept RK4(3)'s first stage carried from the last
+    // advance, made for the old desired point, so the next step started from
+    // a stale derivative (states up to 0.6 apart in one 10 ms step).
+    // (Without the winch limits: with them the law's jump at the change
+    // already starts the step afresh.)
+    let mut p = Params::default();
+    p.solver.method = tethered_aerostat::params::Method::Rk43;
+    p.wind.onset_s = 0.0;
+    p.winch.enabled = false;
+    let mut a = Simulator::new(p).unwrap();
+    for k in 1..=100 {
+        a.advance_to(k as f64 * 0.01).unwrap();
+    }
+    assert!(!a.state().rate.is_empty(), "RK4(3) carries its last stage");
+    let mut b = a.clone();
+    let mut s = b.state().clone();
+    s.rate.clear();
+    b.restore(&s).unwrap();
+    for sim in [&mut a, &mut b] {
+        sim.set_pointing([2.0, 30.0], [0.0, 0.0]).unwrap();
+        sim.advance_to(1.01).unwrap();
+    }
+    let bits = |s: &Simulator| s.state().y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a), bits(&b), "the step after a pointing change starts afresh");
+}
