@@ -96,8 +96,10 @@ fn parse_args() -> Result<Args, String> {
             let mut p = Params::scenario_a();
             p.wind.speed_m_s = 0.0;
             p.controller.enabled = false;
+            // 40 m/s: far past the winch limits' 2 m/s, which would hold it back.
+            p.winch.enabled = false;
             ramp = Some(Ramp { winch: 0, metres: 40.0, start_s: 1.0, duration_s: 1.0 });
-            (p, "Winch 1 pays out 40 m in 1 s, still air".to_string())
+            (p, "Winch 1 pays out 40 m in 1 s (winch limits off), still air".to_string())
         }
         s => return Err(format!("--scenario: a, b, storm or payout, not {s}")),
     };
