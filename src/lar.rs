@@ -66,6 +66,12 @@ pub fn remesh_element_m(params: &Params, base_length_m: f64) -> f64 {
     base_length_m / params.geometry.tether_elements as f64
 }
 
+/// Free nodes of the model of `params` with tether j of `tether_elements[j]`
+/// elements: the payload, the leash's and the tethers' inner nodes, the aerostat.
+pub fn free_nodes(params: &Params, tether_elements: &[usize]) -> usize {
+    2 + tether_elements.iter().map(|ne| ne - 1).sum::<usize>() + (params.geometry.leash_elements - 1)
+}
+
 /// The model of `params` with tether j of `tether_elements[j]` elements
 /// and initial (base) length `base_length_m[j]` [m]. Node numbering: the
 /// leash from the payload (0) up to the aerostat, each tether's internal
@@ -74,7 +80,7 @@ pub fn model_for_mesh(params: &Params, base_length_m: &[f64], tether_elements: &
     let geo = &params.geometry;
     let (nt, nl) = (geo.tethers, geo.leash_elements);
     let rho = params.environment.air_density_kg_m3;
-    let n_free = 2 + tether_elements.iter().map(|ne| ne - 1).sum::<usize>() + (nl - 1);
+    let n_free = free_nodes(params, tether_elements);
     let n_nodes = n_free + nt;
     let mut bodies = vec![NodeBody::default(); n_nodes];
     let sphere_body = |s: &crate::params::Sphere| NodeBody {
@@ -151,8 +157,8 @@ fn check_initial_state(params: &Params, model: &Model, eq: &Equilibrium, pos: &[
         // A remeshed tether's element at the winch gets as short as the band's lower end.
         let (omega_el, node) = if params.geometry.tether_remesh {
             let mut shortest = model.clone();
-            for c in &mut shortest.cables[..params.geometry.tethers] {
-                c.length_m -= (1.0 - crate::params::REMESH_BAND.0) * c.offset_m[1..].first().copied().unwrap_or(c.length_m);
+            for w in &model.winches {
+                shortest.cables[w.cable].length_m -= (1.0 - crate::params::REMESH_BAND.0) * remesh_element_m(params, w.base_length_m);
             }
             stiffest_mode(&shortest)
         } else {

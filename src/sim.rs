@@ -1006,7 +1006,11 @@ impl Simulator {
         let lengths = &self.state.y[self.model.layout.mesh_run()];
         let (lo, hi) = crate::params::REMESH_BAND;
         let max = limits::TETHER_ELEMENTS.1;
-        let mut counts = self.state.tether_elements.clone();
+        // On the stack: this runs within the advance (tethers ≤ 64).
+        let n_tethers = self.state.tether_elements.len();
+        let mut buf = [0usize; 64];
+        let counts = &mut buf[..n_tethers];
+        counts.copy_from_slice(&self.state.tether_elements);
         for (j, n) in counts.iter_mut().enumerate() {
             let element_m = lar::remesh_element_m(&self.params, self.model.winches[j].base_length_m);
             let mut first_m = lengths[j] - (*n - 1) as f64 * element_m;
@@ -1019,10 +1023,10 @@ impl Simulator {
                 first_m += element_m;
             }
         }
-        let changed = counts != self.state.tether_elements;
+        let changed = *counts != self.state.tether_elements[..];
         if changed {
             let lengths = lengths.to_vec();
-            self.remesh_to(&counts, &lengths);
+            self.remesh_to(&buf[..n_tethers], &lengths);
         }
         changed
     }
@@ -1238,7 +1242,7 @@ impl Simulator {
     pub fn restore(&mut self, s: &SimState) -> Result<(), String> {
         self.tensions_fresh = false;
         let mesh = self.mesh_of(s)?;
-        let free = 2 + mesh.iter().map(|n| n - 1).sum::<usize>() + (self.params.geometry.leash_elements - 1);
+        let free = lar::free_nodes(&self.params, &mesh);
         if s.y.len() != self.state.y.len() - 6 * self.model.n_free() + 6 * free || s.payout_m.len() != self.state.payout_m.len() || s.payout_rate_m_s.len() != s.payout_m.len() {
             return Err("the state belongs to a model of another size".into());
         }

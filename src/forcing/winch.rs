@@ -194,32 +194,9 @@ pub(crate) fn lengths_with(
 /// winch's end and `accel` the measured node's acceleration now; an
 /// integral's rate in `integral_rate` is zeroed while its drum is held back
 /// in the direction the integral pushes. Nothing without the limits.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-pub fn drive_rates(
-    model: &Model,
-    forcing: &Forcing,
-    t: f64,
-    y: &[f64],
-    length_m: &[f64],
-    winch_tension_n: impl Fn(usize) -> f64,
-    accel: [f64; 3],
-    speed: &mut [f64],
-    offset_rate: &mut [f64],
-    integral_rate: &mut [f64],
-) {
-    let desired = DesiredMotion::at(forcing, t);
-    let (p, v) = (model.layout.position(y, model.measured_node), model.layout.velocity(y, model.measured_node));
-    let reach = |j: usize| {
-        let w = &model.winches[j].position;
-        (Reach::of(w, &p, &v), Reach::of(w, &desired.p, &desired.v))
-    };
-    drive_rates_with(model, forcing, &desired, reach, t, y, length_m, winch_tension_n, accel, speed, offset_rate, integral_rate);
-}
-
-/// [`drive_rates`] for the desired point's motion `desired` at `t`, with
-/// `reach(j)` winch j's reach to the payload and to the desired point (as
-/// [`lengths_with`] made them for the same state).
+/// `desired` is the desired point's motion at `t`, `reach(j)` winch j's reach
+/// to the payload and to the desired point (as [`lengths_with`] made them for
+/// the same state).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(crate) fn drive_rates_with(
@@ -350,14 +327,14 @@ fn drum_speed(d: &crate::params::WinchDrive, target: f64, tension_n: f64, at_min
     if at_min_length && u < 0.0 { 0.0 } else { u }
 }
 
-/// [`drive_rates`] for the matrix gains of `schedule` (scheduled PID, LQR)
+/// [`drive_rates_with`] for the matrix gains of `schedule` (scheduled PID, LQR)
 /// at the current zenith. Integral k feeds every winch's law, so the
 /// anti-windup is decided over all winches at once: first every drum with
 /// every integral running; then each integral stops that some held-back
 /// winch's law pushes, through its own gain, in the direction the drum is
 /// held back from; and every winch's law rate loses the stopped integrals'
 /// terms before its drum is taken again. With diagonal gains this is
-/// [`drive_rates`]' rule.
+/// [`drive_rates_with`]' rule.
 #[allow(clippy::too_many_arguments)]
 #[inline]
 fn matrix_drive_rates(
