@@ -47,7 +47,7 @@ fn main() {
     let arg = |name: &str| args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).cloned();
     if let Some(m) = arg("--only") {
         let mut p = Params::scenario_a();
-        p.solver.method = tethered_aerostat::fmu::variables::method_from_code(m.parse().expect("--only N")).expect("--only 0, 1 or 2");
+        p.solver.method = tethered_aerostat::fmu::variables::method_from_code(m.parse().expect("--only N")).expect("--only 0, 1, 2 or 3");
         if let Some(t) = arg("--tolerance") {
             p.solver.tolerance = t.parse().expect("--tolerance X");
         }

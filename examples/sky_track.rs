@@ -90,7 +90,7 @@ fn main() {
     }
     let name = if p.geometry.tether_remesh { format!("{name}_remesh") } else { name };
     if let Some(m) = arg("--method") {
-        p.solver.method = method_from_code(m as i32).expect("--method 0, 1 or 2");
+        p.solver.method = method_from_code(m as i32).expect("--method 0, 1, 2 or 3");
     }
     let comm = arg("--comm").unwrap_or(0.1);
     let out_dir = args.iter().position(|a| a == "--out").and_then(|i| args.get(i + 1)).cloned().unwrap_or_else(|| "out/sky".into());

@@ -61,7 +61,8 @@ fn short(m: Method) -> &'static str {
     match m {
         Method::Ros2 => "ROS2",
         Method::Rk43 => "RK4(3)",
-        _ => "RK4",
+        Method::Bs32 => "BS3(2)",
+        Method::Rk4 => "RK4",
     }
 }
 

@@ -47,7 +47,7 @@ fn main() {
         p.solver.step_s = h.parse().expect("--step seconds");
     }
     if let Some(m) = arg("--method") {
-        p.solver.method = tethered_aerostat::fmu::variables::method_from_code(m.parse().expect("--method N")).expect("--method 0, 1 or 2");
+        p.solver.method = tethered_aerostat::fmu::variables::method_from_code(m.parse().expect("--method N")).expect("--method 0, 1, 2 or 3");
     }
     if let Some(tol) = arg("--tolerance") {
         p.solver.tolerance = tol.parse().expect("--tolerance X");

@@ -320,10 +320,10 @@
     <ScalarVariable name="environment.air_viscosity" valueReference="89" description="Air dynamic viscosity (sphere Reynolds number)" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.8e-5" unit="Pa.s" min="1e-6" max="0.001"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.method" valueReference="90" description="Integration scheme: 0 = RK4 at solver.step (the paper&apos;s), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit (both to solver.tolerance)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0" min="0" max="2"/>
+    <ScalarVariable name="solver.method" valueReference="90" description="Integration scheme: 0 = RK4 at solver.step (the paper&apos;s), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit, 3 = BS3(2), adaptive explicit, three evaluations a step (the adaptive ones to solver.tolerance)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0" min="0" max="3"/>
     </ScalarVariable>
-    <ScalarVariable name="solver.tolerance" valueReference="91" description="Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state&apos;s units (m, m/s)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="solver.tolerance" valueReference="91" description="Error tolerance per step of the adaptive schemes (solver.method 1, 2 or 3), absolute, in the state&apos;s units (m, m/s)" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.0001" min="1e-12" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="viewer.record_file" valueReference="92" description="Recording of the run for the 3-D viewer (every node, element tension, the desired point and the wind at each communication point), written to this file; empty: off" causality="parameter" variability="fixed" initial="exact">

@@ -663,11 +663,16 @@ pub enum Method {
     /// `solver.tolerance` (explicit: its step stays below the stiffest
     /// element's stability limit, so it suits coarse meshes).
     Rk43,
+    /// Bogacki and Shampine's third-order pair with a second-order estimate
+    /// and step-size control to `solver.tolerance`: three evaluations a step
+    /// against RK4(3)'s four, and a stability limit of 0.61 of RK4(3)'s,
+    /// which on the default mesh still allows a 10 ms step.
+    Bs32,
 }
 
 impl Method {
     /// Every scheme.
-    pub const ALL: [Method; 3] = [Method::Rk4, Method::Ros2, Method::Rk43];
+    pub const ALL: [Method; 4] = [Method::Rk4, Method::Ros2, Method::Rk43, Method::Bs32];
 
     /// Short human-readable name.
     pub fn label(self) -> &'static str {
@@ -675,6 +680,7 @@ impl Method {
             Method::Rk4 => "RK4, fixed step",
             Method::Ros2 => "ROS2, adaptive (W-method)",
             Method::Rk43 => "RK4(3), adaptive explicit",
+            Method::Bs32 => "BS3(2), adaptive explicit",
         }
     }
 }

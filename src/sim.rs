@@ -369,6 +369,7 @@ fn stepper_for(params: &Params, dim: usize) -> Stepper {
         Method::Rk4 => Scheme::Rk4 { step_s: params.solver.step_s },
         Method::Ros2 => Scheme::Ros2 { tolerance: params.solver.tolerance },
         Method::Rk43 => Scheme::Rk43 { tolerance: params.solver.tolerance },
+        Method::Bs32 => Scheme::Bs32 { tolerance: params.solver.tolerance },
     };
     Stepper::new(scheme, dim, ADAPTIVE_MAX_STEP_S, ADAPTIVE_MIN_STEP_S)
 }

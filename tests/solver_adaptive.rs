@@ -1,6 +1,6 @@
-//! The adaptive schemes (solver.method = 1, ROS2, and 2, RK4(3)) against the
-//! paper's RK4 at 1 ms: same physics, payload within 1 mm over scenario A;
-//! and their parameter checks.
+//! The adaptive schemes (solver.method = 1, ROS2, 2, RK4(3), and 3, BS3(2))
+//! against the paper's RK4 at 1 ms: same physics, payload within 1 mm over
+//! scenario A; and their parameter checks.
 
 use tethered_aerostat::params::{Method, Params};
 use tethered_aerostat::Simulator;
@@ -27,7 +27,7 @@ fn long_ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
         let mut p = Params::scenario_a();
         p.turbulence.enabled = turbulence;
         let reference = payload_track(p.clone(), 60.0);
-        for method in [Method::Ros2, Method::Rk43] {
+        for method in [Method::Ros2, Method::Rk43, Method::Bs32] {
             p.solver.method = method;
             let track = payload_track(p.clone(), 60.0);
             let gap = max_gap(&track, &reference);
@@ -42,6 +42,11 @@ fn long_ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
                 // step boundaries); 5.3e-7 m without turbulence.
                 let bound = if turbulence { 5e-6 } else { 1e-6 };
                 assert!(gap < bound, "RK4(3), turbulence {turbulence}: payload {gap:e} m from RK4");
+            }
+            if method == Method::Bs32 {
+                // Third order at its stability limit (~13 ms): 2.8e-6 m, 1.3e-6 m in still air.
+                let bound = if turbulence { 5e-6 } else { 2.5e-6 };
+                assert!(gap < bound, "BS3(2), turbulence {turbulence}: payload {gap:e} m from RK4");
             }
         }
         // And it did move: the comparison is not between two resting payloads.
@@ -76,11 +81,13 @@ fn unknown_method_codes_and_bad_tolerances_are_rejected() {
     assert_eq!(method_code(Method::Ros2), 1);
     assert_eq!(method_code(Method::Rk4), 0);
     assert_eq!(method_from_code(2), Ok(Method::Rk43));
+    assert_eq!(method_from_code(3), Ok(Method::Bs32));
+    assert!(method_from_code(4).is_err());
 }
 
 #[test]
 fn adaptive_schemes_roll_back_and_restep_bit_for_bit() {
-    for method in [Method::Ros2, Method::Rk43] {
+    for method in [Method::Ros2, Method::Rk43, Method::Bs32] {
         let mut p = Params::scenario_a();
         p.solver.method = method;
         let mut sim = Simulator::new(p).expect("builds");
@@ -111,6 +118,23 @@ fn regression_rk43_is_rarely_rejected_at_its_stability_limit() {
     // The steps are the stability limit's (~20 ms: 1016 steps in 20 s), not
     // the accuracy's.
     assert!(s.steps < 1300, "{s:?}");
+}
+
+/// BS3(2) at a 0.1 s communication step: its steps are its stability
+/// limit's on the leash mode (|hω| ≤ √3, 13.6 ms; 1470 steps in 20 s), not
+/// the accuracy's, and the PI law holds them just under it.
+#[test]
+fn bs32_steps_at_its_stability_limit_and_is_rarely_rejected() {
+    let mut p = Params::scenario_a();
+    p.solver.method = Method::Bs32;
+    let mut sim = Simulator::new(p).expect("builds");
+    for k in 1..=200 {
+        sim.advance_to(k as f64 * 0.1).expect("runs");
+    }
+    let s = sim.solver_stats();
+    assert!(s.rejected * 10 < s.steps, "{s:?}");
+    assert!(s.steps > 1400 && s.steps < 2000, "{s:?}");
+    assert_eq!(s.evaluations, 3 * (s.steps + s.rejected) + 2, "{s:?}");
 }
 
 /// Regression: the ends of the gust pieces (every 30 ms) were step
@@ -146,7 +170,7 @@ fn regression_rk43_steps_go_across_the_ends_of_the_gust_pieces() {
 /// state is now the last accepted step's, with pieces that cover it.
 #[test]
 fn regression_an_adaptive_divergence_leaves_a_state_that_restores() {
-    for method in [Method::Ros2, Method::Rk43] {
+    for method in [Method::Ros2, Method::Rk43, Method::Bs32] {
         // A gain that lets the run go on for a while before it runs away, so
         // that the pieces have been renewed ahead within the failing advance.
         let (mut sim, t, last) = diverge(method, -10.0);
@@ -186,7 +210,7 @@ fn diverge(method: Method, kd: f64) -> (Simulator, f64, f64) {
 /// with the gains put back the run goes on from the last good state.
 #[test]
 fn regression_a_run_away_is_reported_soon_and_the_run_can_go_on() {
-    for method in [Method::Ros2, Method::Rk43] {
+    for method in [Method::Ros2, Method::Rk43, Method::Bs32] {
         let (mut sim, _, last) = diverge(method, -1.0e3);
         let s = sim.solver_stats();
         assert!(s.steps < 100_000, "{method:?}: {s:?}");
@@ -204,7 +228,7 @@ fn regression_a_run_away_is_reported_soon_and_the_run_can_go_on() {
 /// ROS2 5e-4 m), which its steps, restarted small, may reshuffle.
 #[test]
 fn regression_a_tiny_advance_is_not_a_divergence() {
-    for (method, bound) in [(Method::Rk43, 1e-6), (Method::Ros2, 2e-5)] {
+    for (method, bound) in [(Method::Rk43, 1e-6), (Method::Bs32, 1e-6), (Method::Ros2, 2e-5)] {
         let mut p = Params::scenario_a();
         p.solver.method = method;
         let mut sim = Simulator::new(p.clone()).expect("builds");
@@ -230,10 +254,18 @@ fn regression_a_tiny_advance_is_not_a_divergence() {
 /// next one's first: four evaluations per interval, one more at the start
 /// and at the wind onset. A rollback, through the state's serialised form
 /// too, re-steps bit for bit; an input change drops the carried stage.
+///
+/// BS3(2), the same with three evaluations per interval.
 #[test]
 fn regression_rk43_takes_one_step_per_coupling_interval() {
+    for (method, stages) in [(Method::Rk43, 4), (Method::Bs32, 3)] {
+        one_step_per_coupling_interval(method, stages);
+    }
+}
+
+fn one_step_per_coupling_interval(method: Method, stages: u64) {
     let mut p = Params::scenario_a();
-    p.solver.method = Method::Rk43;
+    p.solver.method = method;
     let mut sim = Simulator::new(p).expect("builds");
     let n = 2000; // 20 s at 10 ms, the wind onset at 10 s
     let mut saved = None;
@@ -244,8 +276,8 @@ fn regression_rk43_takes_one_step_per_coupling_interval() {
         }
     }
     let s = sim.solver_stats();
-    assert!(s.steps <= n + 5 && s.rejected == 0, "{s:?}");
-    assert_eq!(s.evaluations, 4 * s.steps + 2, "{s:?}");
+    assert!(s.steps <= n + 5 && s.rejected == 0, "{method:?}: {s:?}");
+    assert_eq!(s.evaluations, stages * s.steps + 2, "{method:?}: {s:?}");
     let end = sim.state().y.clone();
     let state: tethered_aerostat::sim::SimState = serde_json::from_str(&saved.expect("saved")).expect("parses");
     assert_eq!(state.rate.len(), state.y.len(), "the carried stage is in the state");
@@ -253,13 +285,13 @@ fn regression_rk43_takes_one_step_per_coupling_interval() {
     for k in 1501..=n {
         sim.advance_to(k as f64 * 0.01).expect("runs");
     }
-    assert!(end.iter().zip(&sim.state().y).all(|(a, b)| a.to_bits() == b.to_bits()), "the rollback re-stepped differently");
+    assert!(end.iter().zip(&sim.state().y).all(|(a, b)| a.to_bits() == b.to_bits()), "{method:?}: the rollback re-stepped differently");
     // A new payout rate: the stage carried was for the old forcing.
     let before = sim.solver_stats().evaluations;
     sim.set_payout_rate(0, 0.1).expect("a rate");
     assert!(sim.state().rate.is_empty());
     sim.advance_to(20.01).expect("runs");
-    assert_eq!(sim.solver_stats().evaluations - before, 5, "a fresh first stage, then one step");
+    assert_eq!(sim.solver_stats().evaluations - before, stages + 1, "{method:?}: a fresh first stage, then one step");
     // A malformed carried stage is refused.
     let mut bad = sim.state().clone();
     bad.rate.pop();
@@ -317,9 +349,15 @@ fn regression_ros2_keeps_its_factorisation_across_coupling_intervals() {
 /// an input changed between the advance and the read (then it refreshes).
 #[test]
 fn regression_rk43_outputs_from_its_last_stage_are_those_of_a_refresh() {
+    for method in [Method::Rk43, Method::Bs32] {
+        outputs_from_the_last_stage(method);
+    }
+}
+
+fn outputs_from_the_last_stage(method: Method) {
     use tethered_aerostat::sim::{Outputs, Refresh};
     let mut p = Params::scenario_a();
-    p.solver.method = Method::Rk43;
+    p.solver.method = method;
     let mut sim = Simulator::new(p).expect("builds");
     let read = |sim: &mut Simulator| {
         let mut o = Outputs::empty();
@@ -343,6 +381,6 @@ fn regression_rk43_outputs_from_its_last_stage_are_those_of_a_refresh() {
         }
         let fresh = read(&mut sim);
         sim.rebuild_workspace();
-        assert_eq!(fresh, read(&mut sim), "at {t} s");
+        assert_eq!(fresh, read(&mut sim), "{method:?} at {t} s");
     }
 }

@@ -325,18 +325,19 @@ impl Variant {
     }
 }
 
-/// FMI code of a scheme in `solver.method`: 0 = RK4, 1 = ROS2, 2 = RK4(3).
+/// FMI code of a scheme in `solver.method`: 0 = RK4, 1 = ROS2, 2 = RK4(3), 3 = BS3(2).
 pub fn method_code(m: Method) -> i32 {
     match m {
         Method::Rk4 => 0,
         Method::Ros2 => 1,
         Method::Rk43 => 2,
+        Method::Bs32 => 3,
     }
 }
 
 /// The scheme of FMI code `code`.
 pub fn method_from_code(code: i32) -> Result<Method, String> {
-    Method::ALL.into_iter().find(|&m| method_code(m) == code).ok_or_else(|| format!("unknown scheme {code} (0 = RK4, 1 = ROS2, 2 = RK4(3))"))
+    Method::ALL.into_iter().find(|&m| method_code(m) == code).ok_or_else(|| format!("unknown scheme {code} (0 = RK4, 1 = ROS2, 2 = RK4(3), 3 = BS3(2))"))
 }
 
 /// FMI code of a controller type (`controller.type`).
@@ -563,14 +564,14 @@ fn build_table(tethers: usize) -> Vec<Variable> {
             causality: Causality::Parameter,
             variability: Variability::Fixed,
             unit: None,
-            description: "Integration scheme: 0 = RK4 at solver.step (the paper's), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit (both to solver.tolerance)",
+            description: "Integration scheme: 0 = RK4 at solver.step (the paper's), 1 = ROS2, adaptive linearly implicit, 2 = RK4(3), adaptive explicit, 3 = BS3(2), adaptive explicit, three evaluations a step (the adaptive ones to solver.tolerance)",
             access: Access::Integer(|p| method_code(p.solver.method), |p, v| {
                 p.solver.method = method_from_code(v)?;
                 Ok(())
             }),
-            range: (Some(0.0), Some(2.0)),
+            range: (Some(0.0), Some(3.0)),
         },
-        real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive schemes (solver.method 1 or 2), absolute, in the state's units (m, m/s)", solver.tolerance).range(Some(1e-12), Some(1.0)),
+        real_param!("solver.tolerance", Fixed, None, "Error tolerance per step of the adaptive schemes (solver.method 1, 2 or 3), absolute, in the state's units (m, m/s)", solver.tolerance).range(Some(1e-12), Some(1.0)),
         Variable {
             name: "viewer.record_file",
             causality: Causality::Parameter,
@@ -654,7 +655,7 @@ mod tests {
         assert_eq!(Variant::from_guid(six.guid()), Some(six));
         assert_eq!(six.model_identifier(), "TetheredAerostat6");
         assert!(Variant::new(2).is_err() && Variant::new(65).is_err());
-        assert!(method_from_code(3).is_err());
+        assert!(method_from_code(4).is_err() && method_from_code(-1).is_err());
         assert!(controller_type_from_code(3).is_err() && controller_type_from_code(-1).is_err());
         for k in ControllerType::ALL {
             assert_eq!(controller_type_from_code(controller_type_code(k)), Ok(k));

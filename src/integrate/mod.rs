@@ -1,14 +1,14 @@
 //! Time integration of first-order systems dy/dt = f(t, y). Knows no physics.
 
 pub mod control;
+pub mod explicit;
 pub mod rk4;
-pub mod rk43;
 pub mod ros2;
 pub mod stepper;
 
 pub use control::{StepControl, StepLaw, StepStats};
 pub use rk4::Rk4;
-pub use rk43::Rk43;
+pub use explicit::{Explicit, Pair};
 pub use ros2::Ros2;
 pub use stepper::{Scheme, Stepper};
 

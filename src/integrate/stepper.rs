@@ -2,7 +2,7 @@
 //! adaptive schemes, behind one call that advances towards a stop time.
 
 use super::ros2::FactorPoint;
-use super::{Rk4, Rk43, Ros2, ShiftedSolve, StepStats, allowed_step};
+use super::{Explicit, Pair, Rk4, Ros2, ShiftedSolve, StepStats, allowed_step};
 use crate::fastmath::Simd;
 
 /// Which scheme, with its settings.
@@ -23,6 +23,11 @@ pub enum Scheme {
         /// Absolute tolerance per step.
         tolerance: f64,
     },
+    /// BS3(2), adaptive explicit.
+    Bs32 {
+        /// Absolute tolerance per step.
+        tolerance: f64,
+    },
 }
 
 /// The stepper: one scheme and its buffers.
@@ -32,8 +37,8 @@ pub enum Stepper {
     Rk4(Rk4, f64),
     /// ROS2.
     Ros2(Ros2),
-    /// RK4(3).
-    Rk43(Rk43),
+    /// RK4(3) or BS3(2).
+    Explicit(Explicit),
 }
 
 /// How far an advance of the stepper went from its start time `t` [s]: the
@@ -56,7 +61,8 @@ impl Stepper {
         match scheme {
             Scheme::Rk4 { step_s } => Stepper::Rk4(Rk4::new(dim), step_s),
             Scheme::Ros2 { tolerance } => Stepper::Ros2(Ros2::new(dim, tolerance, max_step, max_step, min_step)),
-            Scheme::Rk43 { tolerance } => Stepper::Rk43(Rk43::new(dim, tolerance, max_step, max_step, min_step)),
+            Scheme::Rk43 { tolerance } => Stepper::Explicit(Explicit::new(Pair::Rk43, dim, tolerance, max_step, max_step, min_step)),
+            Scheme::Bs32 { tolerance } => Stepper::Explicit(Explicit::new(Pair::Bs32, dim, tolerance, max_step, max_step, min_step)),
         }
     }
 
@@ -71,7 +77,7 @@ impl Stepper {
                 r.resume(jacobian);
                 r.control.h = if step_s > 0.0 { step_s } else { r.control.max_step };
             }
-            Stepper::Rk43(r) => {
+            Stepper::Explicit(r) => {
                 r.control.h = if step_s > 0.0 { step_s } else { r.control.max_step };
                 r.control.err_prev = error;
             }
@@ -94,26 +100,26 @@ impl Stepper {
     }
 
     /// Hands the next advance its first stage f(t, y) if the scheme has one
-    /// to reuse (RK4(3)) and the caller kept it; `None` evaluates it afresh.
+    /// to reuse (the explicit pairs) and the caller kept it; `None` evaluates it afresh.
     pub fn start_with(&mut self, rate: Option<&[f64]>) {
-        if let Stepper::Rk43(r) = self {
+        if let Stepper::Explicit(r) = self {
             r.start_with(rate);
         }
     }
 
-    /// f at the end of the last advance, if the scheme keeps one (RK4(3)) and it succeeded.
+    /// f at the end of the last advance, if the scheme keeps one (the explicit pairs) and it succeeded.
     pub fn rate(&self) -> Option<&[f64]> {
         match self {
-            Stepper::Rk43(r) => r.rate(),
+            Stepper::Explicit(r) => r.rate(),
             _ => None,
         }
     }
 
-    /// RK4(3): the time of the rate at the end of the last advance, if that
-    /// advance made it as its last evaluation (see [`Rk43::evaluated_end_s`]).
+    /// The explicit pairs: the time of the rate at the end of the last advance, if that
+    /// advance made it as its last evaluation (see [`Explicit::evaluated_end_s`]).
     pub fn evaluated_end_s(&self) -> Option<f64> {
         match self {
-            Stepper::Rk43(r) => r.evaluated_end_s(),
+            Stepper::Explicit(r) => r.evaluated_end_s(),
             _ => None,
         }
     }
@@ -123,7 +129,7 @@ impl Stepper {
         match self {
             Stepper::Rk4(..) => (0.0, 1.0),
             Stepper::Ros2(r) => (r.control.h, 1.0),
-            Stepper::Rk43(r) => (r.control.h, r.control.err_prev),
+            Stepper::Explicit(r) => (r.control.h, r.control.err_prev),
         }
     }
 
@@ -143,19 +149,19 @@ impl Stepper {
                 Ok(()) => Reached::Stepped(stop - t),
                 Err((_, reached)) => Reached::Failed(reached - t),
             },
-            Stepper::Rk43(r) => match r.integrate_at(simd, sys, t, stop, y) {
+            Stepper::Explicit(r) => match r.integrate_at(simd, sys, t, stop, y) {
                 Ok(()) => Reached::Stepped(stop - t),
                 Err(reached) => Reached::Failed(reached - t),
             },
         }
     }
 
-    /// Work counters (zero under RK4; RK4(3) has no factorisations).
+    /// Work counters (zero under RK4; the explicit pairs have no factorisations).
     pub fn stats(&self) -> StepStats {
         match self {
             Stepper::Rk4(..) => StepStats::default(),
             Stepper::Ros2(r) => r.control.stats,
-            Stepper::Rk43(r) => r.control.stats,
+            Stepper::Explicit(r) => r.control.stats,
         }
     }
 }
