@@ -200,14 +200,14 @@ def main():
         # between the runs of one code and the other's would bias the ratio.
         cases = {"md": lambda: run_moordyn(path, a.seconds), "still": lambda: fmu.run(a.seconds, still_air=True),
                  "full": lambda: fmu.run(a.seconds, still_air=False)}
-        cases.update({m: (lambda m=m: fmu.run(a.seconds, still_air=False, method=m)) for m in (1, 2)})
+        cases.update({m: (lambda m=m: fmu.run(a.seconds, still_air=False, method=m)) for m in (1, 2, 3)})
         runs = {k: [] for k in cases}
         for _ in range(a.repeat):
             for k, run in cases.items():
                 runs[k].append(run())
         md = runs["md"]
         md_wall, still, full = (min(r[0] for r in runs[k]) for k in ("md", "still", "full"))
-        adaptive = [min(r[0] for r in runs[m]) for m in (1, 2)]
+        adaptive = [min(r[0] for r in runs[m]) for m in (1, 2, 3)]
     finally:
         fmu.cleanup()
         shutil.rmtree(work, ignore_errors=True)
@@ -220,7 +220,7 @@ def main():
           f"MoorDyn/FMU = {md_wall / still:6.2f}")
     print(f"aerostat FMU via fmpy, scenario A (gusts, PID): {per(full):8.3f} ms wall per simulated s   "
           f"MoorDyn/FMU = {md_wall / full:6.2f}")
-    for m, name, wall in zip((1, 2), ("ROS2", "RK4(3)"), adaptive):
+    for m, name, wall in zip((1, 2, 3), ("ROS2", "RK4(3)", "BS3(2)"), adaptive):
         print(f"  same, solver.method = {m} ({name + ', adaptive):':<19} {per(wall):8.3f} ms wall per simulated s   "
               f"MoorDyn/FMU = {md_wall / wall:6.2f}")
 

@@ -21,7 +21,7 @@ fn main() {
     // The wind falls back to 10 m/s at this whole second (the tethers lift off).
     let calm_at: Option<f64> = arg("--calm-at").map(|s| s.parse().expect("--calm-at s"));
     let hash = args.iter().any(|a| a == "--hash");
-    for method in [Method::Rk4, Method::Rk43, Method::Ros2] {
+    for method in [Method::Rk4, Method::Rk43, Method::Ros2, Method::Bs32] {
         let mut hasher = DefaultHasher::new();
         let mut p = Params::scenario_a();
         p.wind.speed_m_s = wind;

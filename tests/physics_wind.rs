@@ -331,7 +331,7 @@ fn long_regression_gust_pieces_follow_the_field_after_an_hour_of_wind() {
 fn regression_accumulated_communication_times_take_no_sliver_steps() {
     use tethered_aerostat::params::Method;
     use tethered_aerostat::{Params, Simulator};
-    for method in [Method::Rk4, Method::Rk43] {
+    for method in [Method::Rk4, Method::Rk43, Method::Bs32] {
         let mut p = Params::scenario_a();
         p.solver.method = method;
         let (mut exact, mut summed) = (Simulator::new(p.clone()).unwrap(), Simulator::new(p).unwrap());
@@ -346,7 +346,7 @@ fn regression_accumulated_communication_times_take_no_sliver_steps() {
         }
         let gap = (exact.outputs().payload_m - summed.outputs().payload_m).norm();
         assert!(gap < 1e-11, "{method:?}: {gap:e} m apart after 30 s");
-        if method == Method::Rk43 {
+        if method != Method::Rk4 {
             // (RK4 keeps no counts; its gap is the guard.)
             let (a, b) = (exact.solver_stats(), summed.solver_stats());
             assert_eq!(a.steps, b.steps, "{method:?}: {a:?} vs {b:?}");
