@@ -5,7 +5,7 @@
 //! cargo run --release --example sky_track -- slew [--to 60] [--minutes 10] [--azimuth 0]
 //! cargo run --release --example sky_track -- ff-cost     (the inverse statics' cost, warm and cold)
 //! cargo run --release --example sky_track -- mesh        (the fixed-proportion mesh at zenith 0 and 60: element lengths, convergence)
-//!   common: [--wind 10] [--no-turbulence] [--seed N] [--no-pid] [--no-ff] [--gains a|b] [--type 0|1|2] [--method 0|1|2] [--comm 0.1] [--remesh] [--elements 10] [--out out/sky]
+//!   common: [--wind 10] [--no-turbulence] [--seed N] [--no-pid] [--no-ff] [--gains a|b] [--type 0|1|2] [--method 0|1|2|3] [--comm 0.1] [--remesh] [--elements 10] [--out out/sky]
 //!   (gains: the paper's scenario A or B; default A for a track, B for a slew; --type: controller.type,
 //!   1 the zenith-scheduled PID, 2 the gain-scheduled LQR, which follow the moving zenith)
 //! ```

@@ -107,13 +107,7 @@ fn adaptive_schemes_roll_back_and_restep_bit_for_bit() {
 /// the state holds it just below the limit.
 #[test]
 fn regression_rk43_is_rarely_rejected_at_its_stability_limit() {
-    let mut p = Params::scenario_a();
-    p.solver.method = Method::Rk43;
-    let mut sim = Simulator::new(p).expect("builds");
-    for k in 1..=200 {
-        sim.advance_to(k as f64 * 0.1).expect("runs");
-    }
-    let s = sim.solver_stats();
+    let s = work_over_20s_at_a_tenth(Method::Rk43);
     assert!(s.rejected * 20 < s.steps, "{s:?}");
     // The steps are the stability limit's (~20 ms: 1016 steps in 20 s), not
     // the accuracy's.
@@ -125,16 +119,21 @@ fn regression_rk43_is_rarely_rejected_at_its_stability_limit() {
 /// the accuracy's, and the PI law holds them just under it.
 #[test]
 fn bs32_steps_at_its_stability_limit_and_is_rarely_rejected() {
+    let s = work_over_20s_at_a_tenth(Method::Bs32);
+    assert!(s.rejected * 10 < s.steps, "{s:?}");
+    assert!(s.steps > 1400 && s.steps < 2000, "{s:?}");
+    assert_eq!(s.evaluations, 3 * (s.steps + s.rejected) + 2, "{s:?}");
+}
+
+/// The work of 20 s of scenario A on `method`, advancing every 0.1 s.
+fn work_over_20s_at_a_tenth(method: Method) -> tethered_aerostat::integrate::StepStats {
     let mut p = Params::scenario_a();
-    p.solver.method = Method::Bs32;
+    p.solver.method = method;
     let mut sim = Simulator::new(p).expect("builds");
     for k in 1..=200 {
         sim.advance_to(k as f64 * 0.1).expect("runs");
     }
-    let s = sim.solver_stats();
-    assert!(s.rejected * 10 < s.steps, "{s:?}");
-    assert!(s.steps > 1400 && s.steps < 2000, "{s:?}");
-    assert_eq!(s.evaluations, 3 * (s.steps + s.rejected) + 2, "{s:?}");
+    sim.solver_stats()
 }
 
 /// Regression: the ends of the gust pieces (every 30 ms) were step

@@ -192,20 +192,23 @@ mod tests {
 
     use crate::integrate::test_systems::Oscillator;
 
+    /// `pair` to `atol` over y'' = −y from (1, 0) to 20: the distance from
+    /// (cos 20, −sin 20) and the work.
+    fn solve(pair: Pair, atol: f64) -> (f64, crate::integrate::StepStats) {
+        let mut y = [1.0, 0.0];
+        let mut r = Explicit::new(pair, 2, atol, 1e-3, 10.0, 0.0);
+        r.integrate(&mut Oscillator, 0.0, 20.0, &mut y).unwrap();
+        (((y[0] - 20f64.cos()).powi(2) + (y[1] + 20f64.sin()).powi(2)).sqrt(), r.control.stats)
+    }
+
     #[test]
     fn meets_the_tolerance_and_finds_the_stability_limit() {
-        let solve = |atol: f64| {
-            let mut y = [1.0, 0.0];
-            let mut r = Explicit::new(Pair::Rk43, 2, atol, 1e-3, 10.0, 0.0);
-            r.integrate(&mut Oscillator, 0.0, 20.0, &mut y).unwrap();
-            (((y[0] - 20f64.cos()).powi(2) + (y[1] + 20f64.sin()).powi(2)).sqrt(), r.control.stats)
-        };
-        let (e6, s6) = solve(1e-6);
-        let (e9, s9) = solve(1e-9);
+        let (e6, s6) = solve(Pair::Rk43, 1e-6);
+        let (e9, s9) = solve(Pair::Rk43, 1e-9);
         assert!(e6 < 1e-3 && e9 < 1e-6, "{e6:e} {e9:e}");
         assert!(s9.steps > s6.steps);
         // A loose tolerance: the step is capped by stability (|hω| < 2.8), not accuracy.
-        let (_, loose) = solve(10.0);
+        let (_, loose) = solve(Pair::Rk43, 10.0);
         assert!(loose.steps >= (20.0f64 / 2.83) as u64, "{loose:?}");
     }
 
@@ -246,16 +249,10 @@ mod tests {
 
     #[test]
     fn bs32_finds_its_stability_limit() {
-        let solve = |atol: f64| {
-            let mut y = [1.0, 0.0];
-            let mut r = Explicit::new(Pair::Bs32, 2, atol, 1e-3, 10.0, 0.0);
-            r.integrate(&mut Oscillator, 0.0, 20.0, &mut y).unwrap();
-            (((y[0] - 20f64.cos()).powi(2) + (y[1] + 20f64.sin()).powi(2)).sqrt(), r.control.stats)
-        };
-        let (e6, s6) = solve(1e-6);
+        let (e6, s6) = solve(Pair::Bs32, 1e-6);
         assert!(e6 < 1e-3, "{e6:e}");
         // Loose: the step is held by stability (|hω| ≤ √3), not accuracy.
-        let (_, loose) = solve(10.0);
+        let (_, loose) = solve(Pair::Bs32, 10.0);
         assert!(loose.steps as f64 >= 20.0 / 3f64.sqrt() && loose.steps < s6.steps, "{loose:?}");
     }
 }
