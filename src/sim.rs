@@ -17,7 +17,7 @@ use crate::workspace::{Extremes, Workspace};
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
-/// Largest step of the adaptive schemes (ROS2, RK4(3)) [s]: their error control decides below it.
+/// Largest step of the adaptive schemes (ROS2, RK4(3), BS3(2)) [s]: their error control decides below it.
 const ADAPTIVE_MAX_STEP_S: f64 = 0.05;
 /// Below this the adaptive schemes call the run diverged: a thousandth of
 /// the paper's RK4 step, thousands of times shorter than the period of the
@@ -102,7 +102,7 @@ pub struct SimState {
     pub adaptive_step_s: f64,
     /// See `adaptive_step_s`.
     pub adaptive_error: f64,
-    /// RK4(3)'s derivative f(t, y) at this state, from its last step (its
+    /// The explicit pairs' (RK4(3), BS3(2)) derivative f(t, y) at this state, from their last step (its
     /// first stage-last-as-first, carried across communication points: one
     /// evaluation less per interval); empty when none holds (another
     /// scheme, the start, or inputs or tunables changed since). Part of
@@ -153,8 +153,8 @@ pub struct SimState {
 }
 
 impl SimState {
-    /// Drops what the schemes carry across communication points (RK4(3)'s
-    /// last stage, ROS2's factorisation point): the forcing changed.
+    /// Drops what the schemes carry across communication points (the
+    /// explicit pairs' last stage, ROS2's factorisation point): the forcing changed.
     pub fn forget_carried(&mut self) {
         self.rate.clear();
         self.jacobian_y.clear();
@@ -357,8 +357,8 @@ pub struct Simulator {
     mesh_held: bool,
     // The law's lengths before and after an input changes (`keeping_the_drums`).
     law_scratch: [Vec<f64>; 2],
-    // The workspace holds the evaluation at the state as it is now (RK4(3)'s
-    // last stage of the last advance, nothing changed since): its tensions
+    // The workspace holds the evaluation at the state as it is now (an
+    // explicit pair's last stage of the last advance, nothing changed since): its tensions
     // and lengths are the outputs' (cleared by any evaluation or change).
     tensions_fresh: bool,
 }
@@ -643,7 +643,7 @@ impl Simulator {
         self.ws.cable_lengths_m()
     }
 
-    /// Work counters of the adaptive schemes (zero under RK4; RK4(3) has no factorisations).
+    /// Work counters of the adaptive schemes (zero under RK4; the explicit pairs have no factorisations).
     pub fn solver_stats(&self) -> StepStats {
         self.stepper.stats()
     }
@@ -890,14 +890,14 @@ impl Simulator {
         self.ws.reset_extremes();
         let evaluations = self.stepper.stats().evaluations;
         let result = self.advance_steps(t_end);
-        // RK4(3)'s last evaluation was its last stage, f at the end state,
+        // An explicit pair's last evaluation was its last stage, f at the end state,
         // with the forcing as it is now: the workspace holds the outputs'
         // tensions and lengths (a remeshed antenna always refreshes).
         self.tensions_fresh = result.is_ok()
             && !self.params.geometry.tether_remesh
             && self.stepper.stats().evaluations > evaluations
             && self.stepper.evaluated_end_s().is_some_and(|t| t.to_bits() == self.state.t.to_bits());
-        // The rate at the end, for the next advance (RK4(3) only).
+        // The rate at the end, for the next advance (the explicit pairs only).
         match (&result, self.stepper.rate()) {
             (Ok(()), Some(rate)) => { self.state.rate.clear(); self.state.rate.extend_from_slice(rate) },
             _ => self.state.rate.clear(),

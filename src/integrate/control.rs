@@ -1,6 +1,6 @@
 //! The adaptive schemes' one step controller: the step to try, landing on
 //! the interval's end, the error norm, the step-size law, the divergence
-//! floor and the work counters. RK4(3) and ROS2 differ only in the law's
+//! floor and the work counters. The explicit pairs and ROS2 differ only in the law's
 //! exponents (and ROS2's lack of memory), given by [`StepLaw`].
 
 /// How the next step follows from an accepted or rejected step's error.
@@ -10,7 +10,7 @@ pub enum StepLaw {
     Integral,
     /// PI control (Gustafsson) for an estimate of order k − 1:
     /// h·0.9·err^(−0.7/k)·err_prev^(0.4/k), no growth right after a
-    /// rejection; a rejected step shrinks by 0.9·err^(−1/k) (RK4(3): k = 4).
+    /// rejection; a rejected step shrinks by 0.9·err^(−1/k) (RK4(3): k = 4, BS3(2): k = 3).
     Pi {
         /// k.
         k: f64,
