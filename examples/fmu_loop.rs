@@ -6,7 +6,7 @@
 //!   valgrind --tool=callgrind target/release/examples/fmu_loop --seconds 5 --get all
 //!
 //! `--seconds 0` counts the instantiation and initialisation alone (the
-//! initial equilibrium solve).
+//! initial equilibrium solve); `--method N` sets `solver.method`.
 
 use std::ffi::{CString, c_int, c_void};
 use tethered_aerostat::fmi2::export::*;
@@ -24,6 +24,7 @@ fn main() {
         Some("all") => true,
         Some(s) => panic!("--get {s}: none or all"),
     };
+    let method: Option<c_int> = arg("--method").map(|s| s.parse().expect("--method N"));
     let outputs: Vec<Fmi2ValueReference> =
         Variant::PAPER.table().iter().enumerate().filter(|(_, v)| v.causality == Causality::Output).map(|(i, _)| i as Fmi2ValueReference).collect();
     let mut values = vec![0.0; outputs.len()];
@@ -48,6 +49,10 @@ fn main() {
     unsafe {
         assert_eq!(fmi2SetupExperiment(inst, 0, 0.0, 0.0, 0, 0.0), Fmi2Status::Ok);
         assert_eq!(fmi2EnterInitializationMode(inst), Fmi2Status::Ok);
+        if let Some(m) = method {
+            let vr = Variant::PAPER.table().iter().position(|v| v.name == "solver.method").expect("solver.method") as Fmi2ValueReference;
+            assert_eq!(fmi2SetInteger(inst, &vr, 1, &m), Fmi2Status::Ok);
+        }
         assert_eq!(fmi2ExitInitializationMode(inst), Fmi2Status::Ok);
     }
     let n = (seconds / 0.01).round() as usize;
