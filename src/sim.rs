@@ -535,6 +535,12 @@ impl Simulator {
     /// with `rates_deg_s` (the FMU's inputs as the importer left them),
     /// checked at the value now; nothing changes on an error.
     pub fn set_pointing_ramp(&mut self, angles_deg: [f64; 2], rates_deg_s: [f64; 2], t_ref_s: f64) -> Result<(), String> {
+        let p = &self.state.pointing;
+        if [p.zenith_deg, p.azimuth_deg] == angles_deg && [p.zenith_rate_deg_s, p.azimuth_rate_deg_s] == rates_deg_s && p.t_s == t_ref_s {
+            // The same ramps (the FMU sets them before every step and read):
+            // checked at the value now, nothing else to do.
+            return self.set_pointing_ramp_now(angles_deg, rates_deg_s, t_ref_s);
+        }
         self.tensions_fresh = false;
         self.keeping_the_drums(|s| s.set_pointing_ramp_now(angles_deg, rates_deg_s, t_ref_s))
     }
@@ -734,6 +740,11 @@ impl Simulator {
     /// Sets every payout, its rate and the time at which the payouts hold at
     /// once (the FMU's inputs as the importer left them); all or nothing.
     pub fn set_payouts(&mut self, payout_m: &[f64], rate_m_s: &[f64], t_ref_s: f64) -> Result<(), String> {
+        let s = &self.state;
+        if s.payout_m == payout_m && s.payout_rate_m_s == rate_m_s && s.payout_t_s == t_ref_s {
+            // The same ramps (see `set_pointing_ramp`): checked, nothing else.
+            return self.set_payouts_now(payout_m, rate_m_s, t_ref_s);
+        }
         self.tensions_fresh = false;
         self.keeping_the_drums(|s| s.set_payouts_now(payout_m, rate_m_s, t_ref_s))
     }
@@ -775,9 +786,9 @@ impl Simulator {
 
     /// Changes the wind (tunable between steps).
     pub fn set_wind(&mut self, wind: Wind) -> Result<(), String> {
-        self.tensions_fresh = false;
         wind.validate().map_err(|e| e.to_string())?;
         if wind != self.state.wind {
+            self.tensions_fresh = false;
             // The pieces ahead were sampled for the old wind.
             self.state.gusts.clear();
             self.state.forget_carried();
@@ -844,6 +855,12 @@ impl Simulator {
 
     /// Changes the controller gains or switch (tunable between steps).
     pub fn set_controller(&mut self, c: Controller) -> Result<(), String> {
+        if c == self.state.controller {
+            // Unchanged (see `set_pointing_ramp`).
+            c.validate().map_err(|e| e.to_string())?;
+            self.state.controller = c;
+            return Ok(());
+        }
         self.tensions_fresh = false;
         self.keeping_the_drums(|s| s.set_controller_now(c))
     }
@@ -1301,6 +1318,13 @@ impl Simulator {
         let mut o = Outputs::empty();
         self.outputs_into(if forces { Refresh::Full } else { Refresh::Kinematics }, &mut o);
         o
+    }
+
+    /// Whether the workspace holds the outputs' tensions and lengths for
+    /// this state and forcing (an explicit pair's last stage, nothing
+    /// changed since): reading them then takes no refresh.
+    pub fn outputs_are_fresh(&self) -> bool {
+        self.tensions_fresh
     }
 
     /// The outputs at the current state into `out`, computing what `level`

@@ -373,6 +373,9 @@ fn outputs_from_the_last_stage(method: Method) {
             _ => {}
         }
         sim.advance_to(t).expect("runs");
+        if k % 2 == 0 {
+            every_input_set_again(&mut sim);
+        }
         match k % 100 {
             17 => sim.set_payout(1, sim.payout_now_m(1) + 0.01).expect("a payout"),
             53 => sim.set_pointing(sim.pointing_now_deg(), [0.0, 0.5]).expect("a new rate"),
@@ -381,5 +384,49 @@ fn outputs_from_the_last_stage(method: Method) {
         let fresh = read(&mut sim);
         sim.rebuild_workspace();
         assert_eq!(fresh, read(&mut sim), "{method:?} at {t} s");
+    }
+}
+
+/// What the FMU does before every step and read: each input and tunable set
+/// again as it is.
+fn every_input_set_again(sim: &mut Simulator) {
+    let s = sim.state().clone();
+    let p = s.pointing;
+    sim.set_wind(s.wind.clone()).expect("the wind");
+    sim.set_controller(s.controller.clone()).expect("the gains");
+    sim.set_payouts(&s.payout_m, &s.payout_rate_m_s, s.payout_t_s).expect("the payouts");
+    sim.set_pointing_ramp([p.zenith_deg, p.azimuth_deg], [p.zenith_rate_deg_s, p.azimuth_rate_deg_s], p.t_s).expect("the pointing");
+}
+
+/// Regression (issue 19): the FMU sets every input and tunable again before
+/// each step and each read; each setter evaluated the winch law twice to
+/// look for a jump and marked the outputs stale, so an explicit pair's
+/// outputs (its last stage) were refreshed anyway: 23 k instructions per
+/// 10 ms step, 28 % of BS3(2)'s work through the FMU. Inputs set to what
+/// they are now keep the outputs fresh and the state as it was, bit for
+/// bit; a changed one still marks them stale.
+#[test]
+fn regression_inputs_set_again_unchanged_keep_the_outputs_fresh() {
+    for method in [Method::Rk43, Method::Bs32] {
+        let mut p = Params::scenario_a();
+        p.solver.method = method;
+        p.wind.onset_s = 0.5;
+        let mut sim = Simulator::new(p).expect("builds");
+        sim.set_payout_rate(0, 0.2).expect("a rate");
+        sim.set_pointing([1.0, 30.0], [0.1, 0.0]).expect("a ramp");
+        sim.advance_to(1.0).expect("runs");
+        assert!(sim.outputs_are_fresh(), "{method:?}");
+        let before = serde_json::to_string(sim.state()).expect("serialises");
+        every_input_set_again(&mut sim);
+        assert!(sim.outputs_are_fresh(), "{method:?}: an unchanged input marked the outputs stale");
+        assert_eq!(before, serde_json::to_string(sim.state()).expect("serialises"), "{method:?}: an unchanged input changed the state");
+        let s = sim.state().clone();
+        let mut c = s.controller.clone();
+        c.kp *= 1.01;
+        sim.set_controller(c).expect("new gains");
+        assert!(!sim.outputs_are_fresh(), "{method:?}: a changed gain kept the outputs");
+        sim.advance_to(1.01).expect("runs");
+        sim.set_payouts(&s.payout_m, &[0.3, 0.0, 0.0], s.payout_t_s).expect("a new rate");
+        assert!(!sim.outputs_are_fresh(), "{method:?}: a changed payout rate kept the outputs");
     }
 }
