@@ -20,7 +20,10 @@ the median of the rounds and of the per-round ratios kept:
   terminate and free);
 - `MoorDyn`: benches/peer_moordyn.py's still-air RK4 1 ms run of the same system.
 
-    .venv/bin/python benches/importer_loop.py [--fmu PATH] [--seconds 30] [--rounds 7]
+    .venv/bin/python benches/importer_loop.py [--fmu PATH] [--seconds 30] [--rounds 7] [--schemes]
+
+`--schemes` adds the adaptive schemes (solver.method 1, 2, 3) with every output
+read after each step and through `simulate`, each against RK4 1 ms round by round.
 
 Times are this thread's CPU time (`time.thread_time`), both codes' (MoorDyn
 runs in this thread too): on the shared 2-core machine wall time also counts
@@ -65,12 +68,15 @@ class Loop:
         self.dir = extract(self.path)
         self.out_vrs = [v.valueReference for v in outputs_of(self.md)]
 
-    def slave(self):
+    def slave(self, method=0):
         fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir, modelIdentifier=self.md.coSimulation.modelIdentifier,
                         instanceName="aerostat")
         fmu.instantiate()
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
+        if method:
+            vr = next(v.valueReference for v in self.md.modelVariables if v.name == "solver.method")
+            fmu.setInteger([vr], [method])
         fmu.exitInitializationMode()
         return fmu
 
@@ -81,8 +87,8 @@ class Loop:
         fmu.freeInstance()
         return clock() - t
 
-    def run(self, seconds, read):
-        fmu = self.slave()
+    def run(self, seconds, read, method=0):
+        fmu = self.slave(method)
         n = round(seconds / STEP)
         vrs = (fmi2ValueReference * len(self.out_vrs))(*self.out_vrs)
         vals = (fmi2Real * len(self.out_vrs))()
@@ -139,6 +145,8 @@ def main():
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--no-moordyn", action="store_true")
     ap.add_argument("--wall", action="store_true", help="wall time instead of this thread's CPU time")
+    ap.add_argument("--schemes", action="store_true",
+                    help="also the adaptive schemes (solver.method 1-3): every output read, and through simulate")
     a = ap.parse_args()
     global clock
     if a.wall:
@@ -162,6 +170,11 @@ def main():
         "extract": lambda: timed(lambda: shutil.rmtree(extract(str(path)), ignore_errors=True))[0],
         "init": loop.init_only,
     }
+    schemes = {1: "ROS2", 2: "RK4(3)", 3: "BS3(2)"} if a.schemes else {}
+    for m in schemes:
+        cases[f"get all {m}"] = lambda m=m: loop.run(a.seconds, "ctypes", m)
+        cases[f"simulate {m}"] = lambda m=m: timed(lambda: fmpy.simulate_fmu(
+            str(path), output_interval=STEP, stop_time=a.seconds, start_values={"solver.method": m}))[0]
     if md_path:
         cwd = os.getcwd()
         os.chdir(work)
@@ -191,6 +204,11 @@ def main():
         print(f"  {k:<10} {med[k] * 1e3:7.2f} ms once = {per_step(med[k]):6.2f} us/step over this run")
     rest = med["simulate"] - med["read md"] - med["extract"] - med["init"] - med["bare"]
     print(f"  simulate minus (read md + extract + init + bare): {per_step(rest):6.2f} us/step (fmpy's loop and recording, our getters)")
+    for m, name in schemes.items():
+        for k in ("get all", "simulate"):
+            r = [x / y for x, y in zip(runs[k], runs[f"{k} {m}"])]
+            print(f"  {name:<7} {k:<9} {per_sim(med[f'{k} {m}']):7.3f} ms/s   RK4 1 ms / {name}: median {statistics.median(r):5.2f}  "
+                  f"(rounds {min(r):.2f}-{max(r):.2f})")
     if md_path:
         ratio = lambda k: statistics.median(m / x for m, x in zip(runs["MoorDyn"], runs[k]))
         print(f"  MoorDyn    {per_sim(med['MoorDyn']):7.3f} ms/s (range {per_sim(min(runs['MoorDyn'])):.2f}-{per_sim(max(runs['MoorDyn'])):.2f})")
