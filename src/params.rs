@@ -695,8 +695,9 @@ pub struct Solver {
     pub step_s: f64,
     /// Error tolerance per step of the adaptive schemes, absolute, on every
     /// state component in its unit (m, m/s) [-]. With the default, over
-    /// scenario A, ROS2 keeps the payload within 0.55 mm of RK4 at 1 ms and
-    /// RK4(3) within 3 µm (0.6 µm without turbulence).
+    /// scenario A, ROS2 keeps the payload within 0.55 mm of RK4 at 1 ms,
+    /// RK4(3) within 3 µm (0.6 µm without turbulence) and BS3(2) within 3 µm
+    /// (1.3 µm without).
     pub tolerance: f64,
 }
 
