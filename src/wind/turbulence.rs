@@ -42,6 +42,14 @@ fn laid_out(value: &dyn Fn(usize, usize) -> f64) -> Lanes {
     l
 }
 
+/// The amplitude table's row under height `h` [m] and the fraction to the next.
+#[inline(always)]
+fn table_row(h: f64) -> (usize, f64) {
+    let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
+    let k = hc as usize;
+    (k, hc - k as f64)
+}
+
 /// Where band `i` of component `c` sits in [`Lanes`].
 #[inline(always)]
 fn lane(c: usize, i: usize) -> (usize, usize) {
@@ -230,9 +238,7 @@ impl GustField {
     /// inlined into its caller (so it takes the caller's target features).
     #[inline(always)]
     pub fn sums_with<A: Arith>(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
-        let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
-        let k = hc as usize;
-        let f = hc - k as f64;
+        let (k, f) = table_row(h);
         let s = x - travel;
         // One plain map over all 3 × PADDED terms (vectorised, with many
         // independent chains in flight), then fixed four-lane sums per component.
@@ -282,9 +288,7 @@ impl GustField {
 
     #[inline(always)]
     fn sample_fixed<A: Arith, const N: usize>(&self, first: usize, s: f64, h: f64) -> [[f64; 3]; 3] {
-        let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
-        let k = hc as usize;
-        let f = hc - k as f64;
+        let (k, f) = table_row(h);
         fn at<const N: usize>(l: &Lanes, first: usize) -> &[[f64; 12]; N] {
             l[first..first + N].try_into().expect("N chunks")
         }
@@ -307,9 +311,7 @@ impl GustField {
 
     #[inline(always)]
     fn sample_any<A: Arith>(&self, chunks: std::ops::Range<usize>, s: f64, h: f64) -> [[f64; 3]; 3] {
-        let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
-        let k = hc as usize;
-        let f = hc - k as f64;
+        let (k, f) = table_row(h);
         let (om, ph) = (&self.omega_p[chunks.clone()], &self.phase_p[chunks.clone()]);
         let (a0, da) = self.rows(k);
         let (a0, da) = (&a0[chunks.clone()], &da[chunks]);
@@ -336,9 +338,7 @@ impl GustField {
     /// The plain definition (libm cos, one running sum): the reference the
     /// vectorised sums are checked against.
     pub fn gust_over_u_libm(&self, x: f64, h: f64, travel: f64) -> [f64; 3] {
-        let hc = h.clamp(0.0, TABLE_TOP_M - 1e-9) / TABLE_DH_M;
-        let k = hc as usize;
-        let f = hc - k as f64;
+        let (k, f) = table_row(h);
         let s = x - travel;
         let mut out = [0.0; 3];
         for (c, o) in out.iter_mut().enumerate() {
