@@ -206,15 +206,9 @@ fn check_initial_state(params: &Params, model: &Model, eq: &Equilibrium, pos: &[
 /// where it is reached: ω² ≤ 2 Σ EA/l over the node's elements, over its mass.
 fn stiffest_mode(model: &Model) -> (f64, usize) {
     let (n, nf) = (model.n_nodes(), model.n_free());
-    let mut mass: Vec<f64> = (0..n).map(|i| model.body_mass_kg[i] + model.body_added_mass_kg[i]).collect();
+    let mass: Vec<f64> = (0..n).map(|i| crate::model::rest_mass_kg(model.body_mass_kg[i] + model.body_added_mass_kg[i], i, &model.cables, &model.cable_mass_per_m, &model.cable_fixed_mass_kg)).collect();
     let mut stiffness = vec![0.0; n];
-    for (c, cable) in model.cables.iter().enumerate() {
-        for (i, m) in mass.iter_mut().enumerate() {
-            *m += model.cable_mass_per_m[c * n + i] * cable.length_m;
-        }
-        for (m, f) in mass.iter_mut().zip(model.cable_fixed_mass_kg.chunks_exact(n).nth(c).unwrap_or(&[])) {
-            *m += f;
-        }
+    for cable in &model.cables {
         for (e, props) in cable.props.iter().enumerate() {
             let k = props.ea_n / cable.element_length_m(e, cable.length_m);
             stiffness[cable.nodes[e]] += k;

@@ -258,12 +258,7 @@ impl ModelBuilder {
         let mut loads = vec![LoadKind::Spheres(Spheres::new(sphere_nodes, sphere_d))];
         loads.extend(extra_loads);
         if let Some(g) = ground {
-            let mass: Vec<f64> = (0..n_free)
-                .map(|i| {
-                    let fixed: f64 = (0..cables.len()).map(|c| cable_fixed_mass_kg.get(c * n + i).copied().unwrap_or(0.0)).sum();
-                    bodies[i].mass_kg + bodies[i].added_mass_kg + cables.iter().enumerate().map(|(c, cable)| cable_mass_per_m[c * n + i] * cable.length_m).sum::<f64>() + fixed
-                })
-                .collect();
+            let mass: Vec<f64> = (0..n_free).map(|i| rest_mass_kg(bodies[i].mass_kg + bodies[i].added_mass_kg, i, &cables, &cable_mass_per_m, &cable_fixed_mass_kg)).collect();
             let offset = bodies[..n_free].iter().map(|b| 0.5 * b.sphere_diameter_m).collect();
             loads.push(LoadKind::Ground(Ground::new((0..n_free).collect(), offset, &mass, g.stiffness_per_mass_n_m_kg.sqrt(), g.damping_ratio, g.friction_coefficient, g.slip_speed_m_s)));
         }
@@ -311,4 +306,14 @@ fn chain_runs(el_nodes: &[(usize, usize)]) -> Vec<(usize, usize, usize)> {
         }
     }
     runs
+}
+
+/// Node `i`'s inertia [kg] with its body's `body_kg` (mass and added mass)
+/// and its share of the rope of `cables` at their built lengths (`per_m`:
+/// n nodes per cable, as `Model::cable_mass_per_m`; `fixed`: the offsets'
+/// rope, as `Model::cable_fixed_mass_kg`, maybe empty).
+pub(crate) fn rest_mass_kg(body_kg: f64, i: usize, cables: &[Cable], per_m: &[f64], fixed: &[f64]) -> f64 {
+    let n = per_m.len() / cables.len().max(1);
+    let fixed: f64 = (0..cables.len()).map(|c| fixed.get(c * n + i).copied().unwrap_or(0.0)).sum();
+    body_kg + cables.iter().enumerate().map(|(c, cable)| per_m[c * n + i] * cable.length_m).sum::<f64>() + fixed
 }
