@@ -1004,7 +1004,6 @@ impl Simulator {
     /// Suspends (or resumes) `tether.remesh`'s changes of the mesh: for
     /// studies of what a change does (the same run with and without it).
     pub fn hold_mesh(&mut self, hold: bool) {
-        self.tensions_fresh = false;
         self.mesh_held = hold;
     }
 
@@ -1017,7 +1016,7 @@ impl Simulator {
     /// element there left its band ([`crate::params::REMESH_BAND`]) at the
     /// state's time; true if the mesh changed.
     pub fn remesh_if_due(&mut self) -> bool {
-        self.tensions_fresh = false;
+        // (A change rebuilds the workspace, which marks the outputs stale.)
         if !self.params.geometry.tether_remesh || self.mesh_held {
             return false;
         }

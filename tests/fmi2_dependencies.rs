@@ -62,9 +62,11 @@ fn check_dependencies(limits: bool) {
             let depends = deps.contains(&(input + 1));
             let changed = a != b;
             let what = table[vr as usize].name;
-            if limits && depends && !changed {
-                assert!(what.ends_with(".length") || what.ends_with(".tension"), "{what} after {name} += 0.5: only the drums' lengths and tensions hold");
-                held += 1;
+            let drum_held = what.ends_with(".length") || what.ends_with(".tension");
+            if limits && drum_held {
+                // The drums hold every length and tension at any input's change.
+                assert!(!changed, "{what} after {name} += 0.5 with the winch limits: {b} -> {a}, the drum must hold it");
+                held += usize::from(depends);
                 continue;
             }
             assert_eq!(changed, depends, "{what} after {name} += 0.5 (m or deg) without a step: {b} -> {a}, declared dependent: {depends}");
@@ -72,8 +74,9 @@ fn check_dependencies(limits: bool) {
         assert_eq!(f.set1(name, Val::R(v0)), Fmi2Status::Ok);
         assert_eq!(f.outputs(), before, "setting {name} back restores every output");
     }
-    // With the limits, each length and tension holds at its payout's and the pointing's changes.
-    assert!(!limits || held >= 6, "{held} held");
+    // With the limits, each of the 3 lengths and 3 tensions holds at the
+    // change of every input it is declared on (its payout, the zenith, the azimuth).
+    assert!(!limits || held == 18, "{held} held");
     // Not vacuous: some outputs depend on an input, most on none.
     let dependent = declared.iter().filter(|(_, d)| !d.is_empty()).count();
     // The 3 lengths, 3 tensions, 2 errors and 3 desired coordinates.

@@ -4,6 +4,7 @@
 //! payload across an element added or removed against the same run with
 //! the mesh held; the FMU state of a changed mesh; bad meshes in a state.
 
+mod common;
 mod fmi2_common;
 
 use fmi2_common::*;
@@ -55,11 +56,8 @@ fn a_remeshed_slew_keeps_the_rope_mass_and_the_rope_leaves_at_the_winch() {
         changes += counts.iter().zip(&last).map(|(a, b)| a.abs_diff(*b)).sum::<usize>();
         last = counts.clone();
         // Mass: μ times the unstretched lengths (the drums hold the rest).
+        common::assert_rope_mass_of_the_unstretched_lengths(sim, mu_t, mu_l, leash);
         let m = sim.model();
-        let bodies: f64 = m.body_mass_kg.iter().chain(&m.body_added_mass_kg).sum();
-        let rope: f64 = sim.node_masses_kg().iter().sum::<f64>() - bodies;
-        let expect = mu_t * o.tether_length_m.iter().sum::<f64>() + mu_l * leash;
-        assert!((rope - expect).abs() < 1e-9 * expect, "t = {}: rope {rope} kg vs {expect} kg", sim.time());
         for (j, &l) in o.tether_length_m.iter().enumerate() {
             let c = m.winches[j].cable;
             let lu = sim.element_unstretched_lengths_m(c);
@@ -120,8 +118,14 @@ fn an_element_added_or_removed_at_the_winch_does_not_move_the_payload() {
         }
         let (now, then) = (sim.tether_elements(), before.tether_elements());
         if now != then {
-            let kind = if now[0] < then[0] { &mut merged } else { &mut split };
-            if kind.is_none() {
+            let kind = if now[0] < then[0] {
+                Some(&mut merged)
+            } else if now[1] > then[1] {
+                Some(&mut split)
+            } else {
+                None
+            };
+            if let Some(kind @ None) = kind {
                 *kind = Some(before.clone());
             }
         }
@@ -137,9 +141,10 @@ fn an_element_added_or_removed_at_the_winch_does_not_move_the_payload() {
         let mut b = a.clone();
         b.hold_mesh(true);
         let (t0, mesh0, p0) = (a.time(), a.tether_elements(), a.outputs().payload_m);
-        // The jump: within 0.5 s of the first change (at most 0.05 s after
-        // t0); the drift: over 2 s, where two meshes of the same tether
-        // (10 and 11 elements) respond to the gusts apart.
+        // The jump: up to 0.55 s after t0, at least 0.05 s past the change
+        // (within the 0.5 s after t0); the drift: over 2 s, where two meshes
+        // of the same tether (10 and 9, or 10 and 11 elements) respond to the
+        // gusts apart.
         let (mut jump, mut drift) = (0.0f64, 0.0f64);
         let mut b_at = Vec::new();
         along_from(&mut b, t0, |b| b_at.push(b.outputs().payload_m));
@@ -221,13 +226,19 @@ fn an_fmu_state_carries_a_changed_mesh() {
         assert_eq!(g.output_bits(), before, "{what}");
         g.free_state(st);
     }
-    // A fixed-mesh instance refuses a changed mesh.
+    // A state whose parameters say "fixed mesh" but whose mesh has changed is
+    // refused (the state carries its parameters: the instance's own mesh
+    // setting plays no part, so a fixed-mesh instance takes the unedited one).
     let h = Fmu::new("fixed-mesh");
     h.init_with(&[("solver.method", Val::I(2))]);
     let fixed = edit(&|j| j["params"]["geometry"]["tether_remesh"] = false.into());
     let (s, st) = h.deserialize(&fixed);
     assert_eq!(s, Fmi2Status::Ok);
     assert_eq!(fmi2SetFMUstate(h.c, st), Fmi2Status::Error, "{:?}", h.lines());
+    h.free_state(st);
+    let (s, st) = h.deserialize(&bytes);
+    assert_eq!(s, Fmi2Status::Ok);
+    assert_eq!(fmi2SetFMUstate(h.c, st), Fmi2Status::Ok, "{:?}", h.lines());
     h.free_state(st);
     f.free_state(start);
     g.free_state(st2);

@@ -44,7 +44,9 @@ fn long_ros2_keeps_the_payload_within_a_millimetre_of_rk4_over_scenario_a() {
                 assert!(gap < bound, "RK4(3), turbulence {turbulence}: payload {gap:e} m from RK4");
             }
             if method == Method::Bs32 {
-                // Third order at its stability limit (~13 ms): 2.8e-6 m, 1.3e-6 m in still air.
+                // Third order at its stability limit (~13 ms): 2.8e-6 m, 1.3e-6 m
+                // in still air, measured; regression bounds under 2x those (all
+                // four schemes' references to RK4 are measurements, not a closed form).
                 let bound = if turbulence { 5e-6 } else { 2.5e-6 };
                 assert!(gap < bound, "BS3(2), turbulence {turbulence}: payload {gap:e} m from RK4");
             }
@@ -115,8 +117,9 @@ fn regression_rk43_is_rarely_rejected_at_its_stability_limit() {
 }
 
 /// BS3(2) at a 0.1 s communication step: its steps are its stability
-/// limit's on the leash mode (|hω| ≤ √3, 13.6 ms; 1470 steps in 20 s), not
-/// the accuracy's, and the PI law holds them just under it.
+/// limit's on the leash mode (|hω| ≤ √3 with ω = 127.6 1/s, the linear
+/// model's fastest mode: 13.6 ms, so at least ~1470 steps in 20 s), not the
+/// accuracy's, and the PI law holds them just under it (under 2000).
 #[test]
 fn bs32_steps_at_its_stability_limit_and_is_rarely_rejected() {
     let s = work_over_20s_at_a_tenth(Method::Bs32);
@@ -344,7 +347,7 @@ fn regression_ros2_keeps_its_factorisation_across_coupling_intervals() {
 /// Regression (issue 19): after an RK4(3) advance the outputs' tensions and
 /// lengths are those its last stage, f at the end state, left in the
 /// workspace (no refresh); they must be the bits a refresh makes, with the
-/// forcing moving (a slew, a winch reeling, the gusts from 10 s), and after
+/// forcing moving (a slew, a winch reeling, the gusts from 5 s), and after
 /// an input changed between the advance and the read (then it refreshes).
 #[test]
 fn regression_rk43_outputs_from_its_last_stage_are_those_of_a_refresh() {

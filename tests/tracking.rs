@@ -2,6 +2,7 @@
 //! against a lumped-mass balance solved here by its own Newton, the pointing
 //! inputs' bad values and FMU state, and (long_) a sidereal track and a slew.
 
+mod common;
 mod fmi2_common;
 
 use fmi2_common::*;
@@ -299,8 +300,16 @@ fn long_slew_from_zenith_0_to_60_in_ten_minutes() {
 
 #[test]
 fn directional_derivatives_with_respect_to_the_pointing_match_set_and_get() {
+    for limits in [true, false] {
+        pointing_derivatives_match_set_and_get(limits);
+    }
+}
+
+/// With the winch limits on (the default) the drums hold the lengths at a
+/// pointing change; off, the paper's law moves them at once.
+fn pointing_derivatives_match_set_and_get(limits: bool) {
     let f = Fmu::new("dd-pointing");
-    f.init_with(&[("wind.onset", Val::R(0.0)), ("payload.zenith", Val::R(20.0)), ("payload.azimuth", Val::R(30.0))]);
+    f.init_with(&[("wind.onset", Val::R(0.0)), ("payload.zenith", Val::R(20.0)), ("payload.azimuth", Val::R(30.0)), ("winch.limits", Val::B(limits))]);
     let mut t = 0.0;
     f.run(&mut t, 0.01, 30); // in wind, controller on
     let outputs = ["winch1.length", "winch2.tension", "error.focal_plane", "error.out_of_plane", "desired.x", "desired.z", "payload.x", "winch1.feed_forward"];
@@ -320,13 +329,18 @@ fn directional_derivatives_with_respect_to_the_pointing_match_set_and_get() {
     read(0.0);
     for (i, name) in outputs.iter().enumerate() {
         let fd = (plus[i] - minus[i]) / (2.0 * h);
-        assert!((got[i] - fd).abs() <= 1e-4 * fd.abs().max(1e-6), "{name}: {} vs {fd}", got[i]);
+        assert!((got[i] - fd).abs() <= 1e-4 * fd.abs().max(1e-6), "limits {limits}, {name}: {} vs {fd}", got[i]);
     }
     // Not vacuous: the errors and the desired point move with the pointing;
-    // the lengths (the drums hold them, with the winch limits on), the
-    // payload and the feed-forward (a ramp from now) do not.
+    // the payload and the feed-forward (a ramp from now) do not; the lengths
+    // move with the law unless the drums hold them.
     assert!(got[2].abs() > 1.0 && got[4].abs() > 1.0, "{got:?}");
-    assert_eq!((got[0], got[6], got[7]), (0.0, 0.0, 0.0));
+    assert_eq!((got[6], got[7]), (0.0, 0.0));
+    if limits {
+        assert_eq!(got[0], 0.0, "{got:?}");
+    } else {
+        assert!(got[0].abs() > 1.0, "{got:?}");
+    }
 }
 
 #[test]
@@ -345,12 +359,8 @@ fn reeling_in_500_m_keeps_the_rope_mass_of_the_unstretched_lengths() {
     let mut sim = Simulator::new(track.initial_params(p)).unwrap();
     let (mut reeled, mut first) = (0.0f64, None);
     sky::follow(&mut sim, &track, 5.0, 610.0, |sim| {
+        common::assert_rope_mass_of_the_unstretched_lengths(sim, mu_t, mu_l, leash);
         let o = sim.outputs();
-        let m = sim.model();
-        let bodies: f64 = m.body_mass_kg.iter().chain(&m.body_added_mass_kg).sum();
-        let rope: f64 = sim.node_masses_kg().iter().sum::<f64>() - bodies;
-        let expect = mu_t * o.tether_length_m.iter().sum::<f64>() + mu_l * leash;
-        assert!((rope - expect).abs() < 1e-9 * expect, "t = {}: rope {rope} kg vs {expect} kg", sim.time());
         let l0 = first.get_or_insert_with(|| o.tether_length_m.clone());
         reeled = reeled.max(l0[0] - o.tether_length_m[0]);
     })

@@ -153,3 +153,15 @@ pub fn period_from_zero_crossings(t: &[f64], x: &[f64]) -> f64 {
     assert!(z.len() >= 5, "too few zero crossings ({}) to measure a period", z.len());
     2.0 * (z[z.len() - 1] - z[0]) / (z.len() - 1) as f64
 }
+
+/// Asserts that the model's rope mass (every node's inertia less the
+/// bodies') is μ_t times the tethers' unstretched lengths plus μ_l times the
+/// leash's, to 1e-9: what a payout reels in or out leaves or joins the model.
+pub fn assert_rope_mass_of_the_unstretched_lengths(sim: &mut tethered_aerostat::Simulator, mu_t: f64, mu_l: f64, leash_m: f64) {
+    let lengths = sim.outputs().tether_length_m;
+    let m = sim.model();
+    let bodies: f64 = m.body_mass_kg.iter().chain(&m.body_added_mass_kg).sum();
+    let rope: f64 = sim.node_masses_kg().iter().sum::<f64>() - bodies;
+    let expect = mu_t * lengths.iter().sum::<f64>() + mu_l * leash_m;
+    assert!((rope - expect).abs() < 1e-9 * expect, "t = {}: rope {rope} kg vs {expect} kg", sim.time());
+}

@@ -250,7 +250,7 @@ def test_controller_type_selects_the_law_through_fmpy(fmu_path):
 def test_remesh_through_fmpy_follows_a_slew_at_the_winches(fmu_path):
     """tether.remesh through fmpy simulate: the zenith input ramps 0 -> 20 deg
     over 100 s (winch 1 reels in ~165 m, the others pay out); winch 1 loses an
-    element (winch1.elements), the others keep theirs, and the payload
+    element (winch1.elements), winches 2 and 3 keep theirs, and the payload
     moves as on the fixed mesh within 1 cm. (fmpy holds the input over each
     0.5 s step: the drums follow the steps at their own pace, so both lag
     the pointing by metres; input derivatives would remove that.)"""
@@ -259,14 +259,14 @@ def test_remesh_through_fmpy_follows_a_slew_at_the_winches(fmu_path):
     runs = {}
     for remesh in (False, True):
         runs[remesh] = simulate_fmu(
-            str(fmu_path), stop_time=120.0, step_size=0.05, output_interval=0.5, input=signals,
+            str(fmu_path), stop_time=120.0, output_interval=0.5, input=signals,
             start_values={"tether.remesh": remesh, "solver.method": 2, "wind.speed": 0.0, "turbulence.enabled": False},
-            output=["error.focal_plane", "error.out_of_plane", "payload.x", "winch1.length", "winch1.elements", "winch2.elements"],
+            output=["error.focal_plane", "payload.x", "winch1.length", "winch1.elements", "winch2.elements", "winch3.elements"],
         )
     fixed, moving = runs[False], runs[True]
     assert fixed["winch1.elements"][-1] == 10 and moving["winch1.elements"][0] == 10
     assert moving["winch1.elements"][-1] == 9, moving["winch1.elements"][-1]
-    assert np.all(moving["winch2.elements"] == 10)
+    assert np.all(moving["winch2.elements"] == 10) and np.all(moving["winch3.elements"] == 10)
     assert fixed["winch1.length"][0] - fixed["winch1.length"][-1] > 150.0
     assert float(np.max(np.abs(moving["payload.x"] - fixed["payload.x"]))) < 0.01
     for r in runs.values():
@@ -277,7 +277,8 @@ def test_remesh_through_fmpy_follows_a_slew_at_the_winches(fmu_path):
 def test_bs32_through_fmpy_stays_with_rk4_at_a_10ms_coupling_step(fmu_path):
     """solver.method = 3 (BS3(2)) through fmpy simulate at a 10 ms step over
     20 s of scenario A with gusts from 5 s: the payload within 1e-5 m of the
-    paper's RK4 at 1 ms (4.8e-7 m measured over 60 s), and not the same run
+    paper's RK4 at 1 ms (over 60 s at 10 ms the simulator's BS3(2) stays
+    within 4.8e-7 m, benches/README.md), and not the same run
     (the setting took effect)."""
     runs = {}
     for method in (0, 3):
